@@ -1,0 +1,48 @@
+#pragma once
+// Spatial uniformity: the minimum spacing ρ = d_min / d_max (Lagae and Dutré 2008) and the mean
+// nearest-neighbour distance, under the spatial or the bilateral metric, by k-d tree (nanoflann):
+// O(N log N).
+#include <cstddef>
+#include <vector>
+
+#include "bbn/core/metric.hpp"
+#include "bbn/core/sample_set.hpp"
+#include "bbn/synthesis/dart_throwing.hpp"
+
+namespace bbn {
+
+/// The periodic box of a toroidal domain, or none. Only the spatial coordinates wrap.
+struct Periodicity {
+  bool toroidal = false;
+  double width = 1, height = 1;  ///< in the units of the points' spatial coordinates
+};
+
+/// Lifted points (Eq. 2), N × lifted_dim row-major, with the metric's scaling.
+std::vector<double> lift_samples(const SampleSet& s, const BilateralMetric& m);
+
+struct NearestNeighbours {
+  std::vector<double> distance;  ///< per point: distance to its nearest other point
+  double d_min = 0, d_mean = 0;
+};
+/// Nearest-neighbour distances among N points of dimension `dim` (row-major). With a periodic box
+/// the first two coordinates wrap (in lifted units: width/σp, height/σp).
+NearestNeighbours nearest_neighbours(const std::vector<double>& points, int dim,
+                                     const Periodicity& periodic = {});
+
+struct SpacingReport {
+  double rho = 0;          ///< d_min / d_max under the metric, d_max over `area`
+  double rho_mean_nn = 0;  ///< mean nearest-neighbour distance / d_max
+  double d_min = 0, d_max = 0;
+};
+/// ρ of a sample set under `metric` (σv = ∞ gives the spatial ρ), for a 2-manifold of the given
+/// area (the lifted area A_M for the bilateral ρ, in lifted units).
+SpacingReport spacing(const SampleSet& s, const BilateralMetric& metric, double area,
+                      const Periodicity& periodic = {});
+
+/// Pairs closer than their conflict threshold: uniform radius r, or per-sample radii with `rule`.
+/// An independent check of dart throwing's guarantee (k-d tree radius search, not the sampler's
+/// grid). Returns the number of violating pairs.
+std::size_t count_conflicts(const SampleSet& s, const BilateralMetric& metric, double radius,
+                            ConflictRule rule, const Periodicity& periodic = {});
+
+}  // namespace bbn

@@ -1,0 +1,74 @@
+#pragma once
+// Bilateral dart throwing (paper, Section 4.1): Poisson disk sampling in which the distance between
+// two samples is the bilateral distance of Eq. 1, so that the samples are uniform on the lifted
+// manifold M. Uniform radius r, or adaptive r(s) from an importance field with the pairwise conflict
+// rule of one's choice.
+#include <cstddef>
+#include <cstdint>
+
+#include "bbn/core/metric.hpp"
+#include "bbn/core/progress.hpp"
+#include "bbn/core/raster.hpp"
+#include "bbn/core/sample_set.hpp"
+#include "bbn/domain/planar_domain.hpp"
+
+namespace bbn {
+
+/// When do two samples with radii r(s), r(s') conflict? d(s,s') < threshold, where threshold is
+/// (r(s)+r(s'))/2 (mean: the paper's isotropic case and Wei 2008), min(r(s), r(s')) (Kalantari and
+/// Sen 2011) or max(r(s), r(s')).
+enum class ConflictRule { Mean, Min, Max };
+
+inline double conflict_threshold(ConflictRule rule, double ra, double rb) {
+  switch (rule) {
+    case ConflictRule::Min: return ra < rb ? ra : rb;
+    case ConflictRule::Max: return ra > rb ? ra : rb;
+    case ConflictRule::Mean: break;
+  }
+  return 0.5 * (ra + rb);
+}
+ConflictRule parse_conflict_rule(const char* name);
+const char* to_string(ConflictRule rule);
+
+struct DartThrowingOptions {
+  std::size_t target_count = 20000;  ///< N: exactly this many samples come out
+  BilateralMetric metric{};
+  /// The conflict radius r in lifted units (adaptive: r where the importance is highest). 0 derives
+  /// it from N: r = rho_target · d_max(N) over the (importance-weighted) lifted area.
+  double radius = 0;
+  /// ρ the derived radius aims at. Maximal Poisson disk sets reach about 0.77, so 0.75 leaves room.
+  double rho_target = 0.75;
+  /// Adaptive sampling: importance ≥ 0 on the domain's pixel grid (nullptr = uniform). Darts are
+  /// drawn ∝ importance · √det(JᵀJ) and r(s) = r / √(importance(s)/max), capped at
+  /// max_radius_ratio · r.
+  const Raster* importance = nullptr;
+  double max_radius_ratio = 8;
+  ConflictRule conflict = ConflictRule::Mean;
+  std::uint64_t seed = 1;
+  /// A cell that failed this many darts in a row (× its darts per round) is taken as covered.
+  int max_failures = 48;
+  /// With a derived radius, a saturated domain restarts with r × 0.97, at most this often.
+  int max_restarts = 10;
+  ProgressCallback progress;
+};
+
+struct DartThrowingResult {
+  SampleSet samples;           ///< positions (x, y) and the domain's features at them
+  double radius = 0;           ///< r used (adaptive: r at the highest importance)
+  double lifted_area = 0;      ///< A_M = ∫ √det(JᵀJ) dp
+  double weighted_area = 0;    ///< ∫ importance_eff √det(JᵀJ) dp (= A_M when uniform)
+  bool saturated = false;      ///< the domain filled up before N samples (given radius only)
+  std::size_t attempts = 0;    ///< darts thrown
+  int rounds = 0;              ///< rounds over the live cells in the last run
+  int restarts = 0;            ///< radius reductions after saturation
+  int threads = 1;             ///< threads used
+  double seconds = 0;
+};
+
+/// Throws exactly options.target_count samples (fewer only if `radius` was given and the domain
+/// saturated). Deterministic for a seed, independent of the number of threads. Guarantee: no pair
+/// of samples is closer (bilateral distance, toroidal where the domain is) than its conflict
+/// threshold.
+DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOptions& options);
+
+}  // namespace bbn

@@ -1,0 +1,699 @@
+// Bilateral dart throwing. See docs/ARCHITECTURE.md ("Dart throwing") for the design; in short:
+//
+// * Everything is measured on the lifted manifold M: positions are divided by σp, features by σv, and
+//   the conflict test is the exact bilateral distance of Eq. 1 (no Jacobian approximation).
+// * Darts are drawn per grid cell, in proportion to the cell's lifted (and importance-weighted)
+//   area ∫ importance·√det(JᵀJ) dp, so that the samples are uniform on M rather than in the domain.
+// * Cells have side r_min/√2 (a cell holds at most one sample when σv = ∞) and are visited in
+//   rounds; a cell dies when it is covered (its corners lie inside one conflict ball) or after a run
+//   of failed darts, so the work per sample stays bounded near saturation.
+// * Neighbour search: each cell is also a column of a lifted-space grid whose samples are kept
+//   sorted by their principal feature coordinate w = a·v/σv (|a| = 1). Since |Δw| ≤ |Δv|/σv, the
+//   walk along a column skips every sample outside the window |Δw| < threshold: the feature part
+//   prunes the search, instead of a positions-only grid that is "too conservative" (paper, §7).
+// * Parallelism: cells are grouped in tiles at least one conflict radius wide; tiles of one parity
+//   colour never interact, so they are processed concurrently, four colours a round. Every random
+//   draw comes from a stream seeded by (seed, round, tile), so the result does not depend on the
+//   number of threads.
+#include "bbn/synthesis/dart_throwing.hpp"
+
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include "bbn/core/error.hpp"
+#include "bbn/core/rng.hpp"
+
+namespace bbn {
+
+ConflictRule parse_conflict_rule(const char* name) {
+  const std::string n(name);
+  if (n == "mean") return ConflictRule::Mean;
+  if (n == "min") return ConflictRule::Min;
+  if (n == "max") return ConflictRule::Max;
+  throw InputError(fmt::format("unknown conflict rule '{}': use mean, min or max", n));
+}
+
+const char* to_string(ConflictRule rule) {
+  switch (rule) {
+    case ConflictRule::Min: return "min";
+    case ConflictRule::Max: return "max";
+    case ConflictRule::Mean: break;
+  }
+  return "mean";
+}
+
+namespace {
+
+constexpr float kDeadMass = -1.f;
+
+// Everything about a run that does not change while darts are thrown.
+struct Plan {
+  const PlanarDomain* domain = nullptr;
+  BilateralMetric metric;
+  ConflictRule rule = ConflictRule::Mean;
+  bool torus = false, adaptive = false;
+  int nv = 0;       // feature channels of the domain
+  int nv_lift = 0;  // feature channels in the lifted point (0 when σv = ∞)
+  double W = 1, H = 1;  // domain extent in lifted units (position / σp)
+  double r0 = 0, r_max = 0;
+  double cx = 0, cy = 0;    // cell sides
+  int nx = 0, ny = 0, t = 2, ntx = 0, nty = 0;
+  double to_pixel = 0;      // lifted spatial unit → pixels
+  const float* density = nullptr;  // per pixel: importance_eff · √det(JᵀJ)·σp² (nullptr: flat 1)
+  const float* r_pixel = nullptr;  // per pixel: r(s) (adaptive only)
+  int pw = 0, ph = 0;
+  std::vector<float> mass, maxd, rnear;  // per cell: darts per round, max density, max r nearby
+  std::array<std::size_t, 4> colour_bound{};  // upper bound of darts per round, per colour
+  std::uint64_t seed = 1;
+  int max_failures = 48;
+
+  std::size_t pixel_index(double X, double Y) const {
+    int i = int(X * to_pixel), j = int(Y * to_pixel);
+    i = std::clamp(i, 0, pw - 1), j = std::clamp(j, 0, ph - 1);
+    return std::size_t(j) * pw + i;
+  }
+};
+
+// A cell's darts per round: ∫ density over the cell (clipped to the domain) / cell area.
+void plan_cells(Plan& P) {
+  const std::size_t cells = std::size_t(P.nx) * P.ny;
+  P.mass.assign(cells, 0.f);
+  P.maxd.assign(cells, 0.f);
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      const double x0 = ix * P.cx, y0 = iy * P.cy;
+      const double x1 = std::min(x0 + P.cx, P.W), y1 = std::min(y0 + P.cy, P.H);
+      double m = 0, mx = 0;
+      if (x1 > x0 && y1 > y0) {
+        if (!P.density) {
+          m = (x1 - x0) * (y1 - y0), mx = 1;
+        } else {
+          const double h = 1.0 / P.to_pixel;
+          const int i0 = int(x0 * P.to_pixel), i1 = std::min(P.pw - 1, int(x1 * P.to_pixel));
+          const int j0 = int(y0 * P.to_pixel), j1 = std::min(P.ph - 1, int(y1 * P.to_pixel));
+          for (int j = j0; j <= j1; ++j) {
+            const double oy = std::min(y1, (j + 1) * h) - std::max(y0, j * h);
+            if (oy <= 0) continue;
+            for (int i = i0; i <= i1; ++i) {
+              const double ox = std::min(x1, (i + 1) * h) - std::max(x0, i * h);
+              if (ox <= 0) continue;
+              const double d = P.density[std::size_t(j) * P.pw + i];
+              m += ox * oy * d, mx = std::max(mx, d);
+            }
+          }
+        }
+      }
+      const std::size_t c = std::size_t(iy) * P.nx + ix;
+      P.mass[c] = float(m / (P.cx * P.cy));
+      P.maxd[c] = float(mx);
+    }
+  });
+  P.colour_bound = {};
+  for (int iy = 0; iy < P.ny; ++iy)
+    for (int ix = 0; ix < P.nx; ++ix) {
+      const float m = P.mass[std::size_t(iy) * P.nx + ix];
+      if (m > 0) P.colour_bound[((ix / P.t) & 1) | (((iy / P.t) & 1) << 1)] += std::size_t(m) + 1;
+    }
+}
+
+// Adaptive radius: the largest r(s) any sample within r_max of a cell can have (a max filter over
+// the cells), so that a dart's neighbour search only reaches as far as its neighbourhood needs.
+void plan_rnear(Plan& P) {
+  const std::size_t cells = std::size_t(P.nx) * P.ny;
+  std::vector<float> rc(cells, 0.f);
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      const std::size_t c = std::size_t(iy) * P.nx + ix;
+      if (P.mass[c] <= 0) continue;
+      // The cell's largest radius: sample its corners and centre (radius is per pixel).
+      float r = 0;
+      for (double fy : {0.0, 0.5, 0.999})
+        for (double fx : {0.0, 0.5, 0.999}) {
+          const double X = std::min((ix + fx) * P.cx, P.W * 0.999999);
+          const double Y = std::min((iy + fy) * P.cy, P.H * 0.999999);
+          r = std::max(r, P.r_pixel[P.pixel_index(X, Y)]);
+        }
+      rc[c] = r;
+    }
+  });
+  const int kx = int(std::ceil(P.r_max / P.cx)) + 1, ky = int(std::ceil(P.r_max / P.cy)) + 1;
+  std::vector<float> tmp(cells, 0.f);
+  auto wrapx = [&](int i) { return P.torus ? Raster::wrap(i, P.nx) : std::clamp(i, 0, P.nx - 1); };
+  auto wrapy = [&](int j) { return P.torus ? Raster::wrap(j, P.ny) : std::clamp(j, 0, P.ny - 1); };
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      float m = 0;
+      for (int d = -kx; d <= kx; ++d) m = std::max(m, rc[std::size_t(iy) * P.nx + wrapx(ix + d)]);
+      tmp[std::size_t(iy) * P.nx + ix] = m;
+    }
+  });
+  P.rnear.assign(cells, 0.f);
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      float m = 0;
+      for (int d = -ky; d <= ky; ++d) m = std::max(m, tmp[std::size_t(wrapy(iy + d)) * P.nx + ix]);
+      P.rnear[std::size_t(iy) * P.nx + ix] = m;
+    }
+  });
+}
+
+// One run at a fixed radius. D is the lifted dimension (2 + feature channels in the metric).
+template <int D>
+class Run {
+ public:
+  Run(const Plan& P, std::size_t target, bool parallel) : P_(P), target_(target), par_(parallel) {
+    const std::size_t cells = std::size_t(P.nx) * P.ny;
+    head_.assign(cells, -1);
+    fails_.assign(cells, 0);
+    mass_ = P.mass;  // a dead cell's mass becomes kDeadMass
+    // Live quarter-cells (4×4 per cell): darts go only where a sample could still be placed. A
+    // sub-cell outside the domain starts dead.
+    mask_.assign(cells, 0xFFFF);
+    for (int iy = 0; iy < P.ny; ++iy)
+      for (int ix = 0; ix < P.nx; ++ix) {
+        const std::size_t c = std::size_t(iy) * P.nx + ix;
+        if ((ix + 1) * P.cx <= P.W && (iy + 1) * P.cy <= P.H) continue;
+        std::uint16_t m = 0;
+        for (int b = 0; b < 16; ++b)
+          if ((ix + (b & 3) / 4.0) * P.cx < P.W && (iy + (b >> 2) / 4.0) * P.cy < P.H) m |= 1u << b;
+        mask_[c] = m;
+        if (!m) mass_[c] = 0;
+      }
+    // Tile-major order of the live cells: tile k owns order_[k·t², (k+1)·t²), live_[k] of them.
+    const int t = P.t;
+    order_.resize(std::size_t(P.ntx) * P.nty * t * t);
+    live_.assign(std::size_t(P.ntx) * P.nty, 0);
+    for (int ty = 0; ty < P.nty; ++ty)
+      for (int tx = 0; tx < P.ntx; ++tx) {
+        const std::size_t k = std::size_t(ty) * P.ntx + tx;
+        std::uint32_t* o = order_.data() + k * t * t;
+        int n = 0;
+        for (int ly = 0; ly < t; ++ly)
+          for (int lx = 0; lx < t; ++lx) {
+            const int ix = tx * t + lx, iy = ty * t + ly;
+            if (ix >= P.nx || iy >= P.ny) continue;
+            const std::size_t c = std::size_t(iy) * P.nx + ix;
+            if (mass_[c] > 0) o[n++] = std::uint32_t(c);
+          }
+        live_[k] = n;
+        live_total_ += n;
+      }
+    for (int c = 0; c < 4; ++c)
+      for (int ty = (c >> 1); ty < P.nty; ty += 2)
+        for (int tx = (c & 1); tx < P.ntx; tx += 2)
+          colour_tiles_[c].push_back(std::uint32_t(ty * P.ntx + tx));
+    if (D > 2) {
+      const double a = 1.0 / std::sqrt(double(D - 2));
+      axis_.fill(a);
+    }
+  }
+
+  // Returns false if the domain saturated (no live cell left) before `target` samples.
+  bool run(const ProgressCallback& progress, int& rounds_out) {
+    std::size_t round_start = 0;
+    for (int round = 0;; ++round) {
+      if (live_total_ == 0 || round >= 4000) {
+        rounds_out = round;
+        return false;
+      }
+      round_start = count_;
+      std::array<int, 4> colours{0, 1, 2, 3};
+      SplitMix order_rng = SplitMix::stream(P_.seed, 0xC0105ULL, std::uint64_t(round));
+      for (int i = 3; i > 0; --i) std::swap(colours[i], colours[order_rng.below(i + 1)]);
+      for (int ci = 0; ci < 4; ++ci) phase(round, ci, colours[ci]);
+      report(progress, std::min(1.0, double(count_) / double(target_)));
+      if (count_ >= target_) {
+        rounds_out = round + 1;
+        break;
+      }
+    }
+    finish(round_start);
+    return true;
+  }
+
+  std::size_t attempts() const { return attempts_; }
+  std::size_t count() const { return count_; }
+  const std::vector<double>& lifted() const { return q_; }
+  const std::vector<float>& radii() const { return r_; }
+
+ private:
+  struct Dart {
+    double q[D];
+    double w;
+    float r;
+  };
+
+  void reserve_for(int colour) {
+    const std::size_t need = count_ + P_.colour_bound[colour];
+    if (q_.size() < need * D) {
+      // Once, usually: room for N plus one colour's worth of darts.
+      const std::size_t cap = std::max(need, target_ + target_ / 8 + P_.colour_bound[colour]);
+      q_.resize(cap * D);
+      w_.resize(cap);
+      next_.resize(cap);
+      if (P_.adaptive) r_.resize(cap);
+      if (par_) key_.resize(cap);
+    }
+  }
+
+  void phase(int round, int order_in_round, int colour) {
+    reserve_for(colour);
+    const auto& tiles = colour_tiles_[colour];
+    if (!par_) {
+      std::size_t att = 0;
+      for (std::uint32_t k : tiles) att += tile(round, order_in_round, k);
+      atomic_count_.store(count_);
+      attempts_ += att;
+    } else {
+      std::atomic<std::size_t> att{0};
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 16), [&](const auto& rg) {
+        std::size_t a = 0;
+        for (std::size_t i = rg.begin(); i != rg.end(); ++i) a += tile(round, order_in_round, tiles[i]);
+        att += a;
+      });
+      attempts_ += att.load();
+    }
+    if (par_) {
+      count_ = atomic_count_.load();
+      live_total_ -= live_atomic_removed_.exchange(0);
+    }
+  }
+
+  // Processes the live cells of one tile, in a random order; returns the darts thrown.
+  std::size_t tile(int round, int order_in_round, std::uint32_t k) {
+    int n = live_[k];
+    if (n == 0) return 0;
+    std::uint32_t* o = order_.data() + std::size_t(k) * P_.t * P_.t;
+    SplitMix rng = SplitMix::stream(P_.seed, k, std::uint64_t(round) * 4 + order_in_round);
+    for (int i = n - 1; i > 0; --i) std::swap(o[i], o[rng.below(i + 1)]);
+    std::size_t thrown = 0;
+    std::uint32_t seq = 0;
+    for (int i = 0; i < n; ++i) {
+      const std::uint32_t c = o[i];
+      const float m = mass_[c];
+      // Darts ∝ the live part of the cell: the same process as throwing over the whole cell and
+      // rejecting in its covered part, without the wasted darts.
+      const float live = m * float(std::popcount(mask_[c])) * (1.f / 16.f);
+      int darts = int(live);
+      if (rng.uniform() < live - float(darts)) ++darts;
+      for (int d = 0; d < darts && mass_[c] > 0; ++d) {
+        ++thrown;
+        Dart dart;
+        int sub = 0;
+        if (!draw(c, rng, dart, sub)) continue;
+        std::int32_t hit = -1;
+        double hit_shift[2] = {0, 0};
+        if (accept(c, dart, hit, hit_shift)) {
+          insert(c, dart, round, order_in_round, k, seq++);
+          fails_[c] = 0;
+          if constexpr (D == 2) mass_[c] = kDeadMass;  // σv = ∞: a sample covers its cell
+        } else {
+          const int limit = std::min(60000, P_.max_failures * std::max(1, int(m)));
+          if (++fails_[c] >= limit) {
+            mass_[c] = kDeadMass;
+          } else if (hit >= 0) {
+            mask_[c] &= std::uint16_t(~covered_mask(c, sub, hit, hit_shift));
+            if (!mask_[c]) mass_[c] = kDeadMass;
+          }
+        }
+      }
+    }
+    // Compact: dead cells leave the tile's live list.
+    int kept = 0;
+    for (int i = 0; i < n; ++i)
+      if (mass_[o[i]] > 0) o[kept++] = o[i];
+    if (kept != n) {
+      live_[k] = kept;
+      live_total_delta(n - kept);
+    }
+    return thrown;
+  }
+
+  void live_total_delta(int removed) {
+    if (par_)
+      live_atomic_removed_ += removed;
+    else
+      live_total_ -= removed;
+  }
+
+  // A dart in one of the cell's live sub-cells, ∝ the density there (rejection sampling).
+  bool draw(std::uint32_t c, SplitMix& rng, Dart& dart, int& sub) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const float maxd = P_.maxd[c];
+    const std::uint16_t mask = mask_[c];
+    const int live = std::popcount(mask);
+    for (int tries = 0; tries < 64; ++tries) {
+      // The j-th live sub-cell, j uniform.
+      int j = int(rng.below(std::uint64_t(live)));
+      std::uint32_t mm = mask;
+      while (j--) mm &= mm - 1;
+      sub = std::countr_zero(mm);
+      const double X = (ix + ((sub & 3) + rng.uniform()) * 0.25) * P_.cx;
+      const double Y = (iy + ((sub >> 2) + rng.uniform()) * 0.25) * P_.cy;
+      if (X >= P_.W || Y >= P_.H) continue;
+      std::size_t pix = 0;
+      if (P_.density || P_.adaptive) pix = P_.pixel_index(X, Y);
+      if (P_.density && rng.uniform() * maxd >= P_.density[pix]) continue;
+      dart.q[0] = X, dart.q[1] = Y;
+      dart.w = 0;
+      if constexpr (D > 2) {
+        double v[4];
+        P_.domain->feature(X * P_.metric.sigma_p, Y * P_.metric.sigma_p, v);
+        const double iv = P_.metric.inv_sigma_v();
+        for (int f = 0; f < D - 2; ++f) {
+          dart.q[2 + f] = v[f] * iv;
+          dart.w += axis_[f] * dart.q[2 + f];
+        }
+      }
+      dart.r = P_.adaptive ? P_.r_pixel[pix] : float(P_.r0);
+      return true;
+    }
+    return false;
+  }
+
+  double threshold(double ra, double rb) const {
+    return P_.adaptive ? conflict_threshold(P_.rule, ra, rb) : P_.r0;
+  }
+
+  // The exact conflict test against every sample within reach. On a conflict, `hit` is the sample
+  // and `shift` the torus image it was seen at.
+  bool accept(std::uint32_t c, const Dart& dart, std::int32_t& hit, double shift[2]) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double T = P_.adaptive ? conflict_threshold(P_.rule, dart.r, P_.rnear[c]) : P_.r0;
+    const int kx = int(std::ceil(T / P_.cx)), ky = int(std::ceil(T / P_.cy));
+    const double T2 = T * T;
+    for (int dy = -ky; dy <= ky; ++dy) {
+      int jy = iy + dy;
+      double sy = 0;
+      if (jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        const int wrapped = Raster::wrap(jy, P_.ny);
+        sy = double(jy - wrapped) / P_.ny * P_.H;
+        jy = wrapped;
+      }
+      const double ylo = (iy + dy) * P_.cy;
+      const double gy = std::max({0.0, ylo - dart.q[1], dart.q[1] - (ylo + P_.cy)});
+      if (gy * gy >= T2) continue;
+      for (int dx = -kx; dx <= kx; ++dx) {
+        int jx = ix + dx;
+        double sx = 0;
+        if (jx < 0 || jx >= P_.nx) {
+          if (!P_.torus) continue;
+          const int wrapped = Raster::wrap(jx, P_.nx);
+          sx = double(jx - wrapped) / P_.nx * P_.W;
+          jx = wrapped;
+        }
+        const double xlo = (ix + dx) * P_.cx;
+        const double gx = std::max({0.0, xlo - dart.q[0], dart.q[0] - (xlo + P_.cx)});
+        if (gx * gx + gy * gy >= T2) continue;
+        for (std::int32_t e = head_[std::size_t(jy) * P_.nx + jx]; e >= 0; e = next_[e]) {
+          if constexpr (D > 2) {
+            if (w_[e] >= dart.w + T) break;      // sorted by w: nothing further can conflict
+            if (w_[e] <= dart.w - T) continue;   // below the window
+          }
+          const double* qe = &q_[std::size_t(e) * D];
+          const double t = P_.adaptive ? threshold(dart.r, r_[e]) : P_.r0;
+          double ddx = qe[0] + sx - dart.q[0], ddy = qe[1] + sy - dart.q[1];
+          double d2 = ddx * ddx + ddy * ddy;
+          for (int j = 2; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
+          if (d2 < t * t) {
+            hit = e, shift[0] = sx, shift[1] = sy;
+            return false;
+          }
+        }
+      }
+    }
+    return true;
+  }
+
+  // Which sub-cells of cell c lie inside the conflict ball of sample e (seen at `shift`) for any
+  // dart they could throw? The ball is convex, so containing a sub-cell's lifted corners is enough
+  // where M is flat over it; with features a 3% margin allows for the patch's bulge. Only
+  // maximality depends on this test, never the no-conflict guarantee. σv = ∞: all 25 corners of the
+  // 4×4 sub-grid are tested; with features (each corner costs a feature lookup) the whole cell,
+  // then the dart's own sub-cell.
+  std::uint16_t covered_mask(std::uint32_t c, int sub, std::int32_t e, const double shift[2]) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double* qe = &q_[std::size_t(e) * D];
+    double t = P_.adaptive ? conflict_threshold(P_.rule, r_[e], P_.r0) : P_.r0;
+    if constexpr (D > 2) t *= 0.97;
+    const double t2 = t * t;
+    const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];
+    auto inside = [&](int gx, int gy) {  // corner (gx, gy) of the 4×4 sub-grid, 0..4
+      const double X = (ix + 0.25 * gx) * P_.cx, Y = (iy + 0.25 * gy) * P_.cy;
+      double d2 = (ex - X) * (ex - X) + (ey - Y) * (ey - Y);
+      if constexpr (D > 2) {
+        if (d2 >= t2) return false;
+        double v[4];
+        const double Xc = std::min(X, P_.W * 0.999999), Yc = std::min(Y, P_.H * 0.999999);
+        P_.domain->feature(Xc * P_.metric.sigma_p, Yc * P_.metric.sigma_p, v);
+        for (int j = 0; j < D - 2; ++j) {
+          const double dv = qe[2 + j] - v[j] * P_.metric.inv_sigma_v();
+          d2 += dv * dv;
+        }
+      }
+      return d2 < t2;
+    };
+    if constexpr (D == 2) {
+      std::uint32_t in = 0;  // bit gy*5+gx
+      for (int gy = 0; gy <= 4; ++gy)
+        for (int gx = 0; gx <= 4; ++gx)
+          if (inside(gx, gy)) in |= 1u << (gy * 5 + gx);
+      if (!in) return 0;
+      std::uint16_t m = 0;
+      for (int b = 0; b < 16; ++b) {
+        const int gx = b & 3, gy = b >> 2, k = gy * 5 + gx;
+        const std::uint32_t need = (1u << k) | (1u << (k + 1)) | (1u << (k + 5)) | (1u << (k + 6));
+        if ((in & need) == need) m |= std::uint16_t(1u << b);
+      }
+      return m;
+    } else {
+      if (inside(0, 0) && inside(4, 0) && inside(0, 4) && inside(4, 4)) return 0xFFFF;
+      const int gx = sub & 3, gy = sub >> 2;
+      if (inside(gx, gy) && inside(gx + 1, gy) && inside(gx, gy + 1) && inside(gx + 1, gy + 1))
+        return std::uint16_t(1u << sub);
+      return 0;
+    }
+  }
+
+  void insert(std::uint32_t c, const Dart& dart, int round, int order_in_round, std::uint32_t tile,
+              std::uint32_t seq) {
+    const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
+    std::memcpy(&q_[idx * D], dart.q, sizeof(double) * D);
+    w_[idx] = dart.w;
+    if (P_.adaptive) r_[idx] = dart.r;
+    if (par_) {
+      // (round, colour, tile, seq): the order a serial run commits in.
+      key_[idx] = (std::uint64_t(round) << 52) | (std::uint64_t(order_in_round) << 50) |
+                  (std::uint64_t(tile) << 22) | std::uint64_t(seq & 0x3fffff);
+    }
+    std::int32_t* link = &head_[c];
+    while (*link >= 0 && w_[*link] <= dart.w) link = &next_[*link];
+    next_[idx] = *link;
+    *link = std::int32_t(idx);
+  }
+
+  // Deterministic order (the serial one), then exactly `target` samples: the excess of the last
+  // round is removed uniformly at random (removal never creates a conflict).
+  void finish(std::size_t round_start) {
+    std::vector<std::size_t> idx(count_);
+    std::iota(idx.begin(), idx.end(), 0);
+    if (par_) {
+      tbb::parallel_sort(idx.begin(), idx.end(),
+                         [&](std::size_t a, std::size_t b) { return key_[a] < key_[b]; });
+    }
+    if (count_ > target_) {
+      Rng rng = Rng::stream(P_.seed, 0x7121ULL, count_);
+      std::vector<std::size_t> last(idx.begin() + round_start, idx.end());
+      std::shuffle(last.begin(), last.end(), rng);
+      last.resize(last.size() - (count_ - target_));
+      std::sort(last.begin(), last.end(), [&](std::size_t a, std::size_t b) {
+        return par_ ? key_[a] < key_[b] : a < b;
+      });
+      idx.resize(round_start);
+      idx.insert(idx.end(), last.begin(), last.end());
+    }
+    std::vector<double> q(idx.size() * D);
+    std::vector<float> r(P_.adaptive ? idx.size() : 0);
+    for (std::size_t i = 0; i < idx.size(); ++i) {
+      std::memcpy(&q[i * D], &q_[idx[i] * D], sizeof(double) * D);
+      if (P_.adaptive) r[i] = r_[idx[i]];
+    }
+    q_ = std::move(q), r_ = std::move(r);
+    count_ = idx.size();
+  }
+
+  const Plan& P_;
+  std::size_t target_;
+  bool par_;
+  std::vector<std::int32_t> head_, next_;
+  std::vector<double> q_, w_;
+  std::vector<float> r_, mass_;
+  std::vector<std::uint64_t> key_;
+  std::vector<std::uint16_t> fails_, mask_;
+  std::vector<std::uint32_t> order_, live_;
+  std::array<std::vector<std::uint32_t>, 4> colour_tiles_;
+  std::array<double, 4> axis_{};
+  std::size_t count_ = 0, attempts_ = 0;
+  std::atomic<std::size_t> atomic_count_{0};
+  std::atomic<std::int64_t> live_atomic_removed_{0};
+  std::int64_t live_total_ = 0;
+};
+
+template <int D>
+bool run_fixed(const Plan& P, std::size_t target, bool parallel, const ProgressCallback& progress,
+               DartThrowingResult& out) {
+  Run<D> run(P, target, parallel);
+  const bool reached = run.run(progress, out.rounds);
+  out.attempts += run.attempts();
+  const std::size_t n = run.count();
+  const auto& q = run.lifted();
+  SampleSet s(2, P.nv);
+  s.positions.resize(2 * n);
+  s.features.resize(std::size_t(P.nv) * n);
+  if (P.adaptive) s.radius.assign(run.radii().begin(), run.radii().end());
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+    const double x = q[i * D] * P.metric.sigma_p, y = q[i * D + 1] * P.metric.sigma_p;
+    s.positions[2 * i] = x, s.positions[2 * i + 1] = y;
+    if (P.nv > 0) P.domain->feature(x, y, &s.features[std::size_t(P.nv) * i]);
+  });
+  out.samples = std::move(s);
+  return reached;
+}
+
+}  // namespace
+
+DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  opt.metric.validate();
+  if (opt.target_count == 0) throw InputError("the sample count N must be at least 1");
+  if (opt.target_count > (std::size_t(1) << 31))
+    throw InputError(fmt::format("N = {} is more than bbn supports (2^31)", opt.target_count));
+  if (!(opt.radius >= 0) || !std::isfinite(opt.radius))
+    throw InputError(fmt::format("the radius must be positive, got {}", opt.radius));
+  if (!(opt.rho_target > 0 && opt.rho_target < 1))
+    throw InputError(fmt::format("rho_target must be in (0, 1), got {}", opt.rho_target));
+  if (!(opt.max_radius_ratio >= 1))
+    throw InputError(fmt::format("max_radius_ratio must be >= 1, got {}", opt.max_radius_ratio));
+
+  Plan P;
+  P.domain = &domain;
+  P.metric = opt.metric;
+  P.rule = opt.conflict;
+  P.torus = domain.toroidal();
+  P.nv = domain.feature_dim();
+  P.nv_lift = opt.metric.spatial_only() ? 0 : P.nv;
+  P.seed = opt.seed;
+  P.max_failures = std::max(1, opt.max_failures);
+  const double sp = opt.metric.sigma_p;
+  P.W = domain.width() / sp, P.H = domain.height() / sp;
+
+  // The dart density: importance_eff · √det(JᵀJ) per pixel (flat regions at full importance: 1).
+  DartThrowingResult result;
+  result.lifted_area = domain.lifted_area(opt.metric);
+  Raster density, runit, rpix;  // runit: r(s)/r0 per pixel
+  const double floor_importance = 1.0 / (opt.max_radius_ratio * opt.max_radius_ratio);
+  if (opt.importance) {
+    const Raster& I = *opt.importance;
+    if (!domain.has_raster() || I.width != domain.raster_width() ||
+        I.height != domain.raster_height() || I.channels != 1)
+      throw InputError("the importance field must be one channel on the domain's pixel grid");
+    float imax = 0;
+    for (float v : I.data) {
+      if (!std::isfinite(v)) throw InputError("the importance field contains NaN or infinity");
+      imax = std::max(imax, v);
+    }
+    if (!(imax > 0)) throw InputError("the importance field is zero everywhere: nothing to sample");
+    P.adaptive = true;
+    density = P.nv_lift > 0 ? domain.area_element_raster(opt.metric)
+                            : Raster(I.width, I.height, 1, 1.f);
+    runit = Raster(I.width, I.height, 1);
+    for (std::size_t i = 0; i < I.pixels(); ++i) {
+      const double ieff = std::max(double(I.data[i]) / imax, floor_importance);
+      density.data[i] = I.data[i] > 0 ? float(density.data[i] * ieff) : 0.f;
+      runit.data[i] = float(1.0 / std::sqrt(ieff));
+    }
+  } else if (P.nv_lift > 0) {
+    density = domain.area_element_raster(opt.metric);
+  }
+  if (!density.empty()) {
+    P.density = density.data.data();
+    P.pw = density.width, P.ph = density.height;
+    P.to_pixel = sp / domain.pixel_size();
+    double s = 0;
+    for (float v : density.data) s += v;
+    result.weighted_area = s * domain.pixel_size() * domain.pixel_size() / (sp * sp);
+  } else {
+    result.weighted_area = P.W * P.H;
+  }
+
+  const std::size_t N = opt.target_count;
+  double r0 = opt.radius > 0
+                  ? opt.radius
+                  : opt.rho_target * hexagonal_spacing(result.weighted_area, double(N));
+  const bool parallel = tbb::this_task_arena::max_concurrency() > 1;
+  result.threads = tbb::this_task_arena::max_concurrency();
+  for (;;) {
+    P.r0 = r0;
+    P.r_max = P.adaptive ? r0 * opt.max_radius_ratio : r0;
+    if (P.adaptive) {
+      rpix = runit;
+      for (float& r : rpix.data) r = float(r * r0);
+    }
+    const double c0 = r0 / std::sqrt(2.0);
+    if (P.torus) {
+      auto tiles = [&](double extent) {
+        int n = std::max(2, int(std::floor(extent / P.r_max)));
+        return n - (n & 1);
+      };
+      P.ntx = tiles(P.W), P.nty = tiles(P.H);
+      P.t = std::max(int(std::ceil(P.W / P.ntx / c0)), int(std::ceil(P.H / P.nty / c0)));
+      P.nx = P.ntx * P.t, P.ny = P.nty * P.t;
+      P.cx = P.W / P.nx, P.cy = P.H / P.ny;
+    } else {
+      P.t = std::max(1, int(std::ceil(P.r_max / c0)));
+      P.cx = P.cy = c0;
+      P.ntx = int(std::ceil(P.W / (P.t * c0))), P.nty = int(std::ceil(P.H / (P.t * c0)));
+      P.nx = P.ntx * P.t, P.ny = P.nty * P.t;
+    }
+    if (double(P.nx) * P.ny > 4e9)
+      throw InputError(fmt::format("radius {} is too small for this domain", r0));
+    plan_cells(P);
+    if (P.adaptive) {
+      P.r_pixel = rpix.data.data();
+      plan_rnear(P);
+    }
+    bool reached = false;
+    switch (2 + P.nv_lift) {
+      case 2: reached = run_fixed<2>(P, N, parallel, opt.progress, result); break;
+      case 3: reached = run_fixed<3>(P, N, parallel, opt.progress, result); break;
+      case 4: reached = run_fixed<4>(P, N, parallel, opt.progress, result); break;
+      case 5: reached = run_fixed<5>(P, N, parallel, opt.progress, result); break;
+      case 6: reached = run_fixed<6>(P, N, parallel, opt.progress, result); break;
+      default: throw InputError("at most 4 feature channels are supported");
+    }
+    if (reached || opt.radius > 0 || result.restarts >= opt.max_restarts) {
+      result.saturated = !reached;
+      break;
+    }
+    ++result.restarts;
+    const double shrink = 0.97;
+    r0 *= shrink;
+  }
+  result.radius = r0;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace bbn

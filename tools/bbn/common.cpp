@@ -1,0 +1,145 @@
+#include "common.hpp"
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "bbn/core/error.hpp"
+#include "bbn/io/file.hpp"
+#include "bbn/io/image.hpp"
+
+namespace bbn::cli {
+
+void DomainArgs::add_to(CLI::App& app, bool domain_required) {
+  auto* o = app.add_option("--domain", domain,
+                           "square (the unit square), torus (the unit square, periodic) or "
+                           "image:PATH (an image, unit area with its aspect kept)");
+  if (domain_required) o->required();
+  app.add_option("--feature", feature,
+                 "feature field: step|ramp|circle on square/torus, grey|rgb on an image "
+                 "(default: none, or grey for an image)");
+  app.add_option("--resolution", resolution,
+                 "raster resolution of an analytic feature field (pixels per side)")
+      ->check(CLI::Range(8, 16384));
+}
+
+LoadedDomain load_domain(const DomainArgs& a) {
+  LoadedDomain d;
+  if (a.domain == "square" || a.domain == "torus") {
+    d.kind = a.domain;
+    const bool torus = a.domain == "torus";
+    if (a.feature.empty() || a.feature == "none") {
+      d.feature = "none";
+      d.domain = PlanarDomain::unit_square(torus);
+    } else if (a.feature == "grey" || a.feature == "gray" || a.feature == "rgb") {
+      throw InputError(fmt::format("--feature {} needs an image domain (--domain image:PATH)", a.feature));
+    } else {
+      d.feature = a.feature;
+      d.domain = PlanarDomain::analytic(parse_analytic_feature(a.feature), torus, a.resolution);
+    }
+  } else if (a.domain.rfind("image:", 0) == 0) {
+    d.kind = "image";
+    d.path = a.domain.substr(6);
+    if (d.path.empty()) throw InputError("--domain image:PATH needs a path after 'image:'");
+    d.feature = a.feature.empty() ? "grey" : a.feature;
+    if (d.feature == "gray") d.feature = "grey";
+    if (d.feature != "grey" && d.feature != "rgb")
+      throw InputError(fmt::format("--feature {} does not apply to an image: use grey or rgb", d.feature));
+    const Raster img = io::load_image(
+        d.path, d.feature == "rgb" ? io::ImageChannels::Rgb : io::ImageChannels::Grey);
+    d.domain = PlanarDomain::from_raster(img, false);
+  } else {
+    throw InputError(
+        fmt::format("unknown domain '{}': use square, torus or image:PATH", a.domain));
+  }
+  return d;
+}
+
+double parse_sigma_v(const std::string& s) {
+  if (s == "inf" || s == "infinity" || s == "Inf") return std::numeric_limits<double>::infinity();
+  double v = 0;
+  std::size_t used = 0;
+  try {
+    v = std::stod(s, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (used != s.size() || !(v > 0) || !std::isfinite(v))
+    throw InputError(fmt::format("--sigma-v must be a positive number or 'inf', got '{}'", s));
+  return v;
+}
+
+std::string sigma_to_string(double s) { return std::isinf(s) ? "inf" : fmt::format("{}", s); }
+nlohmann::json sigma_json(double s) {
+  return std::isinf(s) ? nlohmann::json("inf") : nlohmann::json(s);
+}
+
+std::unique_ptr<tbb::global_control> limit_threads(int threads) {
+  if (threads < 0) throw InputError(fmt::format("--threads must be >= 0, got {}", threads));
+  if (threads == 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               std::size_t(threads));
+}
+
+int thread_count() { return tbb::this_task_arena::max_concurrency(); }
+
+namespace {
+bool g_bar_active = false;
+}
+
+ProgressCallback progress_bar(const std::string& label) {
+  if (!::isatty(STDERR_FILENO)) return {};
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  return [label, last](double f) {
+    const auto now = std::chrono::steady_clock::now();
+    if (f < 1.0 && now - *last < std::chrono::milliseconds(100)) return;
+    *last = now;
+    constexpr int width = 40;
+    const int full = int(std::clamp(f, 0.0, 1.0) * width);
+    std::fprintf(stderr, "\r%s [%s%s] %3d%%", label.c_str(), std::string(full, '#').c_str(),
+                 std::string(width - full, ' ').c_str(), int(f * 100));
+    std::fflush(stderr);
+    g_bar_active = true;
+  };
+}
+
+void end_progress() {
+  if (g_bar_active) std::fprintf(stderr, "\r\033[K");
+  g_bar_active = false;
+}
+
+double peak_memory_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
+void write_report(const std::string& path, const nlohmann::json& j) {
+  io::write_atomically(path, j.dump(2) + "\n");
+}
+
+void add_spacing(nlohmann::json& report, const SampleSet& s, const LoadedDomain& d,
+                 const BilateralMetric& metric) {
+  if (s.size() < 2) return;
+  const SpacingReport spatial =
+      spacing(s, BilateralMetric::spatial(), d.domain.area(), d.periodicity());
+  report["rho_spatial"] = spatial.rho;
+  report["rho_mean_nn_spatial"] = spatial.rho_mean_nn;
+  if (metric.spatial_only() || s.feature_dim == 0) {
+    report["rho"] = spatial.rho;
+    report["rho_mean_nn"] = spatial.rho_mean_nn;
+  } else {
+    const SpacingReport b = spacing(s, metric, d.domain.lifted_area(metric), d.periodicity());
+    report["rho"] = b.rho;
+    report["rho_mean_nn"] = b.rho_mean_nn;
+  }
+}
+
+}  // namespace bbn::cli

@@ -1,0 +1,122 @@
+// bbn sample: bilateral dart throwing on a domain, written as points.csv.
+#include <fmt/format.h>
+
+#include "bbn/core/error.hpp"
+#include "bbn/io/image.hpp"
+#include "bbn/io/points_csv.hpp"
+#include "bbn/synthesis/dart_throwing.hpp"
+#include "common.hpp"
+
+namespace bbn::cli {
+
+namespace {
+struct SampleArgs {
+  DomainArgs domain;
+  long long n = 0;
+  std::string sigma_v = "9";
+  std::uint64_t seed = 1;
+  std::string output, report, conflict = "mean", importance;
+  double radius = 0, rho_target = 0.75, max_ratio = 8;
+  int threads = 0;
+};
+
+void run(const SampleArgs& a) {
+  if (a.n <= 0) throw InputError(fmt::format("-n must be a positive sample count, got {}", a.n));
+  const auto limit = limit_threads(a.threads);
+  const LoadedDomain d = load_domain(a.domain);
+  DartThrowingOptions o;
+  o.target_count = std::size_t(a.n);
+  o.metric = BilateralMetric{1.0, parse_sigma_v(a.sigma_v)};
+  o.seed = a.seed;
+  o.radius = a.radius;
+  o.rho_target = a.rho_target;
+  o.conflict = parse_conflict_rule(a.conflict.c_str());
+  o.max_radius_ratio = a.max_ratio;
+  Raster importance;
+  if (!a.importance.empty()) {
+    if (!d.domain.has_raster())
+      throw InputError("--importance needs a domain with a pixel grid (an image or a feature field)");
+    if (a.importance == "darkness" || a.importance == "brightness") {
+      if (d.kind != "image") throw InputError("--importance darkness|brightness needs an image domain");
+      importance = io::load_image(d.path, io::ImageChannels::Grey);
+      for (float& v : importance.data) v = a.importance == "darkness" ? 1.f - v : v;
+    } else {
+      importance = io::load_image(a.importance, io::ImageChannels::Grey);
+      if (importance.width != d.domain.raster_width() || importance.height != d.domain.raster_height())
+        throw InputError(fmt::format("importance image '{}' is {}×{}, the domain's grid {}×{}",
+                                     a.importance, importance.width, importance.height,
+                                     d.domain.raster_width(), d.domain.raster_height()));
+    }
+    o.importance = &importance;
+  }
+  o.progress = progress_bar("sampling");
+  const DartThrowingResult r = throw_darts(d.domain, o);
+  end_progress();
+  if (r.saturated)
+    std::fprintf(stderr, "bbn: warning: the domain saturated at radius %g: %zu of %lld samples placed\n",
+                 r.radius, r.samples.size(), a.n);
+  if (r.restarts > 0)
+    std::fprintf(stderr, "bbn: note: the domain saturated; radius reduced %d time(s) to %g\n",
+                 r.restarts, r.radius);
+  io::write_points(a.output, r.samples);
+  if (!a.report.empty()) {
+    nlohmann::json j;
+    j["command"] = "sample";
+    j["domain"] = d.kind;
+    if (!d.path.empty()) j["image"] = d.path;
+    j["feature"] = d.feature;
+    j["n"] = r.samples.size();
+    j["n_requested"] = a.n;
+    j["seconds"] = r.seconds;
+    j["samples_per_second"] = r.seconds > 0 ? double(r.samples.size()) / r.seconds : 0.0;
+    j["sigma_p"] = o.metric.sigma_p;
+    j["sigma_v"] = sigma_json(o.metric.sigma_v);
+    j["seed"] = a.seed;
+    j["threads"] = r.threads;
+    j["radius"] = r.radius;
+    j["conflict"] = to_string(o.conflict);
+    j["adaptive"] = o.importance != nullptr;
+    j["lifted_area"] = r.lifted_area;
+    j["weighted_area"] = r.weighted_area;
+    j["attempts"] = r.attempts;
+    j["rounds"] = r.rounds;
+    j["restarts"] = r.restarts;
+    j["saturated"] = r.saturated;
+    j["peak_memory_mib"] = peak_memory_mib();
+    add_spacing(j, r.samples, d, o.metric);
+    j["conflicts"] = count_conflicts(r.samples, o.metric, r.radius, o.conflict, d.periodicity());
+    write_report(a.report, j);
+  }
+}
+}  // namespace
+
+void register_sample(CLI::App& app) {
+  auto a = std::make_shared<SampleArgs>();
+  auto* c = app.add_subcommand("sample", "Bilateral dart throwing: exactly N samples on a domain");
+  c->footer(
+      "Examples:\n"
+      "  bbn sample --domain torus -n 100000 --sigma-v inf -o torus.csv\n"
+      "  bbn sample --domain square --feature step -n 20000 --sigma-v 9 -o step.csv --report r.json\n"
+      "  bbn sample --domain image:data/camera.png -n 50000 -o camera.csv\n"
+      "Output: points.csv with columns x,y,v0[,v1,v2][,radius] in normalised coordinates\n"
+      "(unit area, origin top-left, y down).");
+  a->domain.add_to(*c, true);
+  c->add_option("-n,--count", a->n, "number of samples N")->required();
+  c->add_option("--sigma-v", a->sigma_v, "feature weight σv (a positive number, or inf)")->capture_default_str();
+  c->add_option("--seed", a->seed, "random seed (same seed and input: same output)")->capture_default_str();
+  c->add_option("-o,--output", a->output, "points.csv to write")->required();
+  c->add_option("--report", a->report, "JSON report to write");
+  c->add_option("--radius", a->radius, "conflict radius r in lifted units (default: from N)");
+  c->add_option("--rho-target", a->rho_target, "ρ the radius derived from N aims at")->capture_default_str()
+      ->check(CLI::Range(0.05, 0.95));
+  c->add_option("--importance", a->importance,
+                "adaptive radius r(s) from darkness|brightness of the image, or a grey image on "
+                "the domain's pixel grid");
+  c->add_option("--conflict", a->conflict, "adaptive conflict rule: mean|min|max")->capture_default_str();
+  c->add_option("--max-radius-ratio", a->max_ratio, "adaptive: largest r(s) / smallest")->capture_default_str()
+      ->check(CLI::Range(1.0, 64.0));
+  c->add_option("--threads", a->threads, "threads (0 = all cores)")->capture_default_str();
+  c->callback([a] { run(*a); });
+}
+
+}  // namespace bbn::cli
