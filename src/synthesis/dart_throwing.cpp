@@ -18,6 +18,7 @@
 #include "bbn/synthesis/dart_throwing.hpp"
 
 #include <fmt/format.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
@@ -29,7 +30,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
+#include <tuple>
 
 #include "bbn/core/error.hpp"
 #include "bbn/core/rng.hpp"
@@ -55,7 +58,27 @@ const char* to_string(ConflictRule rule) {
 
 namespace {
 
-constexpr float kDeadMass = -1.f;
+// std::vector without value-initialisation: big sample buffers are touched only as they fill.
+template <class T>
+struct NoInit : std::allocator<T> {
+  using value_type = T;
+  template <class U>
+  struct rebind {
+    using other = NoInit<U>;
+  };
+  NoInit() = default;
+  template <class U>
+  NoInit(const NoInit<U>&) {}
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    if constexpr (sizeof...(A) == 0)
+      ::new (static_cast<void*>(p)) U;
+    else
+      ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+};
+template <class T>
+using Buffer = std::vector<T, NoInit<T>>;
 
 // Everything about a run that does not change while darts are thrown.
 struct Plan {
@@ -74,7 +97,6 @@ struct Plan {
   const float* r_pixel = nullptr;  // per pixel: r(s) (adaptive only)
   int pw = 0, ph = 0;
   std::vector<float> mass, maxd, rnear;  // per cell: darts per round, max density, max r nearby
-  std::array<std::size_t, 4> colour_bound{};  // upper bound of darts per round, per colour
   std::uint64_t seed = 1;
   int max_failures = 48;
 
@@ -89,7 +111,7 @@ struct Plan {
 void plan_cells(Plan& P) {
   const std::size_t cells = std::size_t(P.nx) * P.ny;
   P.mass.assign(cells, 0.f);
-  P.maxd.assign(cells, 0.f);
+  if (P.density) P.maxd.assign(cells, 0.f);
   tbb::parallel_for(0, P.ny, [&](int iy) {
     for (int ix = 0; ix < P.nx; ++ix) {
       const double x0 = ix * P.cx, y0 = iy * P.cy;
@@ -116,15 +138,9 @@ void plan_cells(Plan& P) {
       }
       const std::size_t c = std::size_t(iy) * P.nx + ix;
       P.mass[c] = float(m / (P.cx * P.cy));
-      P.maxd[c] = float(mx);
+      if (P.density) P.maxd[c] = float(mx);
     }
   });
-  P.colour_bound = {};
-  for (int iy = 0; iy < P.ny; ++iy)
-    for (int ix = 0; ix < P.nx; ++ix) {
-      const float m = P.mass[std::size_t(iy) * P.nx + ix];
-      if (m > 0) P.colour_bound[((ix / P.t) & 1) | (((iy / P.t) & 1) << 1)] += std::size_t(m) + 1;
-    }
 }
 
 // Adaptive radius: the largest r(s) any sample within r_max of a cell can have (a max filter over
@@ -171,12 +187,17 @@ void plan_rnear(Plan& P) {
 // One run at a fixed radius. D is the lifted dimension (2 + feature channels in the metric).
 template <int D>
 class Run {
+  struct Dart {
+    double q[D];
+    double w;
+    float r;
+  };
+
  public:
   Run(const Plan& P, std::size_t target, bool parallel) : P_(P), target_(target), par_(parallel) {
     const std::size_t cells = std::size_t(P.nx) * P.ny;
-    head_.assign(cells, -1);
+    if (!(D == 2 && !P.adaptive)) head_.assign(cells, -1);
     fails_.assign(cells, 0);
-    mass_ = P.mass;  // a dead cell's mass becomes kDeadMass
     // Live quarter-cells (4×4 per cell): darts go only where a sample could still be placed. A
     // sub-cell outside the domain starts dead.
     mask_.assign(cells, 0xFFFF);
@@ -188,8 +209,9 @@ class Run {
         for (int b = 0; b < 16; ++b)
           if ((ix + (b & 3) / 4.0) * P.cx < P.W && (iy + (b >> 2) / 4.0) * P.cy < P.H) m |= 1u << b;
         mask_[c] = m;
-        if (!m) mass_[c] = 0;
       }
+    for (std::size_t c = 0; c < cells; ++c)
+      if (!(P.mass[c] > 0)) mask_[c] = 0;  // a cell is live while it has a live sub-cell
     // Tile-major order of the live cells: tile k owns order_[k·t², (k+1)·t²), live_[k] of them.
     const int t = P.t;
     order_.resize(std::size_t(P.ntx) * P.nty * t * t);
@@ -204,7 +226,10 @@ class Run {
             const int ix = tx * t + lx, iy = ty * t + ly;
             if (ix >= P.nx || iy >= P.ny) continue;
             const std::size_t c = std::size_t(iy) * P.nx + ix;
-            if (mass_[c] > 0) o[n++] = std::uint32_t(c);
+            if (mask_[c]) {
+              o[n++] = std::uint32_t(c);
+              bound_[colour_of(k)] += dart_bound(c);
+            }
           }
         live_[k] = n;
         live_total_ += n;
@@ -217,6 +242,70 @@ class Run {
       const double a = 1.0 / std::sqrt(double(D - 2));
       axis_.fill(a);
     }
+    if (D == 2 && !P.adaptive) setup_fast();
+  }
+
+  // σv = ∞ with one radius: a cell holds at most one sample, so the sample's position lives in the
+  // cell itself and a dart tests only the columns its sub-cell can reach (about 14 of the 5×5).
+  void setup_fast() {
+    fast_ = true;
+    cellq_.assign(std::size_t(P_.nx) * P_.ny * 2, std::numeric_limits<float>::quiet_NaN());
+    reach_ = int(std::ceil(P_.r0 / std::min(P_.cx, P_.cy)));
+    const double r2 = P_.r0 * P_.r0;
+    std::vector<std::tuple<double, int, int>> order;
+    for (int sub = 0; sub < 16; ++sub) {
+      const double sx0 = (sub & 3) * 0.25 * P_.cx, sx1 = sx0 + 0.25 * P_.cx;
+      const double sy0 = (sub >> 2) * 0.25 * P_.cy, sy1 = sy0 + 0.25 * P_.cy;
+      for (int dy = -reach_; dy <= reach_; ++dy)
+        for (int dx = -reach_; dx <= reach_; ++dx) {
+          const double bx0 = dx * P_.cx, bx1 = bx0 + P_.cx, by0 = dy * P_.cy, by1 = by0 + P_.cy;
+          const double gx = std::max({0.0, bx0 - sx1, sx0 - bx1});
+          const double gy = std::max({0.0, by0 - sy1, sy0 - by1});
+          if (gx * gx + gy * gy < r2) order.push_back({gx * gx + gy * gy, dx, dy});
+        }
+      // Nearest columns first: most darts fail, and they fail sooner.
+      std::stable_sort(order.begin(), order.end(),
+                       [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
+      for (const auto& [g, dx, dy] : order) {
+        offsets_[sub].push_back({dx, dy});
+        linear_[sub].push_back({std::ptrdiff_t(dy) * P_.nx + dx, dx * P_.cx, dy * P_.cy});
+      }
+      order.clear();
+    }
+  }
+
+  // Samples are stored as float offsets from their cell's corner (exact to ~1e-7 of a cell), and
+  // the dart positions are rounded the same way, so the test sees exactly the output positions.
+  bool accept_uniform(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
+                      double hit_pos[2], double shift[2]) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double r2 = P_.r0 * P_.r0;
+    const double rx = dart.q[0] - ix * P_.cx, ry = dart.q[1] - iy * P_.cy;
+    const float* cq = cellq_.data();
+    if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
+      for (const Offset& o : linear_[sub]) {
+        const float* e = cq + 2 * (std::ptrdiff_t(c) + o.cell);
+        const double ddx = (o.x + e[0]) - rx, ddy = (o.y + e[1]) - ry;
+        if (ddx * ddx + ddy * ddy < r2) {  // NaN (empty cell) compares false
+          hit_pos[0] = dart.q[0] + ddx, hit_pos[1] = dart.q[1] + ddy;
+          hit = 0, shift[0] = shift[1] = 0;
+          return false;
+        }
+      }
+      return true;
+    }
+    for (const auto& [dx, dy] : offsets_[sub]) {
+      int jx = ix + dx, jy = iy + dy;
+      if (!P_.torus && (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny)) continue;
+      const float* e = cq + 2 * (std::size_t(Raster::wrap(jy, P_.ny)) * P_.nx + Raster::wrap(jx, P_.nx));
+      const double ddx = (dx * P_.cx + e[0]) - rx, ddy = (dy * P_.cy + e[1]) - ry;
+      if (ddx * ddx + ddy * ddy < r2) {
+        hit_pos[0] = dart.q[0] + ddx, hit_pos[1] = dart.q[1] + ddy;
+        hit = 0, shift[0] = shift[1] = 0;
+        return false;
+      }
+    }
+    return true;
   }
 
   // Returns false if the domain saturated (no live cell left) before `target` samples.
@@ -242,26 +331,30 @@ class Run {
     return true;
   }
 
+  int colour_of(std::uint32_t tile) const {
+    const int tx = int(tile % std::uint32_t(P_.ntx)), ty = int(tile / std::uint32_t(P_.ntx));
+    return (tx & 1) | ((ty & 1) << 1);
+  }
+  std::int64_t dart_bound(std::uint32_t c) const { return std::int64_t(P_.mass[c]) + 1; }
+  static int popcount16(std::uint32_t x) {  // portable: no -mpopcnt needed
+    x = x - ((x >> 1) & 0x5555u);
+    x = (x & 0x3333u) + ((x >> 2) & 0x3333u);
+    x = (x + (x >> 4)) & 0x0F0Fu;
+    return int((x + (x >> 8)) & 0x1Fu);
+  }
+
   std::size_t attempts() const { return attempts_; }
   std::size_t count() const { return count_; }
-  const std::vector<double>& lifted() const { return q_; }
-  const std::vector<float>& radii() const { return r_; }
+  const Buffer<double>& lifted() const { return q_; }
+  const Buffer<float>& radii() const { return r_; }
 
  private:
-  struct Dart {
-    double q[D];
-    double w;
-    float r;
-  };
-
   void reserve_for(int colour) {
-    const std::size_t need = count_ + P_.colour_bound[colour];
+    const std::size_t need = count_ + std::size_t(bound_[colour].load());
     if (q_.size() < need * D) {
-      // Once, usually: room for N plus one colour's worth of darts.
-      const std::size_t cap = std::max(need, target_ + target_ / 8 + P_.colour_bound[colour]);
+      const std::size_t cap = std::max(need, count_ + count_ / 2 + 4096);
       q_.resize(cap * D);
-      w_.resize(cap);
-      next_.resize(cap);
+      if (!fast_) w_.resize(cap), next_.resize(cap);
       if (P_.adaptive) r_.resize(cap);
       if (par_) key_.resize(cap);
     }
@@ -301,39 +394,56 @@ class Run {
     std::uint32_t seq = 0;
     for (int i = 0; i < n; ++i) {
       const std::uint32_t c = o[i];
-      const float m = mass_[c];
+      const float m = P_.mass[c];
       // Darts ∝ the live part of the cell: the same process as throwing over the whole cell and
       // rejecting in its covered part, without the wasted darts.
-      const float live = m * float(std::popcount(mask_[c])) * (1.f / 16.f);
+      const float live = m * float(popcount16(mask_[c])) * (1.f / 16.f);
       int darts = int(live);
       if (rng.uniform() < live - float(darts)) ++darts;
-      for (int d = 0; d < darts && mass_[c] > 0; ++d) {
+      for (int d = 0; d < darts && mask_[c]; ++d) {
         ++thrown;
         Dart dart;
         int sub = 0;
         if (!draw(c, rng, dart, sub)) continue;
         std::int32_t hit = -1;
         double hit_shift[2] = {0, 0};
-        if (accept(c, dart, hit, hit_shift)) {
+        double hit_pos[2];              // the σv = ∞ fast path's hit (cell-resident samples)
+        const double* hit_q = nullptr;
+        bool ok;
+        if constexpr (D == 2) {
+          ok = fast_ ? accept_uniform(c, sub, dart, hit, hit_pos, hit_shift)
+                     : accept(c, dart, hit, hit_shift);
+          if (fast_) hit_q = hit_pos;
+        } else {
+          ok = accept(c, dart, hit, hit_shift);
+        }
+        if (ok) {
           insert(c, dart, round, order_in_round, k, seq++);
           fails_[c] = 0;
-          if constexpr (D == 2) mass_[c] = kDeadMass;  // σv = ∞: a sample covers its cell
+          if constexpr (D == 2) mask_[c] = 0;  // σv = ∞: a sample covers its cell
         } else {
           const int limit = std::min(60000, P_.max_failures * std::max(1, int(m)));
           if (++fails_[c] >= limit) {
-            mass_[c] = kDeadMass;
+            mask_[c] = 0;
           } else if (hit >= 0) {
-            mask_[c] &= std::uint16_t(~covered_mask(c, sub, hit, hit_shift));
-            if (!mask_[c]) mass_[c] = kDeadMass;
+            const double* qe = hit_q ? hit_q : &q_[std::size_t(hit) * D];
+            const float re = P_.adaptive ? r_[hit] : float(P_.r0);
+            mask_[c] &= std::uint16_t(~covered_mask(c, sub, qe, re, hit_shift));
           }
         }
       }
     }
     // Compact: dead cells leave the tile's live list.
     int kept = 0;
-    for (int i = 0; i < n; ++i)
-      if (mass_[o[i]] > 0) o[kept++] = o[i];
+    std::int64_t freed = 0;
+    for (int i = 0; i < n; ++i) {
+      if (mask_[o[i]])
+        o[kept++] = o[i];
+      else
+        freed += dart_bound(o[i]);
+    }
     if (kept != n) {
+      bound_[colour_of(k)] -= freed;
       live_[k] = kept;
       live_total_delta(n - kept);
     }
@@ -350,17 +460,21 @@ class Run {
   // A dart in one of the cell's live sub-cells, ∝ the density there (rejection sampling).
   bool draw(std::uint32_t c, SplitMix& rng, Dart& dart, int& sub) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const float maxd = P_.maxd[c];
+    const float maxd = P_.density ? P_.maxd[c] : 1.f;
     const std::uint16_t mask = mask_[c];
-    const int live = std::popcount(mask);
+    const int live = popcount16(mask);
     for (int tries = 0; tries < 64; ++tries) {
       // The j-th live sub-cell, j uniform.
       int j = int(rng.below(std::uint64_t(live)));
       std::uint32_t mm = mask;
       while (j--) mm &= mm - 1;
       sub = std::countr_zero(mm);
-      const double X = (ix + ((sub & 3) + rng.uniform()) * 0.25) * P_.cx;
-      const double Y = (iy + ((sub >> 2) + rng.uniform()) * 0.25) * P_.cy;
+      double X = (ix + ((sub & 3) + rng.uniform()) * 0.25) * P_.cx;
+      double Y = (iy + ((sub >> 2) + rng.uniform()) * 0.25) * P_.cy;
+      if (fast_) {  // the position a cell stores (see accept_uniform)
+        X = ix * P_.cx + double(float(X - ix * P_.cx));
+        Y = iy * P_.cy + double(float(Y - iy * P_.cy));
+      }
       if (X >= P_.W || Y >= P_.H) continue;
       std::size_t pix = 0;
       if (P_.density || P_.adaptive) pix = P_.pixel_index(X, Y);
@@ -443,10 +557,10 @@ class Run {
   // maximality depends on this test, never the no-conflict guarantee. σv = ∞: all 25 corners of the
   // 4×4 sub-grid are tested; with features (each corner costs a feature lookup) the whole cell,
   // then the dart's own sub-cell.
-  std::uint16_t covered_mask(std::uint32_t c, int sub, std::int32_t e, const double shift[2]) const {
+  std::uint16_t covered_mask(std::uint32_t c, int sub, const double* qe, float re,
+                             const double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double* qe = &q_[std::size_t(e) * D];
-    double t = P_.adaptive ? conflict_threshold(P_.rule, r_[e], P_.r0) : P_.r0;
+    double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.r0) : P_.r0;
     if constexpr (D > 2) t *= 0.97;
     const double t2 = t * t;
     const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];
@@ -466,18 +580,17 @@ class Run {
       return d2 < t2;
     };
     if constexpr (D == 2) {
-      std::uint32_t in = 0;  // bit gy*5+gx
-      for (int gy = 0; gy <= 4; ++gy)
-        for (int gx = 0; gx <= 4; ++gx)
-          if (inside(gx, gy)) in |= 1u << (gy * 5 + gx);
-      if (!in) return 0;
-      std::uint16_t m = 0;
-      for (int b = 0; b < 16; ++b) {
-        const int gx = b & 3, gy = b >> 2, k = gy * 5 + gx;
-        const std::uint32_t need = (1u << k) | (1u << (k + 1)) | (1u << (k + 5)) | (1u << (k + 6));
-        if ((in & need) == need) m |= std::uint16_t(1u << b);
+      double ddx[5], ddy[5];
+      for (int g = 0; g <= 4; ++g) {
+        const double X = (ix + 0.25 * g) * P_.cx, Y = (iy + 0.25 * g) * P_.cy;
+        ddx[g] = (ex - X) * (ex - X), ddy[g] = (ey - Y) * (ey - Y);
       }
-      return m;
+      std::uint32_t in = 0;  // bit gy*5+gx: corner (gx, gy) inside
+      for (int gy = 0; gy <= 4; ++gy)
+        for (int gx = 0; gx <= 4; ++gx) in |= std::uint32_t(ddx[gx] + ddy[gy] < t2) << (gy * 5 + gx);
+      // Sub-cell (gx, gy) is covered when corners k, k+1, k+5, k+6 (k = 5gy+gx) all are.
+      const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
+      return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) | ((b >> 3) & 0xF000u));
     } else {
       if (inside(0, 0) && inside(4, 0) && inside(0, 4) && inside(4, 4)) return 0xFFFF;
       const int gx = sub & 3, gy = sub >> 2;
@@ -491,12 +604,17 @@ class Run {
               std::uint32_t seq) {
     const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
     std::memcpy(&q_[idx * D], dart.q, sizeof(double) * D);
-    w_[idx] = dart.w;
+    if (!fast_) w_[idx] = dart.w;
     if (P_.adaptive) r_[idx] = dart.r;
     if (par_) {
       // (round, colour, tile, seq): the order a serial run commits in.
       key_[idx] = (std::uint64_t(round) << 52) | (std::uint64_t(order_in_round) << 50) |
                   (std::uint64_t(tile) << 22) | std::uint64_t(seq & 0x3fffff);
+    }
+    if (fast_) {
+      const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+      cellq_[2 * c] = float(dart.q[0] - ix * P_.cx), cellq_[2 * c + 1] = float(dart.q[1] - iy * P_.cy);
+      return;
     }
     std::int32_t* link = &head_[c];
     while (*link >= 0 && w_[*link] <= dart.w) link = &next_[*link];
@@ -524,8 +642,8 @@ class Run {
       idx.resize(round_start);
       idx.insert(idx.end(), last.begin(), last.end());
     }
-    std::vector<double> q(idx.size() * D);
-    std::vector<float> r(P_.adaptive ? idx.size() : 0);
+    Buffer<double> q(idx.size() * D);
+    Buffer<float> r(P_.adaptive ? idx.size() : 0);
     for (std::size_t i = 0; i < idx.size(); ++i) {
       std::memcpy(&q[i * D], &q_[idx[i] * D], sizeof(double) * D);
       if (P_.adaptive) r[i] = r_[idx[i]];
@@ -537,14 +655,25 @@ class Run {
   const Plan& P_;
   std::size_t target_;
   bool par_;
-  std::vector<std::int32_t> head_, next_;
-  std::vector<double> q_, w_;
-  std::vector<float> r_, mass_;
-  std::vector<std::uint64_t> key_;
+  std::vector<std::int32_t> head_;
+  Buffer<std::int32_t> next_;
+  Buffer<double> q_, w_;
+  Buffer<float> r_;
+  std::array<std::atomic<std::int64_t>, 4> bound_{};  // darts a colour can still throw per round
+  Buffer<std::uint64_t> key_;
   std::vector<std::uint16_t> fails_, mask_;
   std::vector<std::uint32_t> order_, live_;
   std::array<std::vector<std::uint32_t>, 4> colour_tiles_;
   std::array<double, 4> axis_{};
+  bool fast_ = false;
+  int reach_ = 2;
+  struct Offset {
+    std::ptrdiff_t cell;
+    double x, y;  // the column's corner relative to the dart's cell
+  };
+  std::vector<float> cellq_;
+  std::array<std::vector<std::array<int, 2>>, 16> offsets_;
+  std::array<std::vector<Offset>, 16> linear_;
   std::size_t count_ = 0, attempts_ = 0;
   std::atomic<std::size_t> atomic_count_{0};
   std::atomic<std::int64_t> live_atomic_removed_{0};
@@ -642,8 +771,10 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
   double r0 = opt.radius > 0
                   ? opt.radius
                   : opt.rho_target * hexagonal_spacing(result.weighted_area, double(N));
-  const bool parallel = tbb::this_task_arena::max_concurrency() > 1;
-  result.threads = tbb::this_task_arena::max_concurrency();
+  result.threads = int(std::min<std::size_t>(
+      std::size_t(tbb::this_task_arena::max_concurrency()),
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+  const bool parallel = result.threads > 1;
   for (;;) {
     P.r0 = r0;
     P.r_max = P.adaptive ? r0 * opt.max_radius_ratio : r0;
@@ -653,12 +784,17 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     }
     const double c0 = r0 / std::sqrt(2.0);
     if (P.torus) {
-      auto tiles = [&](double extent) {
-        int n = std::max(2, int(std::floor(extent / P.r_max)));
-        return n - (n & 1);
-      };
-      P.ntx = tiles(P.W), P.nty = tiles(P.H);
-      P.t = std::max(int(std::ceil(P.W / P.ntx / c0)), int(std::ceil(P.H / P.nty / c0)));
+      // Cells as close to c0 as the period allows; an even number of tiles per axis (parity
+      // colours must alternate across the seam), each tile at least r_max wide.
+      for (P.t = std::max(1, int(std::ceil(P.r_max / c0)));; ++P.t) {
+        auto tiles = [&](double extent) {
+          int n = std::max(2, int(std::ceil(extent / (P.t * c0))));
+          return n + (n & 1);
+        };
+        P.ntx = tiles(P.W), P.nty = tiles(P.H);
+        const bool wide = (P.W / P.ntx >= P.r_max || P.ntx == 2) && (P.H / P.nty >= P.r_max || P.nty == 2);
+        if (wide) break;
+      }
       P.nx = P.ntx * P.t, P.ny = P.nty * P.t;
       P.cx = P.W / P.nx, P.cy = P.H / P.ny;
     } else {

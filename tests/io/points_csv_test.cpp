@@ -1,0 +1,81 @@
+#include "bbn/io/points_csv.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "bbn/core/error.hpp"
+#include "bbn/io/image.hpp"
+#include "support/helpers.hpp"
+
+namespace bbn {
+
+TEST(PointsCsv, RoundTripIsExact) {
+  SampleSet s(2, 3);
+  s.push_back(std::vector<double>{0.1, 1.0 / 3}, std::vector<double>{0.2, 0.25, 1e-17});
+  s.push_back(std::vector<double>{0.7071067811865476, 0.5}, std::vector<double>{1, 0, 0.5});
+  const std::string dir = test::temp_dir("csv");
+  io::write_points(dir + "/p.csv", s);
+  EXPECT_EQ(test::read_file(dir + "/p.csv").substr(0, 15), "x,y,v0,v1,v2\n0.");
+  const SampleSet t = io::read_points(dir + "/p.csv");
+  EXPECT_EQ(t.position_dim, 2);
+  EXPECT_EQ(t.feature_dim, 3);
+  EXPECT_EQ(t.positions, s.positions);
+  EXPECT_EQ(t.features, s.features);
+}
+
+TEST(PointsCsv, RadiusColumnAndExtrasRoundTrip) {
+  SampleSet s(2, 1);
+  s.push_back(std::vector<double>{0.1, 0.2}, std::vector<double>{0.3});
+  s.radius = {0.004};
+  const std::string dir = test::temp_dir("csv2");
+  io::write_points(dir + "/p.csv", s, {{"red", {0.5}}});
+  const SampleSet t = io::read_points(dir + "/p.csv");
+  EXPECT_EQ(t.radius, s.radius);
+  EXPECT_EQ(test::read_file(dir + "/p.csv").substr(0, 20), "x,y,v0,radius,red\n0.");
+}
+
+TEST(PointsCsv, BadFilesAreRejectedWithTheirLine) {
+  const std::string dir = test::temp_dir("csv3");
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return dir + "/" + name;
+  };
+  auto message = [](const std::string& path) {
+    try {
+      io::read_points(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(dir + "/missing.csv").find("cannot open"), std::string::npos);
+  EXPECT_NE(message(write("empty.csv", "")).find("empty"), std::string::npos);
+  EXPECT_NE(message(write("nohdr.csv", "a,b\n1,2\n")).find("x and y"), std::string::npos);
+  EXPECT_NE(message(write("nan.csv", "x,y\n0.1,nan\n")).find("line 2"), std::string::npos);
+  EXPECT_NE(message(write("text.csv", "x,y\n0.1,0.2\n0.3,abc\n")).find("line 3"), std::string::npos);
+  EXPECT_NE(message(write("short.csv", "x,y,v0\n0.1,0.2\n")).find("line 2"), std::string::npos);
+  EXPECT_NE(message(write("none.csv", "x,y\n")).find("no samples"), std::string::npos);
+}
+
+TEST(Image, LoadsPngAndRejectsCorruptFiles) {
+  const Raster cam = io::load_image(test::source_path("data/camera.png"), io::ImageChannels::Grey);
+  EXPECT_EQ(cam.width, 512);
+  EXPECT_EQ(cam.height, 512);
+  const std::string dir = test::temp_dir("img");
+  std::ofstream(dir + "/bad.png") << "this is not a png";
+  EXPECT_THROW(io::load_image(dir + "/bad.png", io::ImageChannels::Grey), InputError);
+  EXPECT_THROW(io::load_image(dir + "/none.png", io::ImageChannels::Grey), InputError);
+  Raster one(1, 1, 1, 0.5f);
+  io::write_png(dir + "/one.png", one);
+  EXPECT_THROW(io::load_image(dir + "/one.png", io::ImageChannels::Grey), InputError);
+  // PNG round trip at 8 bits.
+  Raster g(5, 4, 3, 0.f);
+  g.at(2, 1, 0) = 1.f;
+  io::write_png(dir + "/g.png", g);
+  const Raster back = io::load_image(dir + "/g.png", io::ImageChannels::Rgb);
+  EXPECT_FLOAT_EQ(back.at(2, 1, 0), 1.f);
+  EXPECT_FLOAT_EQ(back.at(2, 1, 1), 0.f);
+}
+
+}  // namespace bbn

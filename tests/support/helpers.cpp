@@ -1,0 +1,67 @@
+#include "support/helpers.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace bbn::test {
+
+double min_conflict_ratio(const SampleSet& s, const BilateralMetric& m, double radius,
+                          ConflictRule rule, bool torus, double width, double height) {
+  double worst = std::numeric_limits<double>::infinity();
+  const std::size_t n = s.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      double dp[2] = {s.positions[2 * i] - s.positions[2 * j],
+                      s.positions[2 * i + 1] - s.positions[2 * j + 1]};
+      if (torus) {
+        dp[0] -= width * std::round(dp[0] / width);
+        dp[1] -= height * std::round(dp[1] / height);
+      }
+      double dv[4] = {0, 0, 0, 0};
+      for (int k = 0; k < s.feature_dim; ++k) dv[k] = s.features[i * s.feature_dim + k] - s.features[j * s.feature_dim + k];
+      const double d = m.distance({dp, 2}, {dv, std::size_t(s.feature_dim)});
+      const double t = s.adaptive() ? conflict_threshold(rule, s.radius[i], s.radius[j]) : radius;
+      worst = std::min(worst, d / t);
+    }
+  return worst;
+}
+
+std::string temp_dir(const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path p = fs::temp_directory_path() / ("bbn-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+RunResult run_cli(const std::string& args) {
+  const std::string dir = temp_dir("cli-run");
+  const std::string out = dir + "/out", err = dir + "/err";
+  const std::string cmd = std::string(BBN_CLI) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  r.out = read_file(out);
+  r.err = read_file(err);
+  return r;
+}
+
+bool file_exists(const std::string& path) { return std::filesystem::exists(path); }
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string source_path(const std::string& rel) { return std::string(BBN_SOURCE_DIR) + "/" + rel; }
+
+}  // namespace bbn::test

@@ -1,0 +1,33 @@
+#pragma once
+// Small helpers shared by the tests: brute-force checks that do not reuse the code under test,
+// temporary folders and running the bbn binary.
+#include <string>
+
+#include "bbn/core/metric.hpp"
+#include "bbn/core/sample_set.hpp"
+#include "bbn/synthesis/dart_throwing.hpp"
+
+namespace bbn::test {
+
+/// Smallest pairwise bilateral distance / threshold over all pairs, O(N²): 1 or more means no
+/// conflict. Toroidal differences when `torus` (unit period).
+double min_conflict_ratio(const SampleSet& s, const BilateralMetric& m, double radius,
+                          ConflictRule rule, bool torus, double width = 1, double height = 1);
+
+/// A fresh empty directory under the system's temp folder.
+std::string temp_dir(const std::string& name);
+
+struct RunResult {
+  int exit_code = 0;
+  std::string out, err;
+};
+/// Runs the bbn CLI with the given arguments (shell-quoted by the caller where needed).
+RunResult run_cli(const std::string& args);
+
+bool file_exists(const std::string& path);
+std::string read_file(const std::string& path);
+
+/// Path of a file under the source tree (data/camera.png...).
+std::string source_path(const std::string& rel);
+
+}  // namespace bbn::test
