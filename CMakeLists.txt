@@ -22,6 +22,16 @@ find_package(nanoflann REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+# Canny edges and distance transforms for the stippling measures (src/apps/stipple_metrics.cpp only).
+# Debian's libopencv-{core,imgproc}-dev ship no OpenCVConfig.cmake (only the libopencv-dev
+# meta-package does), so fall back to finding the two libraries directly.
+find_package(OpenCV QUIET COMPONENTS core imgproc)
+if(NOT OpenCV_FOUND)
+  find_path(OpenCV_INCLUDE_DIRS opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
+  find_library(OPENCV_IMGPROC_LIB opencv_imgproc REQUIRED)
+  set(OpenCV_LIBS ${OPENCV_IMGPROC_LIB} ${OPENCV_CORE_LIB})
+endif()
 
 set(BBN_WARNINGS -Wall -Wextra -Wpedantic)
 
@@ -33,6 +43,8 @@ target_include_directories(bbn SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(bbn PUBLIC Eigen3::Eigen TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
                               PRIVATE nanoflann::nanoflann PkgConfig::FFTW3)
 target_compile_options(bbn PRIVATE ${BBN_WARNINGS})
+target_include_directories(bbn SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(bbn PRIVATE ${OpenCV_LIBS})
 
 file(GLOB BBN_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/bbn/*.cpp)
 add_executable(bbn_cli ${BBN_TOOL_SOURCES})

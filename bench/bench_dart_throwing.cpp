@@ -27,14 +27,14 @@ void run(benchmark::State& state, const PlanarDomain& d, double sigma_v, const P
     arena.execute([&] { r = throw_darts(d, o); });
     benchmark::DoNotOptimize(r.samples.positions.data());
   }
-  state.counters["samples_per_s"] = benchmark::Counter(double(o.target_count) * state.iterations(),
-                                                       benchmark::Counter::kIsRate);
-  state.counters["samples_per_s_per_core"] =
-      benchmark::Counter(double(o.target_count) * state.iterations() / threads,
-                         benchmark::Counter::kIsRate);
+  state.counters["samples_per_s"] =
+      benchmark::Counter(double(o.target_count) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["samples_per_s_per_core"] = benchmark::Counter(
+      double(o.target_count) * state.iterations() / threads, benchmark::Counter::kIsRate);
   const SpacingReport s = spacing(r.samples, o.metric, area, per);
   state.counters["rho"] = s.rho;
-  state.counters["conflicts"] = double(count_conflicts(r.samples, o.metric, r.radius, o.conflict, per));
+  state.counters["conflicts"] =
+      double(count_conflicts(r.samples, o.metric, r.radius, o.conflict, per));
   state.counters["darts_per_sample"] = double(r.attempts) / double(r.samples.size());
 }
 
@@ -51,8 +51,17 @@ void BM_BilateralImage512(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_UniformTorus)->Args({1000000, 1})->Args({1000000, 2})->Args({100000, 1})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(BM_BilateralImage512)->Args({100000, 1})->Args({100000, 2})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_UniformTorus)
+    ->Args({1000000, 1})
+    ->Args({1000000, 2})
+    ->Args({100000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_BilateralImage512)
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 BENCHMARK_MAIN();

@@ -1,12 +1,15 @@
 #include "bbn/analysis/spacing.hpp"
 
-#include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
+
+#include <fmt/format.h>
 
 #include "bbn/core/error.hpp"
 
@@ -26,8 +29,8 @@ struct Cloud {
     return false;
   }
 };
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>,
-                                                 Cloud, -1, std::size_t>;
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud,
+                                                 -1, std::size_t>;
 
 // Points plus copies shifted by ±width/±height for those within `margin` of a border, and for each
 // the index of its original.
@@ -35,7 +38,8 @@ struct WithGhosts {
   std::vector<double> pts;
   std::vector<std::size_t> origin;
 };
-WithGhosts add_ghosts(const std::vector<double>& p, int dim, const Periodicity& per, double margin) {
+WithGhosts add_ghosts(const std::vector<double>& p, int dim, const Periodicity& per,
+                      double margin) {
   WithGhosts g;
   const std::size_t n = p.size() / dim;
   g.pts = p;
@@ -77,9 +81,8 @@ NearestNeighbours nearest_neighbours(const std::vector<double>& points, int dim,
   const std::size_t n = points.size() / dim;
   if (n < 2) throw InputError("spacing needs at least 2 points");
   // Ghost margin: a few typical spacings; widened and redone if some neighbour lies farther.
-  double margin = periodic.toroidal
-                      ? 4.0 * std::sqrt(periodic.width * periodic.height / double(n))
-                      : 0.0;
+  double margin =
+      periodic.toroidal ? 4.0 * std::sqrt(periodic.width * periodic.height / double(n)) : 0.0;
   for (;;) {
     const WithGhosts g = add_ghosts(points, dim, periodic, margin);
     Cloud cloud{g.pts.data(), g.origin.size(), dim};
@@ -121,6 +124,65 @@ SpacingReport spacing(const SampleSet& s, const BilateralMetric& metric, double 
   SpacingReport r;
   r.d_min = nn.d_min;
   r.d_max = hexagonal_spacing(area, double(s.size()));
+  r.rho = nn.d_min / r.d_max;
+  r.rho_mean_nn = nn.d_mean / r.d_max;
+  return r;
+}
+
+double unit_ball_volume(int dim) {
+  if (dim < 1) throw InputError(fmt::format("unit ball: dimension {} must be at least 1", dim));
+  return std::pow(std::numbers::pi, dim / 2.0) / std::tgamma(dim / 2.0 + 1.0);
+}
+
+double densest_packing_density(int dim) {
+  if (dim < 1) throw InputError(fmt::format("packing: dimension {} must be at least 1", dim));
+  const double pi = std::numbers::pi, s2 = std::sqrt(2.0), s3 = std::sqrt(3.0);
+  switch (dim) {
+    case 1:
+      return 1.0;
+    case 2:
+      return pi * s3 / 6.0;  // hexagonal
+    case 3:
+      return pi / (3.0 * s2);  // fcc (Kepler)
+    case 4:
+      return pi * pi / 16.0;  // D4
+    case 5:
+      return pi * pi / (15.0 * s2);  // D5
+    case 6:
+      return pi * pi * pi / (48.0 * s3);  // E6
+    case 7:
+      return pi * pi * pi / 105.0;  // E7
+    case 8:
+      return pi * pi * pi * pi / 384.0;  // E8
+    default:
+      break;
+  }
+  // Laminated lattices: centre density δ = η / V_d.
+  static constexpr double centre[] = {1 / (16 * 1.4142135623730951), 1 / (16 * 1.7320508075688772),
+                                      1 / (18 * 1.7320508075688772), 1 / 27.0,
+                                      1 / (18 * 1.7320508075688772), 1 / (16 * 1.7320508075688772),
+                                      1 / (16 * 1.4142135623730951), 1 / 16.0};
+  if (dim <= 16) return centre[dim - 9] * unit_ball_volume(dim);
+  return std::pow(2.0, 1.0 - dim);
+}
+
+double densest_packing_spacing(double volume, double n, int dim) {
+  if (!(volume > 0) || !(n > 0))
+    throw InputError(
+        fmt::format("d_max needs a positive volume and count (got {} and {})", volume, n));
+  return 2.0 *
+         std::pow(densest_packing_density(dim) * volume / (n * unit_ball_volume(dim)), 1.0 / dim);
+}
+
+SpacingReport spacing(const std::vector<double>& points, int dim, int manifold_dim, double volume,
+                      const Periodicity& periodic) {
+  if (dim < 1 || points.size() % dim)
+    throw InputError(fmt::format("spacing: {} coordinates do not make points of dimension {}",
+                                 points.size(), dim));
+  const NearestNeighbours nn = nearest_neighbours(points, dim, periodic);
+  SpacingReport r;
+  r.d_min = nn.d_min;
+  r.d_max = densest_packing_spacing(volume, double(points.size() / dim), manifold_dim);
   r.rho = nn.d_min / r.d_max;
   r.rho_mean_nn = nn.d_mean / r.d_max;
   return r;

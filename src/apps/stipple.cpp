@@ -1,62 +1,241 @@
 #include "bbn/apps/stipple.hpp"
 
 #include <fmt/format.h>
+#include <Eigen/LU>  // determinant
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "bbn/core/error.hpp"
 
 namespace bbn {
 
-StippleResult stipple(const Raster& grey, const StippleOptions& o) {
-  if (grey.channels != 1) throw InputError("stipple: a grey image is expected");
-  if (!(o.gamma > 0) || !std::isfinite(o.gamma))
-    throw InputError(fmt::format("the tone curve's gamma must be positive, got {}", o.gamma));
-  StippleResult r;
-  r.width_px = grey.width, r.height_px = grey.height;
-  r.domain = PlanarDomain::from_raster(grey, false);
-  // Tone: darkness = 1 − grey; white stays empty (importance 0 draws no dart).
-  Raster importance(grey.width, grey.height, 1);
-  double sum = 0;
-  for (std::size_t i = 0; i < grey.pixels(); ++i) {
-    const double dark = std::clamp(1.0 - double(grey.data[i]), 0.0, 1.0);
-    importance.data[i] = float(std::pow(dark, o.gamma));
-    sum += dark;
+StippleMetric parse_stipple_metric(const std::string& s) {
+  if (s == "bilateral") return StippleMetric::Bilateral;
+  if (s == "adaptive") return StippleMetric::Adaptive;
+  if (s == "mean-conflict" || s == "mean") return StippleMetric::MeanConflict;
+  if (s == "min-conflict" || s == "min") return StippleMetric::MinConflict;
+  throw InputError(fmt::format(
+      "unknown stippling metric '{}': use bilateral, adaptive, mean-conflict or min-conflict", s));
+}
+const char* to_string(StippleMetric m) {
+  switch (m) {
+    case StippleMetric::Adaptive:
+      return "adaptive";
+    case StippleMetric::MeanConflict:
+      return "mean-conflict";
+    case StippleMetric::MinConflict:
+      return "min-conflict";
+    case StippleMetric::Bilateral:
+      break;
   }
+  return "bilateral";
+}
+DotMode parse_dot_mode(const std::string& s) {
+  if (s == "uniform") return DotMode::Uniform;
+  if (s == "variable") return DotMode::Variable;
+  throw InputError(fmt::format("unknown dot mode '{}': use uniform or variable", s));
+}
+const char* to_string(DotMode m) {
+  return m == DotMode::Variable ? "variable" : "uniform";
+}
+StippleFeature parse_stipple_feature(const std::string& s) {
+  if (s == "grey" || s == "gray") return StippleFeature::Grey;
+  if (s == "rgb") return StippleFeature::Rgb;
+  throw InputError(fmt::format("unknown stippling feature '{}': use grey or rgb", s));
+}
+const char* to_string(StippleFeature f) {
+  return f == StippleFeature::Rgb ? "rgb" : "grey";
+}
+
+double tone_curve(double grey, double gamma) {
+  const double dark = std::clamp(1.0 - grey, 0.0, 1.0);
+  return dark <= 0 ? 0.0 : std::pow(dark, gamma);
+}
+
+Raster stipple_importance(const Raster& grey, double gamma) {
+  if (!(gamma > 0) || !std::isfinite(gamma))
+    throw InputError(fmt::format("the tone curve's gamma must be positive, got {}", gamma));
+  Raster importance(grey.width, grey.height, 1);
+  for (std::size_t i = 0; i < grey.pixels(); ++i)
+    importance.data[i] = float(tone_curve(grey.data[i], gamma));
+  return importance;
+}
+
+Raster luma(const Raster& image) {
+  if (image.channels == 1) return image;
+  if (image.channels != 3)
+    throw InputError(
+        fmt::format("stipple: expected a grey or RGB image, got {} channels", image.channels));
+  Raster g(image.width, image.height, 1);
+  const float *r = image.plane(0), *gg = image.plane(1), *b = image.plane(2);
+  for (std::size_t i = 0; i < image.pixels(); ++i)
+    g.data[i] = 0.2126f * r[i] + 0.7152f * gg[i] + 0.0722f * b[i];
+  return g;
+}
+
+BilateralMetric stipple_metric(const StippleOptions& o) {
+  if (o.metric == StippleMetric::Bilateral) return BilateralMetric{1.0, o.sigma_v};
+  return BilateralMetric::spatial();
+}
+ConflictRule stipple_conflict(const StippleOptions& o) {
+  switch (o.metric) {
+    case StippleMetric::MeanConflict:
+      return ConflictRule::Mean;
+    case StippleMetric::MinConflict:
+      return ConflictRule::Min;
+    default:
+      return o.conflict;
+  }
+}
+
+namespace {
+
+// Over-compositing of one dot into a 1-channel raster: v ← v·(1 − cov) + cov·ink, coverage from the
+// signed distance of the pixel centre to the circle (a 1-pixel ramp).
+inline void splat_dot(Raster& img, int c, double cx, double cy, double rad, float ink) {
+  const int w = img.width, h = img.height;
+  const int x0 = std::max(0, int(std::floor(cx - rad - 1))),
+            x1 = std::min(w - 1, int(cx + rad + 1));
+  const int y0 = std::max(0, int(std::floor(cy - rad - 1))),
+            y1 = std::min(h - 1, int(cy + rad + 1));
+  float* plane = img.plane(c);
+  for (int y = y0; y <= y1; ++y) {
+    const double dy = y + 0.5 - cy;
+    for (int x = x0; x <= x1; ++x) {
+      const double dx = x + 0.5 - cx;
+      const double cov = std::clamp(rad - std::sqrt(dx * dx + dy * dy) + 0.5, 0.0, 1.0);
+      if (cov > 0) {
+        float& v = plane[std::size_t(y) * w + x];
+        v = float(v * (1.0 - cov) + cov * ink);
+      }
+    }
+  }
+}
+
+float dot_luma(const StippleResult& r, std::size_t i) {
+  if (r.dot_colors.empty()) return 0.f;
+  const float* c = &r.dot_colors[3 * i];
+  return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
+}
+
+// The render's luma at scale 1 (what the tone match and the measures look at).
+double mean_ink(const StippleResult& r) {
+  Raster img(r.width_px, r.height_px, 1, 1.f);
+  for (std::size_t i = 0; i < r.size(); ++i)
+    splat_dot(img, 0, r.x_px(i), r.y_px(i), r.dot_radii[i], dot_luma(r, i));
+  double ink = 0;
+  for (float v : img.data) ink += 1.0 - v;
+  return ink / double(img.pixels());
+}
+
+}  // namespace
+
+void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o) {
+  if (!(o.max_size_ratio >= 1) || !std::isfinite(o.max_size_ratio))
+    throw InputError(fmt::format("--max-size-ratio must be at least 1, got {}", o.max_size_ratio));
+  const std::size_t n = r.size();
+  r.dot_mode = o.dot_mode;
+  // d_p(s)/d(s) = 1 / (σp det(JᵀJ)^¼) (see the header), capped below at 1/max_size_ratio.
+  std::vector<float> ratio(n, 1.f);
+  if (o.dot_mode == DotMode::Variable && !r.bilateral.spatial_only()) {
+    const double floor_ratio = 1.0 / o.max_size_ratio;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto p = r.sampling.samples.position(i);
+      const double det = r.domain.jtj(p[0], p[1], r.bilateral).determinant();
+      ratio[i] = float(std::max(floor_ratio, 1.0 / (r.bilateral.sigma_p * std::pow(det, 0.25))));
+    }
+  }
+  r.dot_colors.clear();
+  if (o.color) {
+    r.dot_colors.resize(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto p = r.sampling.samples.position(i);
+      const int px = r.domain.pixel_x(p[0]), py = r.domain.pixel_y(p[1]);
+      for (int c = 0; c < 3; ++c)
+        r.dot_colors[3 * i + c] = image.at(px, py, image.channels == 3 ? c : 0);
+    }
+  }
+  // Ink: Σ π r_i² = mean darkness × image area (overlaps aside), then the tone match.
+  double sum_ratio2 = 0;
+  for (float q : ratio) sum_ratio2 += double(q) * q;
+  const double area_px = double(r.width_px) * r.height_px;
+  double base = n ? std::sqrt(r.mean_darkness * area_px / (std::numbers::pi * sum_ratio2)) : 0.0;
+  r.dot_radii.assign(n, 0.f);
+  auto set_radii = [&] {
+    for (std::size_t i = 0; i < n; ++i) r.dot_radii[i] = float(base * ratio[i]);
+    r.dot_radius_px = base;
+  };
+  set_radii();
+  for (int it = 0; it < o.tone_match_iterations && n; ++it) {
+    const double ink = mean_ink(r);
+    if (!(ink > 0)) break;
+    base *= std::clamp(std::sqrt(r.mean_darkness / ink), 0.5, 2.0);
+    set_radii();
+  }
+}
+
+StippleResult stipple(const Raster& image, const StippleOptions& o) {
+  if (image.channels != 1 && image.channels != 3)
+    throw InputError(
+        fmt::format("stipple: expected a grey or RGB image, got {} channels", image.channels));
+  if (o.dots == 0) throw InputError("stipple: the number of dots must be positive");
+  if (o.feature == StippleFeature::Rgb && image.channels != 3)
+    throw InputError("stipple: --feature rgb needs an RGB image (load it as RGB)");
+  const Raster grey = luma(image);
+  const Raster importance = stipple_importance(grey, o.gamma);
+  StippleResult r;
+  r.width_px = image.width, r.height_px = image.height;
+  r.metric = o.metric;
+  r.bilateral = stipple_metric(o);
+  r.bilateral.validate();
+  r.domain = PlanarDomain::from_raster(o.feature == StippleFeature::Rgb ? image : grey, false);
+  double sum = 0;
+  for (float v : grey.data) sum += std::clamp(1.0 - double(v), 0.0, 1.0);
   r.mean_darkness = sum / double(grey.pixels());
   if (r.mean_darkness <= 1e-6) throw InputError("the image is white: there is nothing to stipple");
+  double max_importance = 0;
+  for (float v : importance.data) max_importance = std::max(max_importance, double(v));
+  if (max_importance <= 0) throw InputError("the image is white: there is nothing to stipple");
   DartThrowingOptions d;
   d.target_count = o.dots;
-  d.metric = BilateralMetric{1.0, o.sigma_v};
+  d.metric = r.bilateral;
   d.importance = &importance;
   d.max_radius_ratio = o.max_radius_ratio;
-  d.conflict = o.conflict;
+  d.conflict = stipple_conflict(o);
   d.seed = o.seed;
   d.progress = o.progress;
   r.sampling = throw_darts(r.domain, d);
-  // Uniform dots whose total area equals the image's total darkness (overlaps aside).
-  const double area_px = double(grey.width) * grey.height;
-  r.dot_radius_px =
-      std::sqrt(r.mean_darkness * area_px / (std::numbers::pi * double(r.sampling.samples.size())));
+  assign_dots(r, image, o);
   return r;
 }
 
-std::string stipple_svg(const StippleResult& r) {
-  const double to_px = 1.0 / r.domain.pixel_size();
+std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order) {
+  if (!order.empty() && order.size() != r.size())
+    throw InputError(fmt::format("stipple_svg: the order lists {} dots, the stippling has {}",
+                                 order.size(), r.size()));
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
-  fmt::format_to(out,
-                 "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-                 "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
-                 "viewBox=\"0 0 {0} {1}\">\n"
-                 "<rect width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n<g fill=\"black\">\n",
-                 r.width_px, r.height_px);
-  const auto& s = r.sampling.samples;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto p = s.position(i);
-    fmt::format_to(out, "<circle cx=\"{:.3f}\" cy=\"{:.3f}\" r=\"{:.3f}\"/>\n", p[0] * to_px,
-                   p[1] * to_px, r.dot_radius_px);
+  fmt::format_to(
+      out,
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
+      "viewBox=\"0 0 {0} {1}\">\n"
+      "<rect width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n<g id=\"dots\" fill=\"black\">\n",
+      r.width_px, r.height_px);
+  const bool color = !r.dot_colors.empty();
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const std::size_t i = order.empty() ? k : order[k];
+    fmt::format_to(out, "<circle cx=\"{:.3f}\" cy=\"{:.3f}\" r=\"{:.3f}\"", r.x_px(i), r.y_px(i),
+                   r.dot_radii[i]);
+    if (color) {
+      auto byte = [&](int c) {
+        return int(std::lround(std::clamp(r.dot_colors[3 * i + c], 0.f, 1.f) * 255));
+      };
+      fmt::format_to(out, " fill=\"#{:02x}{:02x}{:02x}\"", byte(0), byte(1), byte(2));
+    }
+    fmt::format_to(out, "/>\n");
   }
   fmt::format_to(out, "</g>\n</svg>\n");
   return fmt::to_string(b);
@@ -67,23 +246,16 @@ Raster render_stipple(const StippleResult& r, double scale) {
     throw InputError(fmt::format("the render scale must be positive, got {}", scale));
   const int w = std::max(1, int(std::lround(r.width_px * scale)));
   const int h = std::max(1, int(std::lround(r.height_px * scale)));
-  Raster img(w, h, 1, 1.f);
-  const double to_px = scale / r.domain.pixel_size();
-  const double rad = r.dot_radius_px * scale;
-  const auto& s = r.sampling.samples;
-  // Coverage of each pixel by a disk, from the signed distance of its centre (a 1-pixel ramp), and
-  // composited "over": the ink of overlapping dots multiplies.
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto p = s.position(i);
-    const double cx = p[0] * to_px, cy = p[1] * to_px;
-    const int x0 = std::max(0, int(std::floor(cx - rad - 1))), x1 = std::min(w - 1, int(cx + rad + 1));
-    const int y0 = std::max(0, int(std::floor(cy - rad - 1))), y1 = std::min(h - 1, int(cy + rad + 1));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const double d = std::hypot(x + 0.5 - cx, y + 0.5 - cy);
-        const double cov = std::clamp(rad - d + 0.5, 0.0, 1.0);
-        if (cov > 0) img.at(x, y) *= float(1.0 - cov);
-      }
+  const bool color = !r.dot_colors.empty();
+  Raster img(w, h, color ? 3 : 1, 1.f);
+  // Coverage of each pixel by a disk, composited "over" (overlapping dots do not add up past ink).
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const double cx = r.x_px(i) * scale, cy = r.y_px(i) * scale, rad = r.dot_radii[i] * scale;
+    if (!color) {
+      splat_dot(img, 0, cx, cy, rad, 0.f);
+    } else {
+      for (int c = 0; c < 3; ++c) splat_dot(img, c, cx, cy, rad, r.dot_colors[3 * i + c]);
+    }
   }
   return img;
 }

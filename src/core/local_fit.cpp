@@ -1,15 +1,17 @@
 #include "bbn/core/local_fit.hpp"
 
+#include <tbb/parallel_for.h>
 #include <Eigen/Dense>
 #include <Eigen/SVD>
 #include <cmath>
-#include <tbb/parallel_for.h>
 
 namespace bbn {
 
 namespace {
 
-int basis_size(FitOrder order) { return order == FitOrder::Quadratic ? 6 : 3; }
+int basis_size(FitOrder order) {
+  return order == FitOrder::Quadratic ? 6 : 3;
+}
 
 void basis_row(double x, double y, FitOrder order, double* out) {
   out[0] = 1, out[1] = x, out[2] = y;

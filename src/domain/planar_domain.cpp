@@ -23,8 +23,12 @@ PlanarDomain PlanarDomain::analytic(AnalyticFeature f, bool toroidal, int resolu
       const double x = (i + 0.5) / resolution, y = (j + 0.5) / resolution;
       float v = 0;
       switch (f) {
-        case AnalyticFeature::Step: v = x > 0.5 ? 1.f : 0.f; break;
-        case AnalyticFeature::Ramp: v = float(x); break;
+        case AnalyticFeature::Step:
+          v = x > 0.5 ? 1.f : 0.f;
+          break;
+        case AnalyticFeature::Ramp:
+          v = float(x);
+          break;
         case AnalyticFeature::Circle:
           v = (x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5) < 0.0625 ? 1.f : 0.f;
           break;

@@ -16,8 +16,8 @@ namespace bbn::io {
 void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   namespace fs = std::filesystem;
   const fs::path target(path);
-  const fs::path tmp = target.parent_path() /
-                       fmt::format(".{}.tmp{}", target.filename().string(), ::getpid());
+  const fs::path tmp =
+      target.parent_path() / fmt::format(".{}.tmp{}", target.filename().string(), ::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
@@ -45,7 +45,8 @@ void write_atomically(const std::string& path, const std::function<void(std::ost
 }
 
 void write_atomically(const std::string& path, const std::string& bytes) {
-  write_atomically(path, [&](std::ostream& o) { o.write(bytes.data(), std::streamsize(bytes.size())); });
+  write_atomically(path,
+                   [&](std::ostream& o) { o.write(bytes.data(), std::streamsize(bytes.size())); });
 }
 
 std::string stem_path(const std::string& path) {

@@ -25,16 +25,18 @@ namespace bbn::io {
 Raster load_image(const std::string& path, ImageChannels channels) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(fmt::format("cannot open image '{}': no such file", path));
-  if (fs::is_directory(path, ec)) throw InputError(fmt::format("'{}' is a directory, not an image", path));
+  if (!fs::exists(path, ec))
+    throw InputError(fmt::format("cannot open image '{}': no such file", path));
+  if (fs::is_directory(path, ec))
+    throw InputError(fmt::format("'{}' is a directory, not an image", path));
   int w = 0, h = 0, n = 0;
   const int want = channels == ImageChannels::Grey ? 1 : 3;
   unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, want);
-  if (!px)
-    throw InputError(fmt::format("cannot read image '{}': {}", path, stbi_failure_reason()));
+  if (!px) throw InputError(fmt::format("cannot read image '{}': {}", path, stbi_failure_reason()));
   if (w < 2 || h < 2) {
     stbi_image_free(px);
-    throw InputError(fmt::format("image '{}' is {}×{} pixels: at least 2×2 are needed", path, w, h));
+    throw InputError(
+        fmt::format("image '{}' is {}×{} pixels: at least 2×2 are needed", path, w, h));
   }
   Raster r(w, h, want);
   for (int c = 0; c < want; ++c)

@@ -1,12 +1,13 @@
 // Bilateral dart throwing. See docs/ARCHITECTURE.md ("Dart throwing") for the design; in short:
 //
-// * Everything is measured on the lifted manifold M: positions are divided by σp, features by σv, and
+// * Everything is measured on the lifted manifold M: positions are divided by σp, features by σv,
+// and
 //   the conflict test is the exact bilateral distance of Eq. 1 (no Jacobian approximation).
 // * Darts are drawn per grid cell, in proportion to the cell's lifted (and importance-weighted)
 //   area ∫ importance·√det(JᵀJ) dp, so that the samples are uniform on M rather than in the domain.
 // * Cells have side r_min/√2 (a cell holds at most one sample when σv = ∞) and are visited in
-//   rounds; a cell dies when it is covered (its corners lie inside one conflict ball) or after a run
-//   of failed darts, so the work per sample stays bounded near saturation.
+//   rounds; a cell dies when it is covered (its corners lie inside one conflict ball) or after a
+//   run of failed darts, so the work per sample stays bounded near saturation.
 // * Neighbour search: each cell is also a column of a lifted-space grid whose samples are kept
 //   sorted by their principal feature coordinate w = a·v/σv (|a| = 1). Since |Δw| ≤ |Δv|/σv, the
 //   walk along a column skips every sample outside the window |Δw| < threshold: the feature part
@@ -49,9 +50,12 @@ ConflictRule parse_conflict_rule(const char* name) {
 
 const char* to_string(ConflictRule rule) {
   switch (rule) {
-    case ConflictRule::Min: return "min";
-    case ConflictRule::Max: return "max";
-    case ConflictRule::Mean: break;
+    case ConflictRule::Min:
+      return "min";
+    case ConflictRule::Max:
+      return "max";
+    case ConflictRule::Mean:
+      break;
   }
   return "mean";
 }
@@ -86,13 +90,13 @@ struct Plan {
   BilateralMetric metric;
   ConflictRule rule = ConflictRule::Mean;
   bool torus = false, adaptive = false;
-  int nv = 0;       // feature channels of the domain
-  int nv_lift = 0;  // feature channels in the lifted point (0 when σv = ∞)
+  int nv = 0;           // feature channels of the domain
+  int nv_lift = 0;      // feature channels in the lifted point (0 when σv = ∞)
   double W = 1, H = 1;  // domain extent in lifted units (position / σp)
   double r0 = 0, r_max = 0;
-  double cx = 0, cy = 0;    // cell sides
+  double cx = 0, cy = 0;  // cell sides
   int nx = 0, ny = 0, t = 2, ntx = 0, nty = 0;
-  double to_pixel = 0;      // lifted spatial unit → pixels
+  double to_pixel = 0;             // lifted spatial unit → pixels
   const float* density = nullptr;  // per pixel: importance_eff · √det(JᵀJ)·σp² (nullptr: flat 1)
   const float* r_pixel = nullptr;  // per pixel: r(s) (adaptive only)
   int pw = 0, ph = 0;
@@ -187,6 +191,8 @@ void plan_rnear(Plan& P) {
 // One run at a fixed radius. D is the lifted dimension (2 + feature channels in the metric).
 template <int D>
 class Run {
+  static constexpr int kSub = 4;  // chunks per round in the first rounds (see run())
+  int subs_ = kSub;
   struct Dart {
     double q[D];
     double w;
@@ -249,7 +255,7 @@ class Run {
   // cell itself and a dart tests only the columns its sub-cell can reach (about 14 of the 5×5).
   void setup_fast() {
     fast_ = true;
-    cellq_.assign(std::size_t(P_.nx) * P_.ny * 2, std::numeric_limits<float>::quiet_NaN());
+    cellq_.assign(std::size_t(P_.nx) * P_.ny * 2, std::numeric_limits<double>::quiet_NaN());
     reach_ = int(std::ceil(P_.r0 / std::min(P_.cx, P_.cy)));
     const double r2 = P_.r0 * P_.r0;
     std::vector<std::tuple<double, int, int>> order;
@@ -261,11 +267,13 @@ class Run {
           const double bx0 = dx * P_.cx, bx1 = bx0 + P_.cx, by0 = dy * P_.cy, by1 = by0 + P_.cy;
           const double gx = std::max({0.0, bx0 - sx1, sx0 - bx1});
           const double gy = std::max({0.0, by0 - sy1, sy0 - by1});
-          if (gx * gx + gy * gy < r2) order.push_back({gx * gx + gy * gy, dx, dy});
+          // A margin: a dart's float-rounded position may lie a rounding step outside its sub-cell.
+          if (gx * gx + gy * gy < r2 * (1 + 1e-6)) order.push_back({gx * gx + gy * gy, dx, dy});
         }
       // Nearest columns first: most darts fail, and they fail sooner.
-      std::stable_sort(order.begin(), order.end(),
-                       [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
+      std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+        return std::get<0>(a) < std::get<0>(b);
+      });
       for (const auto& [g, dx, dy] : order) {
         offsets_[sub].push_back({dx, dy});
         linear_[sub].push_back({std::ptrdiff_t(dy) * P_.nx + dx, dx * P_.cx, dy * P_.cy});
@@ -274,17 +282,17 @@ class Run {
     }
   }
 
-  // Samples are stored as float offsets from their cell's corner (exact to ~1e-7 of a cell), and
-  // the dart positions are rounded the same way, so the test sees exactly the output positions.
+  // Samples are stored as offsets from their cell's corner; the test reconstructs each neighbour's
+  // position from its column's corner, exactly as the dart's own offset is taken.
   bool accept_uniform(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
                       double hit_pos[2], double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
     const double r2 = P_.r0 * P_.r0;
     const double rx = dart.q[0] - ix * P_.cx, ry = dart.q[1] - iy * P_.cy;
-    const float* cq = cellq_.data();
+    const double* cq = cellq_.data();
     if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
       for (const Offset& o : linear_[sub]) {
-        const float* e = cq + 2 * (std::ptrdiff_t(c) + o.cell);
+        const double* e = cq + 2 * (std::ptrdiff_t(c) + o.cell);
         const double ddx = (o.x + e[0]) - rx, ddy = (o.y + e[1]) - ry;
         if (ddx * ddx + ddy * ddy < r2) {  // NaN (empty cell) compares false
           hit_pos[0] = dart.q[0] + ddx, hit_pos[1] = dart.q[1] + ddy;
@@ -297,7 +305,8 @@ class Run {
     for (const auto& [dx, dy] : offsets_[sub]) {
       int jx = ix + dx, jy = iy + dy;
       if (!P_.torus && (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny)) continue;
-      const float* e = cq + 2 * (std::size_t(Raster::wrap(jy, P_.ny)) * P_.nx + Raster::wrap(jx, P_.nx));
+      const double* e =
+          cq + 2 * (std::size_t(Raster::wrap(jy, P_.ny)) * P_.nx + Raster::wrap(jx, P_.nx));
       const double ddx = (dx * P_.cx + e[0]) - rx, ddy = (dy * P_.cy + e[1]) - ry;
       if (ddx * ddx + ddy * ddy < r2) {
         hit_pos[0] = dart.q[0] + ddx, hit_pos[1] = dart.q[1] + ddy;
@@ -317,10 +326,21 @@ class Run {
         return false;
       }
       round_start = count_;
-      std::array<int, 4> colours{0, 1, 2, 3};
-      SplitMix order_rng = SplitMix::stream(P_.seed, 0xC0105ULL, std::uint64_t(round));
-      for (int i = 3; i > 0; --i) std::swap(colours[i], colours[order_rng.below(i + 1)]);
-      for (int ci = 0; ci < 4; ++ci) phase(round, ci, colours[ci]);
+      // A round gives every live cell its darts, in kSub slices: each tile's shuffled cells are
+      // cut into kSub chunks and the four colours take turns per chunk. One colour at a time is
+      // what makes tiles independent, but a whole round per colour would imprint the tile lattice
+      // on the spectrum (peaks at its frequency); per chunk, each colour's turn adds only a small
+      // fraction of the samples and the imprint vanishes.
+      // The first rounds place most samples, so they are the ones sliced finely.
+      subs_ = round < 4 ? kSub : 1;
+      for (int sub = 0; sub < subs_; ++sub) {
+        std::array<int, 4> colours{0, 1, 2, 3};
+        SplitMix order_rng =
+            SplitMix::stream(P_.seed, 0xC0105ULL, std::uint64_t(round) * kSub + sub);
+
+        for (int i = 3; i > 0; --i) std::swap(colours[i], colours[order_rng.below(i + 1)]);
+        for (int ci = 0; ci < 4; ++ci) phase(round, sub, sub * 4 + ci, colours[ci]);
+      }
       report(progress, std::min(1.0, double(count_) / double(target_)));
       if (count_ >= target_) {
         rounds_out = round + 1;
@@ -360,19 +380,20 @@ class Run {
     }
   }
 
-  void phase(int round, int order_in_round, int colour) {
+  void phase(int round, int sub, int order_in_round, int colour) {
     reserve_for(colour);
     const auto& tiles = colour_tiles_[colour];
     if (!par_) {
       std::size_t att = 0;
-      for (std::uint32_t k : tiles) att += tile(round, order_in_round, k);
+      for (std::uint32_t k : tiles) att += tile(round, sub, order_in_round, k);
       atomic_count_.store(count_);
       attempts_ += att;
     } else {
       std::atomic<std::size_t> att{0};
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 16), [&](const auto& rg) {
         std::size_t a = 0;
-        for (std::size_t i = rg.begin(); i != rg.end(); ++i) a += tile(round, order_in_round, tiles[i]);
+        for (std::size_t i = rg.begin(); i != rg.end(); ++i)
+          a += tile(round, sub, order_in_round, tiles[i]);
         att += a;
       });
       attempts_ += att.load();
@@ -383,16 +404,19 @@ class Run {
     }
   }
 
-  // Processes the live cells of one tile, in a random order; returns the darts thrown.
-  std::size_t tile(int round, int order_in_round, std::uint32_t k) {
+  // Processes chunk `sub` of the tile's live cells (shuffled at the round's first chunk, compacted
+  // after its last); returns the darts thrown.
+  std::size_t tile(int round, int sub, int order_in_round, std::uint32_t k) {
     int n = live_[k];
     if (n == 0) return 0;
     std::uint32_t* o = order_.data() + std::size_t(k) * P_.t * P_.t;
-    SplitMix rng = SplitMix::stream(P_.seed, k, std::uint64_t(round) * 4 + order_in_round);
-    for (int i = n - 1; i > 0; --i) std::swap(o[i], o[rng.below(i + 1)]);
+    SplitMix rng = SplitMix::stream(P_.seed, k, std::uint64_t(round) * 16 + order_in_round);
+    if (sub == 0)
+      for (int i = n - 1; i > 0; --i) std::swap(o[i], o[rng.below(i + 1)]);
     std::size_t thrown = 0;
     std::uint32_t seq = 0;
-    for (int i = 0; i < n; ++i) {
+    const int first = n * sub / subs_, last = n * (sub + 1) / subs_;
+    for (int i = first; i < last; ++i) {
       const std::uint32_t c = o[i];
       const float m = P_.mass[c];
       // Darts ∝ the live part of the cell: the same process as throwing over the whole cell and
@@ -407,7 +431,7 @@ class Run {
         if (!draw(c, rng, dart, sub)) continue;
         std::int32_t hit = -1;
         double hit_shift[2] = {0, 0};
-        double hit_pos[2];              // the σv = ∞ fast path's hit (cell-resident samples)
+        double hit_pos[2];  // the σv = ∞ fast path's hit (cell-resident samples)
         const double* hit_q = nullptr;
         bool ok;
         if constexpr (D == 2) {
@@ -433,6 +457,7 @@ class Run {
         }
       }
     }
+    if (sub != subs_ - 1) return thrown;
     // Compact: dead cells leave the tile's live list.
     int kept = 0;
     std::int64_t freed = 0;
@@ -471,10 +496,6 @@ class Run {
       sub = std::countr_zero(mm);
       double X = (ix + ((sub & 3) + rng.uniform()) * 0.25) * P_.cx;
       double Y = (iy + ((sub >> 2) + rng.uniform()) * 0.25) * P_.cy;
-      if (fast_) {  // the position a cell stores (see accept_uniform)
-        X = ix * P_.cx + double(float(X - ix * P_.cx));
-        Y = iy * P_.cy + double(float(Y - iy * P_.cy));
-      }
       if (X >= P_.W || Y >= P_.H) continue;
       std::size_t pix = 0;
       if (P_.density || P_.adaptive) pix = P_.pixel_index(X, Y);
@@ -533,8 +554,8 @@ class Run {
         if (gx * gx + gy * gy >= T2) continue;
         for (std::int32_t e = head_[std::size_t(jy) * P_.nx + jx]; e >= 0; e = next_[e]) {
           if constexpr (D > 2) {
-            if (w_[e] >= dart.w + T) break;      // sorted by w: nothing further can conflict
-            if (w_[e] <= dart.w - T) continue;   // below the window
+            if (w_[e] >= dart.w + T) break;     // sorted by w: nothing further can conflict
+            if (w_[e] <= dart.w - T) continue;  // below the window
           }
           const double* qe = &q_[std::size_t(e) * D];
           const double t = P_.adaptive ? threshold(dart.r, r_[e]) : P_.r0;
@@ -587,10 +608,12 @@ class Run {
       }
       std::uint32_t in = 0;  // bit gy*5+gx: corner (gx, gy) inside
       for (int gy = 0; gy <= 4; ++gy)
-        for (int gx = 0; gx <= 4; ++gx) in |= std::uint32_t(ddx[gx] + ddy[gy] < t2) << (gy * 5 + gx);
+        for (int gx = 0; gx <= 4; ++gx)
+          in |= std::uint32_t(ddx[gx] + ddy[gy] < t2) << (gy * 5 + gx);
       // Sub-cell (gx, gy) is covered when corners k, k+1, k+5, k+6 (k = 5gy+gx) all are.
       const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
-      return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) | ((b >> 3) & 0xF000u));
+      return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) |
+                           ((b >> 3) & 0xF000u));
     } else {
       if (inside(0, 0) && inside(4, 0) && inside(0, 4) && inside(4, 4)) return 0xFFFF;
       const int gx = sub & 3, gy = sub >> 2;
@@ -608,12 +631,12 @@ class Run {
     if (P_.adaptive) r_[idx] = dart.r;
     if (par_) {
       // (round, colour, tile, seq): the order a serial run commits in.
-      key_[idx] = (std::uint64_t(round) << 52) | (std::uint64_t(order_in_round) << 50) |
+      key_[idx] = (std::uint64_t(round) << 52) | (std::uint64_t(order_in_round) << 48) |
                   (std::uint64_t(tile) << 22) | std::uint64_t(seq & 0x3fffff);
     }
     if (fast_) {
       const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-      cellq_[2 * c] = float(dart.q[0] - ix * P_.cx), cellq_[2 * c + 1] = float(dart.q[1] - iy * P_.cy);
+      cellq_[2 * c] = dart.q[0] - ix * P_.cx, cellq_[2 * c + 1] = dart.q[1] - iy * P_.cy;
       return;
     }
     std::int32_t* link = &head_[c];
@@ -636,9 +659,8 @@ class Run {
       std::vector<std::size_t> last(idx.begin() + round_start, idx.end());
       std::shuffle(last.begin(), last.end(), rng);
       last.resize(last.size() - (count_ - target_));
-      std::sort(last.begin(), last.end(), [&](std::size_t a, std::size_t b) {
-        return par_ ? key_[a] < key_[b] : a < b;
-      });
+      std::sort(last.begin(), last.end(),
+                [&](std::size_t a, std::size_t b) { return par_ ? key_[a] < key_[b] : a < b; });
       idx.resize(round_start);
       idx.insert(idx.end(), last.begin(), last.end());
     }
@@ -671,7 +693,7 @@ class Run {
     std::ptrdiff_t cell;
     double x, y;  // the column's corner relative to the dart's cell
   };
-  std::vector<float> cellq_;
+  std::vector<double> cellq_;
   std::array<std::vector<std::array<int, 2>>, 16> offsets_;
   std::array<std::vector<Offset>, 16> linear_;
   std::size_t count_ = 0, attempts_ = 0;
@@ -745,8 +767,8 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     }
     if (!(imax > 0)) throw InputError("the importance field is zero everywhere: nothing to sample");
     P.adaptive = true;
-    density = P.nv_lift > 0 ? domain.area_element_raster(opt.metric)
-                            : Raster(I.width, I.height, 1, 1.f);
+    density =
+        P.nv_lift > 0 ? domain.area_element_raster(opt.metric) : Raster(I.width, I.height, 1, 1.f);
     runit = Raster(I.width, I.height, 1);
     for (std::size_t i = 0; i < I.pixels(); ++i) {
       const double ieff = std::max(double(I.data[i]) / imax, floor_importance);
@@ -768,9 +790,8 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
   }
 
   const std::size_t N = opt.target_count;
-  double r0 = opt.radius > 0
-                  ? opt.radius
-                  : opt.rho_target * hexagonal_spacing(result.weighted_area, double(N));
+  double r0 = opt.radius > 0 ? opt.radius
+                             : opt.rho_target * hexagonal_spacing(result.weighted_area, double(N));
   result.threads = int(std::min<std::size_t>(
       std::size_t(tbb::this_task_arena::max_concurrency()),
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
@@ -792,7 +813,8 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
           return n + (n & 1);
         };
         P.ntx = tiles(P.W), P.nty = tiles(P.H);
-        const bool wide = (P.W / P.ntx >= P.r_max || P.ntx == 2) && (P.H / P.nty >= P.r_max || P.nty == 2);
+        const bool wide =
+            (P.W / P.ntx >= P.r_max || P.ntx == 2) && (P.H / P.nty >= P.r_max || P.nty == 2);
         if (wide) break;
       }
       P.nx = P.ntx * P.t, P.ny = P.nty * P.t;
@@ -812,12 +834,23 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     }
     bool reached = false;
     switch (2 + P.nv_lift) {
-      case 2: reached = run_fixed<2>(P, N, parallel, opt.progress, result); break;
-      case 3: reached = run_fixed<3>(P, N, parallel, opt.progress, result); break;
-      case 4: reached = run_fixed<4>(P, N, parallel, opt.progress, result); break;
-      case 5: reached = run_fixed<5>(P, N, parallel, opt.progress, result); break;
-      case 6: reached = run_fixed<6>(P, N, parallel, opt.progress, result); break;
-      default: throw InputError("at most 4 feature channels are supported");
+      case 2:
+        reached = run_fixed<2>(P, N, parallel, opt.progress, result);
+        break;
+      case 3:
+        reached = run_fixed<3>(P, N, parallel, opt.progress, result);
+        break;
+      case 4:
+        reached = run_fixed<4>(P, N, parallel, opt.progress, result);
+        break;
+      case 5:
+        reached = run_fixed<5>(P, N, parallel, opt.progress, result);
+        break;
+      case 6:
+        reached = run_fixed<6>(P, N, parallel, opt.progress, result);
+        break;
+      default:
+        throw InputError("at most 4 feature channels are supported");
     }
     if (reached || opt.radius > 0 || result.restarts >= opt.max_restarts) {
       result.saturated = !reached;

@@ -32,7 +32,7 @@ TEST(Stipple, DensityFollowsDarknessAndToneIsReproduced) {
   std::size_t left = 0, right = 0;
   for (std::size_t i = 0; i < r.sampling.samples.size(); ++i) {
     const double x = r.sampling.samples.positions[2 * i] / r.domain.width();
-    left += x < 1.0 / 3, right += x > 2.0 / 3;
+    left += x<1.0 / 3, right += x> 2.0 / 3;
   }
   EXPECT_GT(left, 2 * right);
   // The render's mean ink is close to the image's mean darkness.
@@ -51,7 +51,8 @@ TEST(Stipple, SvgHasOneCircleEachAtTheImageAspect) {
   const std::string svg = stipple_svg(r);
   EXPECT_NE(svg.find("viewBox=\"0 0 90 60\""), std::string::npos);
   std::size_t n = 0;
-  for (std::size_t p = svg.find("<circle"); p != std::string::npos; p = svg.find("<circle", p + 1)) ++n;
+  for (std::size_t p = svg.find("<circle"); p != std::string::npos; p = svg.find("<circle", p + 1))
+    ++n;
   EXPECT_EQ(n, 800u);
   EXPECT_EQ(stipple_svg(stipple(g, o)), svg);  // deterministic per seed
 }

@@ -26,8 +26,9 @@ void expect_clean_failure(const std::string& args, const std::string& needle,
 
 TEST(Cli, SampleWritesPointsAndAReport) {
   const std::string dir = test::temp_dir("cli-sample");
-  const auto r = test::run_cli("sample --domain square --feature step -n 2000 --sigma-v 9 --seed 4 -o " +
-                               dir + "/p.csv --report " + dir + "/r.json --threads 1");
+  const auto r =
+      test::run_cli("sample --domain square --feature step -n 2000 --sigma-v 9 --seed 4 -o " + dir +
+                    "/p.csv --report " + dir + "/r.json --threads 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(test::read_file(dir + "/r.json"));
   for (const char* k : {"command", "n", "seconds", "samples_per_second", "rho", "rho_spatial",
@@ -41,13 +42,14 @@ TEST(Cli, SampleWritesPointsAndAReport) {
   EXPECT_EQ(csv.substr(0, 7), "x,y,v0\n");
   EXPECT_EQ(lines(csv), 2001);
   // Same seed, same bytes.
-  const auto again = test::run_cli("sample --domain square --feature step -n 2000 --sigma-v 9 --seed 4 -o " +
-                                   dir + "/q.csv");
+  const auto again = test::run_cli(
+      "sample --domain square --feature step -n 2000 --sigma-v 9 --seed 4 -o " + dir + "/q.csv");
   ASSERT_EQ(again.exit_code, 0);
   EXPECT_EQ(test::read_file(dir + "/q.csv"), csv);
   // Analyze reads it back.
-  const auto a = test::run_cli("analyze " + dir + "/p.csv --domain square --feature step --sigma-v 9 --report " +
-                               dir + "/a.json");
+  const auto a = test::run_cli("analyze " + dir +
+                               "/p.csv --domain square --feature step --sigma-v 9 --report " + dir +
+                               "/a.json");
   ASSERT_EQ(a.exit_code, 0) << a.err;
   const auto ja = nlohmann::json::parse(test::read_file(dir + "/a.json"));
   EXPECT_NEAR(ja["rho"].get<double>(), j["rho"].get<double>(), 1e-9);
@@ -56,8 +58,8 @@ TEST(Cli, SampleWritesPointsAndAReport) {
 
 TEST(Cli, InfiniteSigmaIsReportedAsInf) {
   const std::string dir = test::temp_dir("cli-inf");
-  const auto r = test::run_cli("sample --domain torus -n 500 --sigma-v inf -o " + dir + "/p.csv --report " +
-                               dir + "/r.json");
+  const auto r = test::run_cli("sample --domain torus -n 500 --sigma-v inf -o " + dir +
+                               "/p.csv --report " + dir + "/r.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(test::read_file(dir + "/r.json"));
   EXPECT_EQ(j["sigma_v"], "inf");
@@ -72,15 +74,20 @@ TEST(Cli, BadInputGivesOneLineAndNoOutput) {
   expect_clean_failure("sample --domain square -n 10 --sigma-v -2 -o " + out, "sigma-v", out);
   expect_clean_failure("sample --domain square -n 10 --sigma-v 0 -o " + out, "sigma-v", out);
   expect_clean_failure("sample --domain hexagon -n 10 -o " + out, "unknown domain", out);
-  expect_clean_failure("sample --domain image:" + dir + "/missing.png -n 10 -o " + out, "no such file", out);
+  expect_clean_failure("sample --domain image:" + dir + "/missing.png -n 10 -o " + out,
+                       "no such file", out);
   std::ofstream(dir + "/corrupt.png") << "garbage";
-  expect_clean_failure("sample --domain image:" + dir + "/corrupt.png -n 10 -o " + out, "cannot read image", out);
-  expect_clean_failure("stipple " + dir + "/corrupt.png -o " + dir + "/s.svg --png " + dir + "/s.png",
-                       "cannot read image", dir + "/s.svg");
+  expect_clean_failure("sample --domain image:" + dir + "/corrupt.png -n 10 -o " + out,
+                       "cannot read image", out);
+  expect_clean_failure(
+      "stipple " + dir + "/corrupt.png -o " + dir + "/s.svg --png " + dir + "/s.png",
+      "cannot read image", dir + "/s.svg");
   EXPECT_FALSE(test::file_exists(dir + "/s.png"));
-  expect_clean_failure("sample --domain square --feature wave -n 10 -o " + out, "unknown feature", out);
+  expect_clean_failure("sample --domain square --feature wave -n 10 -o " + out, "unknown feature",
+                       out);
   expect_clean_failure("analyze " + dir + "/missing.csv", "cannot open", "");
-  expect_clean_failure("sample --domain square -n 10 -o " + dir + "/no/such/dir/p.csv", "cannot write", "");
+  expect_clean_failure("sample --domain square -n 10 -o " + dir + "/no/such/dir/p.csv",
+                       "cannot write", "");
 }
 
 TEST(Cli, StippleDefaultsWriteSvgAndPngBesideTheImage) {
@@ -92,7 +99,8 @@ TEST(Cli, StippleDefaultsWriteSvgAndPngBesideTheImage) {
   const std::string svg = test::read_file(dir + "/coins.stipple.svg");
   EXPECT_NE(svg.find("viewBox=\"0 0 384 303\""), std::string::npos);
   std::size_t circles = 0;
-  for (std::size_t p = svg.find("<circle"); p != std::string::npos; p = svg.find("<circle", p + 1)) ++circles;
+  for (std::size_t p = svg.find("<circle"); p != std::string::npos; p = svg.find("<circle", p + 1))
+    ++circles;
   EXPECT_EQ(circles, 3000u);
   EXPECT_TRUE(test::file_exists(dir + "/coins.stipple.png"));
   const auto j = nlohmann::json::parse(test::read_file(dir + "/r.json"));
@@ -103,7 +111,8 @@ TEST(Cli, StippleDefaultsWriteSvgAndPngBesideTheImage) {
 TEST(Cli, HelpExplainsTheCommands) {
   const auto r = test::run_cli("--help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* c : {"sample", "stipple", "analyze"}) EXPECT_NE(r.out.find(c), std::string::npos);
+  for (const char* c : {"sample", "stipple", "analyze"})
+    EXPECT_NE(r.out.find(c), std::string::npos);
   const auto s = test::run_cli("sample --help");
   EXPECT_NE(s.out.find("--sigma-v"), std::string::npos);
   EXPECT_NE(s.out.find("Examples"), std::string::npos);

@@ -53,7 +53,8 @@ TEST(PointsCsv, BadFilesAreRejectedWithTheirLine) {
   EXPECT_NE(message(write("empty.csv", "")).find("empty"), std::string::npos);
   EXPECT_NE(message(write("nohdr.csv", "a,b\n1,2\n")).find("x and y"), std::string::npos);
   EXPECT_NE(message(write("nan.csv", "x,y\n0.1,nan\n")).find("line 2"), std::string::npos);
-  EXPECT_NE(message(write("text.csv", "x,y\n0.1,0.2\n0.3,abc\n")).find("line 3"), std::string::npos);
+  EXPECT_NE(message(write("text.csv", "x,y\n0.1,0.2\n0.3,abc\n")).find("line 3"),
+            std::string::npos);
   EXPECT_NE(message(write("short.csv", "x,y,v0\n0.1,0.2\n")).find("line 2"), std::string::npos);
   EXPECT_NE(message(write("none.csv", "x,y\n")).find("no samples"), std::string::npos);
 }

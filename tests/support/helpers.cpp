@@ -25,7 +25,8 @@ double min_conflict_ratio(const SampleSet& s, const BilateralMetric& m, double r
         dp[1] -= height * std::round(dp[1] / height);
       }
       double dv[4] = {0, 0, 0, 0};
-      for (int k = 0; k < s.feature_dim; ++k) dv[k] = s.features[i * s.feature_dim + k] - s.features[j * s.feature_dim + k];
+      for (int k = 0; k < s.feature_dim; ++k)
+        dv[k] = s.features[i * s.feature_dim + k] - s.features[j * s.feature_dim + k];
       const double d = m.distance({dp, 2}, {dv, std::size_t(s.feature_dim)});
       const double t = s.adaptive() ? conflict_threshold(rule, s.radius[i], s.radius[j]) : radius;
       worst = std::min(worst, d / t);
@@ -35,7 +36,8 @@ double min_conflict_ratio(const SampleSet& s, const BilateralMetric& m, double r
 
 std::string temp_dir(const std::string& name) {
   namespace fs = std::filesystem;
-  const fs::path p = fs::temp_directory_path() / ("bbn-test-" + name + "-" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("bbn-test-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();
@@ -44,7 +46,8 @@ std::string temp_dir(const std::string& name) {
 RunResult run_cli(const std::string& args) {
   const std::string dir = temp_dir("cli-run");
   const std::string out = dir + "/out", err = dir + "/err";
-  const std::string cmd = std::string(BBN_CLI) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const std::string cmd =
+      std::string(BBN_CLI) + " " + args + " >" + out + " 2>" + err + " </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
@@ -53,7 +56,9 @@ RunResult run_cli(const std::string& args) {
   return r;
 }
 
-bool file_exists(const std::string& path) { return std::filesystem::exists(path); }
+bool file_exists(const std::string& path) {
+  return std::filesystem::exists(path);
+}
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -62,6 +67,8 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-std::string source_path(const std::string& rel) { return std::string(BBN_SOURCE_DIR) + "/" + rel; }
+std::string source_path(const std::string& rel) {
+  return std::string(BBN_SOURCE_DIR) + "/" + rel;
+}
 
 }  // namespace bbn::test

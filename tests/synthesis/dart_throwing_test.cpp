@@ -29,11 +29,12 @@ TEST(DartThrowing, ExactCountAndNoConflictOnTheTorus) {
     const auto r = throw_on(torus, n, kInf, n);
     ASSERT_EQ(r.samples.size(), n);
     EXPECT_FALSE(r.saturated);
-    if (n > 1)
+    if (n > 1) {
       EXPECT_GE(test::min_conflict_ratio(r.samples, BilateralMetric::spatial(), r.radius,
                                          ConflictRule::Mean, true),
                 1.0)
           << n;
+    }
     for (double p : r.samples.positions) {
       EXPECT_GE(p, 0.0);
       EXPECT_LT(p, 1.0);
@@ -68,8 +69,8 @@ TEST(DartThrowing, RgbImageDomain) {
   const auto r = throw_on(d, 2000, 9.0);
   ASSERT_EQ(r.samples.size(), 2000u);
   EXPECT_EQ(r.samples.feature_dim, 3);
-  EXPECT_GE(test::min_conflict_ratio(r.samples, BilateralMetric{1, 9}, r.radius,
-                                     ConflictRule::Mean, false),
+  EXPECT_GE(test::min_conflict_ratio(r.samples, BilateralMetric{1, 9}, r.radius, ConflictRule::Mean,
+                                     false),
             1.0);
   for (std::size_t i = 0; i < r.samples.size(); ++i) {
     EXPECT_LT(r.samples.positions[2 * i], d.width());
@@ -149,7 +150,9 @@ TEST(DartThrowing, ClassicPoissonDiskOnTheTorusReachesRho074) {
   EXPECT_GE(s.rho, 0.74);
   EXPECT_LT(s.rho, 0.80);
   EXPECT_GT(s.rho_mean_nn, 0.78);  // white noise: ≈ 0.47
-  EXPECT_EQ(count_conflicts(r.samples, BilateralMetric::spatial(), r.radius, ConflictRule::Mean, torus), 0u);
+  EXPECT_EQ(
+      count_conflicts(r.samples, BilateralMetric::spatial(), r.radius, ConflictRule::Mean, torus),
+      0u);
 }
 
 TEST(DartThrowing, StepEdgeGathersSamplesAndStaysBlueNoiseAwayFromIt) {
@@ -178,7 +181,8 @@ TEST(DartThrowing, StepEdgeGathersSamplesAndStaysBlueNoiseAwayFromIt) {
   EXPECT_NEAR(ab.rho_mean_nn, ap.rho_mean_nn, 0.03);
   EXPECT_GE(ab.rho, 0.72);
   // And the bilateral ρ over A_M is what was asked for.
-  const SpacingReport sb = spacing(bil.samples, BilateralMetric{1, 9}, d.lifted_area(BilateralMetric{1, 9}));
+  const SpacingReport sb =
+      spacing(bil.samples, BilateralMetric{1, 9}, d.lifted_area(BilateralMetric{1, 9}));
   EXPECT_GE(sb.rho, 0.74);
 }
 

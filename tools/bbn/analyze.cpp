@@ -1,10 +1,19 @@
-// bbn analyze: quality measures of point sets (ρ spatial and bilateral).
+// bbn analyze: quality measures of point sets: ρ (spatial and bilateral), the Fourier power
+// spectrum, the differential domain analysis (uniform, adaptive, bilateral), their radial means
+// and anisotropy, and the pictures (see docs/ARCHITECTURE.md, "Analysis").
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
+#include <sstream>
 
+#include "bbn/analysis/dda.hpp"
 #include "bbn/analysis/spacing.hpp"
+#include "bbn/analysis/spectrum.hpp"
 #include "bbn/core/error.hpp"
+#include "bbn/io/file.hpp"
+#include "bbn/io/image.hpp"
+#include "bbn/io/plot.hpp"
 #include "bbn/io/points_csv.hpp"
 #include "common.hpp"
 
@@ -15,8 +24,90 @@ struct AnalyzeArgs {
   std::vector<std::string> inputs;
   DomainArgs domain;
   std::string sigma_v = "9", report;
+  std::string spectrum_png, dda_png, radial_csv, overview_png;
+  int frequencies = 0;  // 0: default_frequencies(N)
+  std::string spectrum_method = "auto", dda_variant = "auto";
+  double dda_range = 4.0;
+  int dda_resolution = 161;
   int threads = 0;
 };
+
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+void write_radial_csv(const std::string& path, const std::string& axis, const RadialProfile& r,
+                      std::size_t first) {
+  io::write_atomically(path, [&](std::ostream& os) {
+    os << axis << ",mean,anisotropy_db\n";
+    for (std::size_t k = first; k < r.radius.size(); ++k) {
+      auto num = [](double v) {
+        return std::isfinite(v) ? fmt::format("{:.9g}", v) : std::string("nan");
+      };
+      os << fmt::format("{:.9g}", r.radius[k]) << ',' << num(r.mean[k]) << ','
+         << num(r.anisotropy_db[k]) << '\n';
+    }
+  });
+}
+
+// The radial mean and anisotropy as two line plots.
+std::pair<Raster, Raster> radial_plots(const RadialProfile& r, std::size_t first,
+                                       const std::string& axis, const std::string& what,
+                                       double floor_db, int w, int h) {
+  io::Series m, a;
+  for (std::size_t k = first; k < r.radius.size(); ++k) {
+    m.x.push_back(r.radius[k]), m.y.push_back(r.mean[k]);
+    a.x.push_back(r.radius[k]), a.y.push_back(r.anisotropy_db[k]);
+  }
+  io::LinePlotOptions o;
+  o.width = w, o.height = h;
+  o.title = what + " radial mean", o.x_label = axis, o.y_label = "mean";
+  o.reference_y = {1.0};
+  o.x_min = 0;
+  o.y_min = 0;
+  double ymax = 0;
+  for (double v : m.y)
+    if (std::isfinite(v)) ymax = std::max(ymax, v);
+  o.y_max = std::clamp(1.05 * ymax, 2.0, 4.0);  // a feature-driven DC lobe is clipped, not rescaled
+  Raster mean = io::line_plot({m}, o);
+  o.title = what + " anisotropy", o.y_label = "dB";
+  o.reference_y = {0.0};
+  if (floor_db != 0) o.reference_y.push_back(floor_db);
+  double lo = std::min(-12.0, floor_db - 4), hi = 12;
+  for (double v : a.y)
+    if (std::isfinite(v)) lo = std::min(lo, std::floor(v / 5 - 1) * 5);
+  o.y_min = std::max(lo, -60.0), o.y_max = hi;
+  Raster an = io::line_plot({a}, o);
+  return {std::move(mean), std::move(an)};
+}
+
+Raster spectrum_picture(const PowerSpectrum& p) {
+  io::HeatMapOptions h;
+  h.scale = io::HeatScale::Sqrt;
+  h.pixel = std::max(1, 512 / p.power.size);
+  return io::heat_map(p.power.values, p.power.size, p.power.size, h);
+}
+
+Raster dda_picture(const DdaResult& d) {
+  io::HeatMapOptions h;
+  h.scale = io::HeatScale::Linear;
+  h.v_max = 2.0;  // mean 1 sits at mid grey
+  h.pixel = std::max(1, 512 / d.histogram.size);
+  if (d.histogram.size * h.pixel < 400) h.pixel += 1;
+  return io::heat_map(d.histogram.values, d.histogram.size, d.histogram.size, h);
+}
+
+Raster fit(const Raster& img, int size) {  // nearest-neighbour resize to `size` on the longer side
+  const double s = double(size) / std::max(img.width, img.height);
+  const int w = std::max(1, int(img.width * s)), h = std::max(1, int(img.height * s));
+  Raster out(w, h, img.channels);
+  for (int c = 0; c < img.channels; ++c)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        out.at(x, y, c) =
+            img.at(std::min(img.width - 1, int(x / s)), std::min(img.height - 1, int(y / s)), c);
+  return out;
+}
 
 void run(const AnalyzeArgs& a) {
   const auto limit = limit_threads(a.threads);
@@ -24,30 +115,142 @@ void run(const AnalyzeArgs& a) {
   const LoadedDomain d = load_domain(a.domain);
   const BilateralMetric metric{1.0, parse_sigma_v(a.sigma_v)};
   nlohmann::json files = nlohmann::json::array();
+  std::vector<SampleSet> sets;
   std::size_t total = 0;
   for (const auto& path : a.inputs) {
-    const SampleSet s = io::read_points(path);
+    SampleSet s = io::read_points(path);
     if (s.size() < 2) throw InputError(fmt::format("'{}' has fewer than 2 points", path));
-    if (s.position_dim != 2) throw InputError(fmt::format("'{}': only 2-D points are supported", path));
+    if (s.position_dim != 2)
+      throw InputError(fmt::format("'{}': only 2-D points are supported", path));
     if (s.feature_dim != 0 && s.feature_dim != d.domain.feature_dim() && !metric.spatial_only())
-      throw InputError(fmt::format("'{}' has {} feature columns, the domain {}", path, s.feature_dim,
-                                   d.domain.feature_dim()));
+      throw InputError(fmt::format("'{}' has {} feature columns, the domain {}", path,
+                                   s.feature_dim, d.domain.feature_dim()));
     nlohmann::json j;
     j["file"] = path;
     j["n"] = s.size();
     add_spacing(j, s, d, metric);
     files.push_back(j);
     total += s.size();
+    sets.push_back(std::move(s));
   }
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json j = files.size() == 1 ? files[0] : nlohmann::json::object();
   if (files.size() > 1) {
-    double rho = 0, rs = 0;
-    for (auto& f : files) rho += f["rho"].get<double>(), rs += f["rho_spatial"].get<double>();
+    double rho = 0, rs = 0, nn = 0;
+    for (auto& f : files)
+      rho += f["rho"].get<double>(), rs += f["rho_spatial"].get<double>(),
+          nn += f["rho_mean_nn"].get<double>();
     j["n"] = total;
     j["rho"] = rho / double(files.size());
     j["rho_spatial"] = rs / double(files.size());
+    j["rho_mean_nn"] = nn / double(files.size());
   }
+
+  const bool want_dda = !a.dda_png.empty();
+  const bool want_spectrum =
+      !a.spectrum_png.empty() || (!want_dda && (!a.radial_csv.empty() || !a.overview_png.empty()));
+  const std::string stem = a.radial_csv.empty() ? std::string() : io::stem_path(a.radial_csv);
+  const int M = int(sets.size());
+  std::optional<PowerSpectrum> spec;
+  std::optional<RadialProfile> spec_radial;
+  if (want_spectrum) {
+    SpectrumOptions so;
+    so.frequencies = a.frequencies > 0 ? a.frequencies : default_frequencies(total / sets.size());
+    so.method = parse_spectrum_method(a.spectrum_method);
+    so.extent = std::max(d.domain.width(), d.domain.height());
+    spec = power_spectrum(sets, so);
+    spec_radial = radial_profile(*spec);
+    j["spectrum_frequencies"] = so.frequencies;
+    j["spectrum_method"] = to_string(spec->method);
+    j["radial_peak_frequency"] = finite_or_null(radial_peak(*spec_radial, 1));
+    j["anisotropy_db_mean"] = finite_or_null(mean_anisotropy_db(*spec_radial, 1));
+    if (!a.spectrum_png.empty()) io::write_png(a.spectrum_png, spectrum_picture(*spec));
+    if (!a.radial_csv.empty()) {
+      write_radial_csv(a.radial_csv, "frequency", *spec_radial, 1);
+      auto [m, an] = radial_plots(*spec_radial, 1, "frequency", "power spectrum",
+                                  -10 * std::log10(double(M)), 480, 320);
+      io::write_png(stem + "_mean.png", m);
+      io::write_png(stem + "_anisotropy.png", an);
+    }
+  }
+  std::optional<DdaResult> dd;
+  std::optional<RadialProfile> dda_radial;
+  if (want_dda) {
+    DdaOptions o;
+    if (a.dda_variant == "auto") {
+      o.variant = !metric.spatial_only() && d.domain.has_raster() ? DdaVariant::Bilateral
+                  : sets[0].adaptive()                            ? DdaVariant::Adaptive
+                                                                  : DdaVariant::Uniform;
+    } else {
+      o.variant = parse_dda_variant(a.dda_variant);
+    }
+    if (o.variant == DdaVariant::Bilateral && metric.spatial_only())
+      throw InputError(
+          "--dda-variant bilateral needs a finite --sigma-v (σv = ∞ is the uniform DDA)");
+    o.metric = metric;
+    o.range = a.dda_range;
+    o.resolution = a.dda_resolution;
+    dd = dda(sets, d.domain, o);
+    dda_radial = radial_profile(*dd);
+    j["dda_variant"] = to_string(o.variant);
+    j["dda_spacing"] = dd->spacing;
+    j["dda_mean_eigenvalue"] = dd->mean_eigenvalue;
+    j["dda_pairs"] = dd->pairs;
+    j["dda_radial_peak_distance"] = finite_or_null(radial_peak(*dda_radial, 0.25));
+    j["dda_anisotropy_db_mean"] = finite_or_null(mean_anisotropy_db(*dda_radial, 0.5));
+    io::write_png(a.dda_png, dda_picture(*dd));
+    if (!a.radial_csv.empty()) {
+      const std::string base = want_spectrum ? stem + "_dda" : stem;
+      write_radial_csv(want_spectrum ? base + ".csv" : a.radial_csv, "distance", *dda_radial, 0);
+      auto [m, an] = radial_plots(*dda_radial, 0, "distance (spacings)", "DDA", 0, 480, 320);
+      io::write_png(base + "_mean.png", m);
+      io::write_png(base + "_anisotropy.png", an);
+    }
+  }
+  if (!a.overview_png.empty()) {
+    const int S = 360;
+    const std::string sv = metric.spatial_only() ? "inf" : fmt::format("{:g}", metric.sigma_v);
+    std::vector<Raster> rows;
+    const Raster pts = io::scatter_plot(sets[0].positions.data(), sets[0].size(), d.domain.width(),
+                                        d.domain.height(), S, sets[0].size() > 8000 ? 0.6 : 0.9);
+    const std::string title =
+        fmt::format("{}  N = {}  sigma_v = {}  rho = {:.3f}  rho spatial = {:.3f}{}", a.inputs[0],
+                    sets[0].size(), sv, j["rho"].get<double>(), j["rho_spatial"].get<double>(),
+                    M > 1 ? fmt::format("  ({} sets)", M) : std::string());
+    bool first_row = true;
+    auto add_row = [&](const Raster& pic, const RadialProfile& r, std::size_t first,
+                       const std::string& axis, const std::string& what, double floor_db,
+                       const std::string& caption) {
+      auto [m, an] = radial_plots(r, first, axis, what, floor_db, 400, S);
+      std::vector<io::Panel> panels;
+      if (first_row) {
+        panels.push_back({pts, "points"});
+      } else {
+        Raster note = io::canvas(pts.width, pts.height);
+        io::draw_text(note, 8, pts.height / 2 - 20, fmt::format("DDA: {}", to_string(dd->variant)),
+                      io::kBlack, 2);
+        io::draw_text(note, 8, pts.height / 2 + 4,
+                      fmt::format("E(lambda) = {:.3f}", dd->mean_eigenvalue));
+        io::draw_text(note, 8, pts.height / 2 + 18,
+                      fmt::format("spacing s0 = {:.4g}", dd->spacing));
+        panels.push_back({note, ""});
+      }
+      panels.push_back({fit(pic, S), caption});
+      panels.push_back({m, ""});
+      panels.push_back({an, ""});
+      rows.push_back(io::side_by_side(panels, first_row ? title : std::string()));
+      first_row = false;
+    };
+    if (spec)
+      add_row(spectrum_picture(*spec), *spec_radial, 1, "frequency", "spectrum",
+              -10 * std::log10(double(M)),
+              fmt::format("power spectrum ({}x{}, sqrt)", spec->power.size, spec->power.size));
+    if (dd)
+      add_row(dda_picture(*dd), *dda_radial, 0, "distance (spacings)", "DDA", 0,
+              fmt::format("DDA {} (+-{:g} spacings)", to_string(dd->variant), a.dda_range));
+    io::write_png(a.overview_png, io::stacked(rows));
+  }
+
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   j["files"] = files;
   j["command"] = "analyze";
   j["domain"] = d.kind;
@@ -59,21 +262,55 @@ void run(const AnalyzeArgs& a) {
   j["seed"] = nullptr;
   j["threads"] = thread_count();
   if (!a.report.empty()) write_report(a.report, j);
-  std::printf("rho %.4f  rho_spatial %.4f  (%zu points)\n", j["rho"].get<double>(),
-              j["rho_spatial"].get<double>(), total);
+  std::printf("rho %.4f  rho_spatial %.4f  rho_mean_nn %.4f  (%zu points)\n",
+              j["rho"].get<double>(), j["rho_spatial"].get<double>(),
+              j["rho_mean_nn"].get<double>(), total);
+  if (spec)
+    std::printf("spectrum %dx%d (%s): peak at frequency %s, mean anisotropy %.2f dB\n",
+                spec->power.size, spec->power.size, to_string(spec->method).c_str(),
+                j["radial_peak_frequency"].dump().c_str(), mean_anisotropy_db(*spec_radial, 1));
+  if (dd)
+    std::printf("dda %s: peak at %s spacings, mean anisotropy %.2f dB, E(lambda) %.3f\n",
+                to_string(dd->variant).c_str(), j["dda_radial_peak_distance"].dump().c_str(),
+                mean_anisotropy_db(*dda_radial, 0.5), dd->mean_eigenvalue);
 }
 }  // namespace
 
 void register_analyze(CLI::App& app) {
   auto a = std::make_shared<AnalyzeArgs>();
-  auto* c = app.add_subcommand("analyze", "Measure point sets: minimum spacing ρ, spatial and bilateral");
+  auto* c = app.add_subcommand(
+      "analyze", "Measure point sets: ρ, Fourier spectrum, DDA, radial mean and anisotropy");
   c->footer(
-      "Example:\n"
+      "Examples:\n"
       "  bbn analyze step.csv --domain square --feature step --sigma-v 9 --report r.json\n"
-      "ρ = d_min / d_max, d_max = √(2A/(√3 N)); A is the lifted area A_M for the bilateral ρ.");
-  c->add_option("points", a->inputs, "points.csv files")->required();
+      "  bbn analyze a.csv b.csv --spectrum s.png --radial r.csv --overview o.png\n"
+      "  bbn analyze pts.csv --domain image:data/camera.png --sigma-v 9 --dda d.png --overview "
+      "o.png\n"
+      "ρ = d_min / d_max, d_max = √(2A/(√3 N)); A is the lifted area A_M for the bilateral ρ.\n"
+      "--radial r.csv also writes r_mean.png and r_anisotropy.png; with both --spectrum and --dda\n"
+      "the DDA's go to r_dda.csv, r_dda_mean.png, r_dda_anisotropy.png.");
+  c->add_option("points", a->inputs, "points.csv files (spectra and DDAs are averaged)")
+      ->required();
   a->domain.add_to(*c, false);
-  c->add_option("--sigma-v", a->sigma_v, "feature weight σv of the bilateral ρ")->capture_default_str();
+  c->add_option("--sigma-v", a->sigma_v, "feature weight σv of the bilateral ρ and DDA")
+      ->capture_default_str();
+  c->add_option("--spectrum", a->spectrum_png,
+                "power spectrum picture (PNG, sqrt scale, DC marked)");
+  c->add_option("--dda", a->dda_png, "DDA picture (PNG, linear 0..2, zero difference marked)");
+  c->add_option("--radial", a->radial_csv, "radial mean and anisotropy (CSV, plus PNG plots)");
+  c->add_option("--overview", a->overview_png,
+                "one-page overview (PNG): points, spectrum/DDA, plots");
+  c->add_option("--frequencies", a->frequencies, "spectrum size F (even; 0 = from N)")
+      ->capture_default_str();
+  c->add_option("--spectrum-method", a->spectrum_method, "auto|exact|gridded")
+      ->capture_default_str();
+  c->add_option("--dda-variant", a->dda_variant,
+                "auto|uniform|adaptive|bilateral (auto: bilateral for a finite σv on an image)")
+      ->capture_default_str();
+  c->add_option("--dda-range", a->dda_range, "DDA window half-width, in spacings")
+      ->capture_default_str();
+  c->add_option("--dda-resolution", a->dda_resolution, "DDA bins per side (odd)")
+      ->capture_default_str();
   c->add_option("--report", a->report, "JSON report to write");
   c->add_option("--threads", a->threads, "threads (0 = all cores)")->capture_default_str();
   c->callback([a] { run(*a); });

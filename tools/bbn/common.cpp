@@ -39,7 +39,8 @@ LoadedDomain load_domain(const DomainArgs& a) {
       d.feature = "none";
       d.domain = PlanarDomain::unit_square(torus);
     } else if (a.feature == "grey" || a.feature == "gray" || a.feature == "rgb") {
-      throw InputError(fmt::format("--feature {} needs an image domain (--domain image:PATH)", a.feature));
+      throw InputError(
+          fmt::format("--feature {} needs an image domain (--domain image:PATH)", a.feature));
     } else {
       d.feature = a.feature;
       d.domain = PlanarDomain::analytic(parse_analytic_feature(a.feature), torus, a.resolution);
@@ -51,13 +52,13 @@ LoadedDomain load_domain(const DomainArgs& a) {
     d.feature = a.feature.empty() ? "grey" : a.feature;
     if (d.feature == "gray") d.feature = "grey";
     if (d.feature != "grey" && d.feature != "rgb")
-      throw InputError(fmt::format("--feature {} does not apply to an image: use grey or rgb", d.feature));
+      throw InputError(
+          fmt::format("--feature {} does not apply to an image: use grey or rgb", d.feature));
     const Raster img = io::load_image(
         d.path, d.feature == "rgb" ? io::ImageChannels::Rgb : io::ImageChannels::Grey);
     d.domain = PlanarDomain::from_raster(img, false);
   } else {
-    throw InputError(
-        fmt::format("unknown domain '{}': use square, torus or image:PATH", a.domain));
+    throw InputError(fmt::format("unknown domain '{}': use square, torus or image:PATH", a.domain));
   }
   return d;
 }
@@ -76,7 +77,9 @@ double parse_sigma_v(const std::string& s) {
   return v;
 }
 
-std::string sigma_to_string(double s) { return std::isinf(s) ? "inf" : fmt::format("{}", s); }
+std::string sigma_to_string(double s) {
+  return std::isinf(s) ? "inf" : fmt::format("{}", s);
+}
 nlohmann::json sigma_json(double s) {
   return std::isinf(s) ? nlohmann::json("inf") : nlohmann::json(s);
 }

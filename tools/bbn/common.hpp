@@ -1,15 +1,14 @@
 #pragma once
 // Shared pieces of the bbn subcommands: domain specs, threads, progress bars, reports.
+#include <tbb/global_control.h>
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <tbb/global_control.h>
 #include <string>
 
 #include "bbn/analysis/spacing.hpp"
 #include "bbn/core/progress.hpp"
 #include "bbn/domain/planar_domain.hpp"
-
 
 namespace bbn::cli {
 
@@ -25,9 +24,7 @@ struct LoadedDomain {
   std::string kind;     // square | torus | image
   std::string feature;  // none | step | ramp | circle | grey | rgb
   std::string path;     // image path
-  Periodicity periodicity() const {
-    return {domain.toroidal(), domain.width(), domain.height()};
-  }
+  Periodicity periodicity() const { return {domain.toroidal(), domain.width(), domain.height()}; }
 };
 LoadedDomain load_domain(const DomainArgs& a);
 
@@ -58,5 +55,6 @@ void add_spacing(nlohmann::json& report, const SampleSet& s, const LoadedDomain&
 void register_sample(CLI::App& app);
 void register_stipple(CLI::App& app);
 void register_analyze(CLI::App& app);
+void register_compare(CLI::App& app);
 
 }  // namespace bbn::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   bbn::cli::register_sample(app);
   bbn::cli::register_stipple(app);
   bbn::cli::register_analyze(app);
+  bbn::cli::register_compare(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

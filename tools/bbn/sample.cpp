@@ -5,6 +5,7 @@
 #include "bbn/io/image.hpp"
 #include "bbn/io/points_csv.hpp"
 #include "bbn/synthesis/dart_throwing.hpp"
+#include "bbn/synthesis/relaxation.hpp"
 #include "common.hpp"
 
 namespace bbn::cli {
@@ -18,6 +19,8 @@ struct SampleArgs {
   std::string output, report, conflict = "mean", importance;
   double radius = 0, rho_target = 0.75, max_ratio = 8;
   int threads = 0;
+  std::string relax, init;  // --relax lloyd|ccvt, --init points.csv
+  int iterations = 10;
 };
 
 void run(const SampleArgs& a) {
@@ -35,25 +38,52 @@ void run(const SampleArgs& a) {
   Raster importance;
   if (!a.importance.empty()) {
     if (!d.domain.has_raster())
-      throw InputError("--importance needs a domain with a pixel grid (an image or a feature field)");
+      throw InputError(
+          "--importance needs a domain with a pixel grid (an image or a feature field)");
     if (a.importance == "darkness" || a.importance == "brightness") {
-      if (d.kind != "image") throw InputError("--importance darkness|brightness needs an image domain");
+      if (d.kind != "image")
+        throw InputError("--importance darkness|brightness needs an image domain");
       importance = io::load_image(d.path, io::ImageChannels::Grey);
       for (float& v : importance.data) v = a.importance == "darkness" ? 1.f - v : v;
     } else {
       importance = io::load_image(a.importance, io::ImageChannels::Grey);
-      if (importance.width != d.domain.raster_width() || importance.height != d.domain.raster_height())
+      if (importance.width != d.domain.raster_width() ||
+          importance.height != d.domain.raster_height())
         throw InputError(fmt::format("importance image '{}' is {}×{}, the domain's grid {}×{}",
                                      a.importance, importance.width, importance.height,
                                      d.domain.raster_width(), d.domain.raster_height()));
     }
     o.importance = &importance;
   }
-  o.progress = progress_bar("sampling");
-  const DartThrowingResult r = throw_darts(d.domain, o);
-  end_progress();
+  if (!a.init.empty() && a.relax.empty()) throw InputError("--init needs --relax lloyd|ccvt");
+  DartThrowingResult r;
+  if (a.init.empty()) {
+    o.progress = progress_bar("sampling");
+    r = throw_darts(d.domain, o);
+    end_progress();
+  } else {
+    r.samples = io::read_points(a.init);
+  }
+  // Bilateral relaxation (Section 4.2) of the dart throwing, or of the given --init points.
+  RelaxationResult relaxed;
+  if (!a.relax.empty()) {
+    RelaxationOptions ro;
+    ro.method = parse_relaxation_method(a.relax);
+    ro.iterations = a.iterations;
+    DiscreteDomainOptions dd{
+        .metric = o.metric, .importance = o.importance, .max_radius_ratio = a.max_ratio};
+    const DiscreteDomain dense =
+        d.domain.has_raster() ? DiscreteDomain::from_planar(d.domain, dd)
+                              : DiscreteDomain::grid(a.domain.resolution, a.domain.resolution,
+                                                     d.domain.toroidal(), dd);
+    ro.progress = progress_bar("relaxing");
+    relaxed = relax(dense, r.samples, ro);
+    end_progress();
+    r.samples = relaxed.samples;
+  }
   if (r.saturated)
-    std::fprintf(stderr, "bbn: warning: the domain saturated at radius %g: %zu of %lld samples placed\n",
+    std::fprintf(stderr,
+                 "bbn: warning: the domain saturated at radius %g: %zu of %lld samples placed\n",
                  r.radius, r.samples.size(), a.n);
   if (r.restarts > 0)
     std::fprintf(stderr, "bbn: note: the domain saturated; radius reduced %d time(s) to %g\n",
@@ -84,7 +114,18 @@ void run(const SampleArgs& a) {
     j["saturated"] = r.saturated;
     j["peak_memory_mib"] = peak_memory_mib();
     add_spacing(j, r.samples, d, o.metric);
-    j["conflicts"] = count_conflicts(r.samples, o.metric, r.radius, o.conflict, d.periodicity());
+    if (a.relax.empty())
+      j["conflicts"] = count_conflicts(r.samples, o.metric, r.radius, o.conflict, d.periodicity());
+    if (!a.relax.empty()) {
+      j["relax"] = a.relax;
+      if (!a.init.empty()) j["init"] = a.init;
+      j["iterations"] = relaxed.iterations;
+      j["energy_before"] = relaxed.energy_before;
+      j["energy_after"] = relaxed.energy_after;
+      j["energy_history"] = relaxed.energy_history;
+      j["relax_seconds"] = relaxed.seconds;
+      j["swaps"] = relaxed.swaps;
+    }
     write_report(a.report, j);
   }
 }
@@ -96,25 +137,39 @@ void register_sample(CLI::App& app) {
   c->footer(
       "Examples:\n"
       "  bbn sample --domain torus -n 100000 --sigma-v inf -o torus.csv\n"
-      "  bbn sample --domain square --feature step -n 20000 --sigma-v 9 -o step.csv --report r.json\n"
+      "  bbn sample --domain square --feature step -n 20000 --sigma-v 9 -o step.csv --report "
+      "r.json\n"
       "  bbn sample --domain image:data/camera.png -n 50000 -o camera.csv\n"
+      "  bbn sample --domain image:data/camera.png -n 4000 --relax ccvt --iterations 10 -o c.csv\n"
       "Output: points.csv with columns x,y,v0[,v1,v2][,radius] in normalised coordinates\n"
       "(unit area, origin top-left, y down).");
   a->domain.add_to(*c, true);
   c->add_option("-n,--count", a->n, "number of samples N")->required();
-  c->add_option("--sigma-v", a->sigma_v, "feature weight σv (a positive number, or inf)")->capture_default_str();
-  c->add_option("--seed", a->seed, "random seed (same seed and input: same output)")->capture_default_str();
+  c->add_option("--sigma-v", a->sigma_v, "feature weight σv (a positive number, or inf)")
+      ->capture_default_str();
+  c->add_option("--seed", a->seed, "random seed (same seed and input: same output)")
+      ->capture_default_str();
   c->add_option("-o,--output", a->output, "points.csv to write")->required();
   c->add_option("--report", a->report, "JSON report to write");
   c->add_option("--radius", a->radius, "conflict radius r in lifted units (default: from N)");
-  c->add_option("--rho-target", a->rho_target, "ρ the radius derived from N aims at")->capture_default_str()
+  c->add_option("--rho-target", a->rho_target, "ρ the radius derived from N aims at")
+      ->capture_default_str()
       ->check(CLI::Range(0.05, 0.95));
   c->add_option("--importance", a->importance,
                 "adaptive radius r(s) from darkness|brightness of the image, or a grey image on "
                 "the domain's pixel grid");
-  c->add_option("--conflict", a->conflict, "adaptive conflict rule: mean|min|max")->capture_default_str();
-  c->add_option("--max-radius-ratio", a->max_ratio, "adaptive: largest r(s) / smallest")->capture_default_str()
+  c->add_option("--conflict", a->conflict, "adaptive conflict rule: mean|min|max")
+      ->capture_default_str();
+  c->add_option("--max-radius-ratio", a->max_ratio, "adaptive: largest r(s) / smallest")
+      ->capture_default_str()
       ->check(CLI::Range(1.0, 64.0));
+  c->add_option("--relax", a->relax,
+                "then relax: lloyd|ccvt (bilateral Lloyd or CCVT, Section 4.2)");
+  c->add_option("--iterations", a->iterations, "relaxation iterations")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  c->add_option("--init", a->init,
+                "relax these points.csv instead of dart throwing (needs --relax)");
   c->add_option("--threads", a->threads, "threads (0 = all cores)")->capture_default_str();
   c->callback([a] { run(*a); });
 }

@@ -1,22 +1,31 @@
-// bbn stipple: an image as black dots on white (SVG and PNG), dot density following darkness.
+// bbn stipple: an image as dots on white (SVG, PNG, points.csv, report with quality measures), dot
+// density following darkness, with the metric, dot sizes and colour of one's choice.
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "bbn/apps/stipple.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
 #include "bbn/io/image.hpp"
 #include "bbn/io/points_csv.hpp"
+#include "bbn/synthesis/relaxation.hpp"
 #include "common.hpp"
+#include "stipple_args.hpp"
 
 namespace bbn::cli {
 
 namespace {
 struct StippleArgs {
-  std::string image, svg, png, points, report, sigma_v = "9", conflict = "mean";
+  std::string image, svg, png, points, report, metric = "bilateral";
   long long n = 20000;
-  std::uint64_t seed = 1;
-  double gamma = 1.0, scale = 1.0, max_ratio = 8;
+  double scale = 1.0;
   int threads = 0;
+  bool plotter = false;
+  StippleLook look;
+  std::string relax;  // --relax lloyd|ccvt
+  int iterations = 10;
 };
 
 void run(StippleArgs a) {
@@ -25,21 +34,45 @@ void run(StippleArgs a) {
   const std::string stem = io::stem_path(a.image);
   if (a.svg.empty()) a.svg = stem + ".stipple.svg";
   if (a.png.empty()) a.png = stem + ".stipple.png";
-  const Raster grey = io::load_image(a.image, io::ImageChannels::Grey);
-  StippleOptions o;
-  o.dots = std::size_t(a.n);
-  o.sigma_v = parse_sigma_v(a.sigma_v);
-  o.gamma = a.gamma;
-  o.seed = a.seed;
-  o.conflict = parse_conflict_rule(a.conflict.c_str());
-  o.max_radius_ratio = a.max_ratio;
+  StippleOptions o = a.look.options(std::size_t(a.n), parse_stipple_metric(a.metric));
+  const Raster image = a.look.load(a.image);
   o.progress = progress_bar("stippling");
-  const StippleResult r = stipple(grey, o);
+  StippleResult r = stipple(image, o);
   end_progress();
+  RelaxationResult relaxed;
+  if (!a.relax.empty()) {  // Section 4.2: relax the dots with r(s) from the same tone curve
+    const Raster importance = stipple_importance(luma(image), o.gamma);
+    const DiscreteDomain dense = DiscreteDomain::from_planar(
+        r.domain,
+        {.metric = r.bilateral, .importance = &importance, .max_radius_ratio = o.max_radius_ratio});
+    RelaxationOptions ro;
+    ro.method = parse_relaxation_method(a.relax);
+    ro.iterations = a.iterations;
+    ro.progress = progress_bar("relaxing");
+    relaxed = relax(dense, r.sampling.samples, ro);
+    end_progress();
+    r.sampling.samples = relaxed.samples;
+    assign_dots(r, image, o);  // sizes and colours at the relaxed positions
+  }
+  PlotterPath path;
+  if (a.plotter) path = plotter_path(r);
   const Raster png = render_stipple(r, a.scale);  // validates --scale before anything is written
-  io::write_atomically(a.svg, stipple_svg(r));
+  io::write_atomically(a.svg, stipple_svg(r, path.order));
   io::write_png(a.png, png);
-  if (!a.points.empty()) io::write_points(a.points, r.sampling.samples);
+  if (!a.points.empty()) {
+    // Extra columns: the drawn dot's radius (pixels) and colour (RGB in [0, 1]; black without
+    // --color).
+    const std::size_t n = r.size();
+    std::vector<io::ExtraColumn> extra{
+        {"dot_radius_px", {}}, {"dot_red", {}}, {"dot_green", {}}, {"dot_blue", {}}};
+    for (auto& e : extra) e.values.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      extra[0].values[i] = r.dot_radii[i];
+      for (int c = 0; c < 3; ++c)
+        extra[1 + c].values[i] = r.dot_colors.empty() ? 0.0 : r.dot_colors[3 * i + c];
+    }
+    io::write_points(a.points, r.sampling.samples, extra);
+  }
   std::printf("%s\n%s\n", a.svg.c_str(), a.png.c_str());
   if (!a.report.empty()) {
     const double secs = r.sampling.seconds;
@@ -51,21 +84,41 @@ void run(StippleArgs a) {
     j["n"] = r.sampling.samples.size();
     j["seconds"] = secs;
     j["samples_per_second"] = secs > 0 ? double(r.sampling.samples.size()) / secs : 0.0;
+    j["metric"] = to_string(o.metric);
     j["sigma_p"] = 1.0;
-    j["sigma_v"] = sigma_json(o.sigma_v);
-    j["seed"] = a.seed;
+    j["sigma_v"] = sigma_json(r.bilateral.sigma_v);
+    j["seed"] = o.seed;
     j["threads"] = r.sampling.threads;
-    j["gamma"] = a.gamma;
-    j["conflict"] = to_string(o.conflict);
-    j["dot_radius_px"] = r.dot_radius_px;
+    j["gamma"] = o.gamma;
+    j["tone_curve"] = "importance = (1 - grey)^gamma";
+    j["conflict"] = to_string(stipple_conflict(o));
+    j["feature"] = to_string(o.feature);
+    j["color"] = o.color;
+    j["dots"] = to_string(o.dot_mode);
+    j["max_size_ratio"] = o.max_size_ratio;
+    add_dot_sizes(j, r);
     j["mean_darkness"] = r.mean_darkness;
     j["radius"] = r.sampling.radius;
     j["attempts"] = r.sampling.attempts;
     j["svg"] = a.svg;
     j["png"] = a.png;
+    if (!a.relax.empty()) {
+      j["relax"] = a.relax;
+      j["iterations"] = relaxed.iterations;
+      j["energy_before"] = relaxed.energy_before;
+      j["energy_after"] = relaxed.energy_after;
+      j["relax_seconds"] = relaxed.seconds;
+    }
+    if (a.plotter) {
+      j["plotter"] = true;
+      j["path_length"] = path.length;
+      j["path_length_nearest_neighbour"] = path.length_nearest_neighbour;
+      j["path_seconds"] = path.seconds;
+    }
+    add_measures(j, measure_stipple(r, luma(image), a.look.measure_options()));
+    LoadedDomain d{r.domain, "image", to_string(o.feature), a.image};
+    add_spacing(j, r.sampling.samples, d, r.bilateral);
     j["peak_memory_mib"] = peak_memory_mib();
-    LoadedDomain d{r.domain, "image", "grey", a.image};
-    add_spacing(j, r.sampling.samples, d, BilateralMetric{1.0, o.sigma_v});
     write_report(a.report, j);
   }
 }
@@ -73,27 +126,40 @@ void run(StippleArgs a) {
 
 void register_stipple(CLI::App& app) {
   auto a = std::make_shared<StippleArgs>();
-  auto* c = app.add_subcommand("stipple", "Stipple an image: black dots whose density follows darkness");
+  auto* c = app.add_subcommand("stipple", "Stipple an image: dots whose density follows darkness");
   c->footer(
       "Examples:\n"
-      "  bbn stipple photo.jpg                      writes photo.stipple.svg and photo.stipple.png\n"
-      "  bbn stipple data/camera.png -n 40000 --sigma-v inf -o plain.svg --png plain.png\n"
-      "The SVG has one <circle> per dot in pixel units; the PNG is an anti-aliased render.");
+      "  bbn stipple photo.jpg                      writes photo.stipple.svg and "
+      "photo.stipple.png\n"
+      "  bbn stipple data/camera.png -n 40000 --metric adaptive -o plain.svg --png plain.png\n"
+      "  bbn stipple data/coffee.png -n 30000 --feature rgb --color --dots variable --report "
+      "r.json\n"
+      "  bbn stipple data/coins.png -n 20000 --plotter -o pen.svg   (dots ordered along a short "
+      "path)\n"
+      "Tone curve: dot density ∝ (1 − grey)^gamma; white stays empty. The SVG has one <circle> "
+      "per\n"
+      "dot in pixel units; the PNG is an anti-aliased render. The report (--report) holds "
+      "tone_psnr,\n"
+      "tone_ssim, tone_mae (render and input blurred by the same Gaussian, tone_sigma_px),\n"
+      "edge_fraction (dots within one dot spacing of a Canny edge), overlap_fraction, ρ and,\n"
+      "with --plotter, path_length (pixels).");
   c->add_option("image", a->image, "input image (PNG, JPEG, BMP, TGA, PGM/PPM)")->required();
   c->add_option("-n,--count", a->n, "number of dots")->capture_default_str();
-  c->add_option("--sigma-v", a->sigma_v, "feature weight σv (inf: plain adaptive stippling)")
+  c->add_option("--metric", a->metric,
+                "bilateral | adaptive (σv = inf) | mean-conflict | min-conflict")
       ->capture_default_str();
-  c->add_option("--seed", a->seed, "random seed")->capture_default_str();
+  a->look.add_to(*c);
   c->add_option("-o,--output", a->svg, "SVG to write (default: IMAGE.stipple.svg)");
   c->add_option("--png", a->png, "PNG render to write (default: IMAGE.stipple.png)");
   c->add_option("--scale", a->scale, "PNG size relative to the image")->capture_default_str();
-  c->add_option("--points", a->points, "also write the dots as points.csv");
-  c->add_option("--report", a->report, "JSON report to write");
-  c->add_option("--gamma", a->gamma, "tone curve: dot density ∝ darkness^gamma")->capture_default_str();
-  c->add_option("--conflict", a->conflict, "conflict rule: mean|min|max")->capture_default_str();
-  c->add_option("--max-radius-ratio", a->max_ratio, "largest / smallest dot spacing")
+  c->add_option("--points", a->points,
+                "also write the dots as points.csv (with radius and colour)");
+  c->add_option("--report", a->report, "JSON report to write (with the quality measures)");
+  c->add_flag("--plotter", a->plotter, "order the SVG's dots along a short pen path (NN + 2-opt)");
+  c->add_option("--relax", a->relax, "then relax the dots: ccvt|lloyd (Section 4.2)");
+  c->add_option("--iterations", a->iterations, "relaxation iterations")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 64.0));
+      ->check(CLI::Range(1, 100000));
   c->add_option("--threads", a->threads, "threads (0 = all cores)")->capture_default_str();
   c->callback([a] { run(*a); });
 }

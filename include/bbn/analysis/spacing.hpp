@@ -39,6 +39,23 @@ struct SpacingReport {
 SpacingReport spacing(const SampleSet& s, const BilateralMetric& metric, double area,
                       const Periodicity& periodic = {});
 
+/// Volume of the unit ball in R^d: π^{d/2} / Γ(d/2 + 1).
+double unit_ball_volume(int dim);
+
+/// Density η_d of the densest known sphere packing of R^d (the fraction of space covered): η₁ = 1,
+/// η₂ = π√3/6 (hexagonal), η₃ = π/(3√2) (fcc), η₄ = π²/16 (D₄), up to E₈ and the laminated
+/// lattices Λ₉…Λ₁₆ (Conway and Sloane, Table 1.2); beyond 16, the Minkowski–Hlawka bound 2^{1−d}.
+double densest_packing_density(int dim);
+
+/// d_max of N points on a d-manifold of volume V: the ball diameter of the densest packing,
+/// N·V_d·(d_max/2)^d = η_d·V. For d = 2 this is hexagonal_spacing() = √(2A/(√3 N)).
+double densest_packing_spacing(double volume, double n, int dim);
+
+/// ρ of N points given directly (row-major, `dim` coordinates each, e.g. lifted points) lying on a
+/// manifold of dimension `manifold_dim` and volume `volume`: d_max from densest_packing_spacing().
+SpacingReport spacing(const std::vector<double>& points, int dim, int manifold_dim, double volume,
+                      const Periodicity& periodic = {});
+
 /// Pairs closer than their conflict threshold: uniform radius r, or per-sample radii with `rule`.
 /// An independent check of dart throwing's guarantee (k-d tree radius search, not the sampler's
 /// grid). Returns the number of violating pairs.

@@ -1,41 +1,176 @@
 #pragma once
-// Image stippling (paper, Section 6.3): bilateral dart throwing on a grey image, with the dot
-// density following darkness through a tone curve and the grey value as the feature, so that dots
+// Image stippling (paper, Section 6.3): bilateral dart throwing on an image, with the dot density
+// following darkness through a tone curve and the grey (or RGB) value as the feature, so that dots
 // stay blue noise in smooth regions and gather along edges.
+//
+// Tone curve: importance(p) = darkness(p)^gamma with darkness = 1 − luma ∈ [0, 1]. Darts are drawn
+// ∝ importance · √det(JᵀJ) and the conflict radius is r(s) = r / √(importance / max), capped at
+// max_radius_ratio · r: white (importance 0) stays empty, black gets the smallest radius r and so
+// saturates as a maximal Poisson disk set — blue noise, never clumped.
+//
+// Metrics (the comparisons of the paper's Figures 2 and 9), all on the same importance field:
+//   bilateral      d of Eq. 1 with the given σv, conflict rule `conflict` (default mean)
+//   adaptive       σv = ∞ (plain adaptive dart throwing), conflict rule `conflict`
+//   mean-conflict  σv = ∞, threshold (r(s) + r(s'))/2          (Wei 2008)
+//   min-conflict   σv = ∞, threshold min(r(s), r(s'))          (Kalantari and Sen 2011)
+// With the default conflict rule, adaptive and mean-conflict are the same sampler.
+//
+// Dot sizes: uniform (one radius for all dots), or variable: radius ∝ d_p(s)/d(s), the ratio of
+// the local spatial to bilateral distance. Locally d ≈ |J δp| (Eq. 4), and along the eigenvectors
+// of J' = (JᵀJ)^½ (Eq. 12) the ratio is (1/σp)/λ_i; we take the geometric mean over the two
+// directions, d_p/d = (1/σp) / √(λ1 λ2) = 1 / (σp · det(JᵀJ)^¼). Bilateral sampling packs dots
+// √det(JᵀJ) times more densely per unit area, so dots of area ∝ (d_p/d)² keep the ink per unit area
+// (the tone) unchanged. `max_size_ratio` caps the largest to smallest dot (Figure 13).
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "bbn/core/raster.hpp"
 #include "bbn/synthesis/dart_throwing.hpp"
 
 namespace bbn {
 
+enum class StippleMetric { Bilateral, Adaptive, MeanConflict, MinConflict };
+enum class DotMode { Uniform, Variable };
+enum class StippleFeature { Grey, Rgb };
+
+/// "bilateral" | "adaptive" | "mean-conflict" | "min-conflict" (InputError otherwise).
+StippleMetric parse_stipple_metric(const std::string& s);
+const char* to_string(StippleMetric m);
+/// "uniform" | "variable".
+DotMode parse_dot_mode(const std::string& s);
+const char* to_string(DotMode m);
+/// "grey" (or "gray") | "rgb".
+StippleFeature parse_stipple_feature(const std::string& s);
+const char* to_string(StippleFeature f);
+
+/// The tone curve: importance = (1 − grey)^gamma, grey clamped to [0, 1]. Monotone non-increasing
+/// in grey; 0 at white, 1 at black.
+double tone_curve(double grey, double gamma);
+/// The tone curve applied to every pixel of a grey raster.
+Raster stipple_importance(const Raster& grey, double gamma);
+/// Rec. 709 luma of an RGB raster (a grey raster is returned as is).
+Raster luma(const Raster& image);
+
 struct StippleOptions {
-  std::size_t dots = 20000;   ///< N
-  double sigma_v = 9;         ///< σv (∞: plain adaptive stippling)
-  double gamma = 1.0;         ///< tone curve: importance = darkness^gamma
-  double max_radius_ratio = 8;
-  ConflictRule conflict = ConflictRule::Mean;
+  std::size_t dots = 20000;  ///< N
+  StippleMetric metric = StippleMetric::Bilateral;
+  double sigma_v = 9;           ///< σv of the bilateral metric (∞: plain adaptive stippling)
+  double gamma = 1.0;           ///< tone curve: importance = darkness^gamma
+  double max_radius_ratio = 8;  ///< largest / smallest conflict radius r(s)
+  ConflictRule conflict = ConflictRule::Mean;     ///< bilateral and adaptive metrics
+  StippleFeature feature = StippleFeature::Grey;  ///< rgb needs a 3-channel image
+  DotMode dot_mode = DotMode::Uniform;
+  double max_size_ratio = 4;  ///< variable dots: largest / smallest dot radius
+  bool color = false;         ///< draw each dot in the image's colour at its position
+  /// Rescale the dot radii this many times so that the render's mean ink matches the image's mean
+  /// darkness (overlapping dots would otherwise make the picture too light).
+  int tone_match_iterations = 2;
   std::uint64_t seed = 1;
-  ProgressCallback progress;
+  ProgressCallback progress{};
 };
 
-/// One dot: position in the domain's normalised coordinates, radius in pixels.
+/// σv and the conflict rule a metric stands for.
+BilateralMetric stipple_metric(const StippleOptions& o);
+ConflictRule stipple_conflict(const StippleOptions& o);
+
 struct StippleResult {
-  DartThrowingResult sampling;
+  DartThrowingResult sampling;  ///< positions in the domain's normalised coordinates
   PlanarDomain domain;
   int width_px = 0, height_px = 0;
-  double dot_radius_px = 0;  ///< uniform dot radius, chosen to reproduce the mean tone
+  double dot_radius_px = 0;       ///< the uniform radius (variable: the largest dot's radius)
+  std::vector<float> dot_radii;   ///< per dot, in pixels
+  std::vector<float> dot_colors;  ///< per dot RGB in [0,1] (3 per dot); empty: black dots
   double mean_darkness = 0;
+  StippleMetric metric = StippleMetric::Bilateral;
+  DotMode dot_mode = DotMode::Uniform;
+  BilateralMetric bilateral{};  ///< the metric the dots were thrown with
+
+  std::size_t size() const { return sampling.samples.size(); }
+  /// Dot i's centre in pixels.
+  double x_px(std::size_t i) const {
+    return sampling.samples.positions[2 * i] / domain.pixel_size();
+  }
+  double y_px(std::size_t i) const {
+    return sampling.samples.positions[2 * i + 1] / domain.pixel_size();
+  }
 };
 
-/// Stipples a grey image (values in [0, 1], 1 = white).
-StippleResult stipple(const Raster& grey, const StippleOptions& options);
+/// Stipples an image (values in [0, 1], 1 = white; 1 channel, or 3 for RGB). The dot density
+/// follows the luma; the feature is the luma or (feature rgb) the RGB values.
+StippleResult stipple(const Raster& image, const StippleOptions& options);
 
-/// The stippling as SVG: viewBox in pixels at the image's aspect, black dots on white, one
-/// <circle> per dot.
-std::string stipple_svg(const StippleResult& r);
+/// (Re)computes dot radii and colours for r's current positions (after relaxation, say): sizes from
+/// the dot mode, colours from `image` when options.color, then the tone match.
+void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& options);
 
-/// Anti-aliased render of the dots on white, at the image's resolution × scale (grey raster).
+/// The stippling as SVG: viewBox in pixels at the image's aspect, dots on white, one <circle> per
+/// dot with its radius (and fill colour with --color), in image units. `order` (a permutation of
+/// the dots, e.g. a plotter path) sets the order of the circles; empty keeps the sampling order.
+std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order = {});
+
+/// Anti-aliased render of the dots on white, at the image's resolution × scale: grey raster for
+/// black dots, RGB with colours.
 Raster render_stipple(const StippleResult& r, double scale = 1.0);
+
+// ---- Measures (stipple_metrics.cpp) --------------------------------------------------------
+
+struct StippleMeasureOptions {
+  /// σ of the Gaussian both the render and the input are blurred with before the tone comparison,
+  /// in pixels; 0: the mean dot spacing √(W·H/N).
+  double tone_sigma_px = 0;
+  /// Canny on the grey input (8-bit) after a Gaussian blur of this σ (pixels), hysteresis
+  /// thresholds low/high on the L2 gradient magnitude (0..255 scale).
+  double canny_blur_px = 1.5;
+  double canny_low = 40, canny_high = 100;
+  /// Edge distance: a dot is "on an edge" within this many pixels; 0: the mean dot spacing.
+  double edge_distance_px = 0;
+};
+
+struct StippleMeasures {
+  double tone_sigma_px = 0;
+  double tone_psnr = 0;  ///< dB, 10·log10(1/MSE) of the blurred luma rasters
+  double tone_ssim = 0;  ///< mean SSIM (Wang et al. 2004: 11×11 Gaussian window σ 1.5, K 0.01/0.03)
+  double tone_mae = 0;  ///< mean |blurred render − blurred input|
+  double mean_ink = 0;  ///< mean darkness of the render (input: mean_darkness)
+  double edge_distance_px = 0;
+  double edge_fraction = 0;       ///< dots within edge_distance_px of a Canny edge pixel
+  double edge_area_fraction = 0;  ///< image area within that distance (what random dots would get)
+  double edge_coverage = 0;       ///< edge pixels with a dot within edge_distance_px (the outline)
+  std::size_t edge_pixels = 0;
+  double overlap_fraction = 0;  ///< dots whose disk overlaps another dot's disk
+};
+
+/// Tone, edge and overlap measures of a stippling against its grey input (the luma of the image
+/// that was stippled, at the same size).
+StippleMeasures measure_stipple(const StippleResult& r, const Raster& grey,
+                                const StippleMeasureOptions& o = {});
+/// The Canny edge map (1 on edges, 0 elsewhere) used by measure_stipple.
+Raster canny_edges(const Raster& grey, const StippleMeasureOptions& o = {});
+/// Both rasters blurred by a Gaussian of σ (pixels) and compared: PSNR, SSIM, MAE.
+struct ToneComparison {
+  double psnr = 0, ssim = 0, mae = 0;
+};
+ToneComparison compare_tone(const Raster& a, const Raster& b, double sigma_px);
+
+// ---- Plotter ordering (stipple_plotter.cpp) ------------------------------------------------
+
+struct PlotterOptions {
+  int two_opt_passes = 30;           ///< passes of 2-opt over the points (stops early on no gain)
+  int neighbours = 8;                ///< candidate neighbours per dot for 2-opt
+  std::size_t max_reversal = 50000;  ///< longest segment a 2-opt move may reverse
+};
+struct PlotterPath {
+  std::vector<std::uint32_t> order;     ///< the dots in pen order (an open path)
+  double length_nearest_neighbour = 0;  ///< pixels, greedy nearest-neighbour tour
+  double length = 0;                    ///< pixels, after 2-opt
+  double seconds = 0;
+};
+/// A short open path through points (N×2 row-major, any units): greedy nearest neighbour from the
+/// point nearest the origin (uniform grid, O(N) expected), then 2-opt moves among each point's
+/// nearest neighbours. Deterministic.
+PlotterPath plotter_path(const std::vector<double>& xy, const PlotterOptions& o = {});
+/// The path through the dots of a stippling, in pixels.
+PlotterPath plotter_path(const StippleResult& r, const PlotterOptions& o = {});
 
 }  // namespace bbn

@@ -1,8 +1,8 @@
 #pragma once
 // Derivatives of a feature field by a local polynomial fit (paper, Appendix B): fit a smooth
 // quadratic ṽ(p) over a 3–5 ring neighbourhood before differentiating, so that the Jacobian J is
-// smooth and a one-pixel edge does not become an infinitely thin wall. A first-order (linear) fit is
-// available for comparison only.
+// smooth and a one-pixel edge does not become an infinitely thin wall. A first-order (linear) fit
+// is available for comparison only.
 #include <Eigen/Core>
 
 #include "bbn/core/raster.hpp"
@@ -12,8 +12,8 @@ namespace bbn {
 enum class FitOrder { Linear = 1, Quadratic = 2 };
 
 /// Weighted least-squares fit of v ≈ a + b x + c y [+ d x² + e xy + f y²] over scattered offsets
-/// (n×2, relative to the evaluation point). Returns (a, b, c[, d, e, f]): a is the fitted value, (b, c)
-/// the gradient at the origin. Works for any neighbourhood (pixels, surface points).
+/// (n×2, relative to the evaluation point). Returns (a, b, c[, d, e, f]): a is the fitted value,
+/// (b, c) the gradient at the origin. Works for any neighbourhood (pixels, surface points).
 Eigen::VectorXd fit_local_polynomial(const Eigen::Ref<const Eigen::MatrixX2d>& offsets,
                                      const Eigen::Ref<const Eigen::VectorXd>& values,
                                      const Eigen::Ref<const Eigen::VectorXd>& weights,

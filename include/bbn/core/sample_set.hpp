@@ -1,5 +1,6 @@
 #pragma once
-// A set of samples: positions and features in structure-of-arrays form (contiguous, cache friendly).
+// A set of samples: positions and features in structure-of-arrays form (contiguous, cache
+// friendly).
 #include <cstddef>
 #include <span>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 // A planar sampling domain: a rectangle of unit area (aspect kept) or the unit torus, with an
-// optional feature field v(p) given on a raster (an image's grey or RGB values, or an analytic field
-// rasterised). It answers what every synthesis and analysis step needs: the feature and its
+// optional feature field v(p) given on a raster (an image's grey or RGB values, or an analytic
+// field rasterised). It answers what every synthesis and analysis step needs: the feature and its
 // gradient at any position, the Jacobian J = [I/σp ; ∇v/σv] (Eq. 4), JᵀJ, the area element
 // √det(JᵀJ) and the lifted area A_M.
 //
@@ -21,7 +21,7 @@ namespace bbn {
 enum class AnalyticFeature { Step, Ramp, Circle };
 
 struct FeatureFieldOptions {
-  int fit_radius = 3;                     ///< ring neighbourhood of the local fit (Appendix B)
+  int fit_radius = 3;  ///< ring neighbourhood of the local fit (Appendix B)
   FitOrder fit_order = FitOrder::Quadratic;
 };
 
@@ -47,9 +47,7 @@ class PlanarDomain {
   int raster_width() const { return value_.width; }
   int raster_height() const { return value_.height; }
   double pixel_size() const { return pixel_; }
-  bool contains(double x, double y) const {
-    return x >= 0 && y >= 0 && x < width_ && y < height_;
-  }
+  bool contains(double x, double y) const { return x >= 0 && y >= 0 && x < width_ && y < height_; }
 
   /// The smoothed feature (the fit's value) at p, by bilinear interpolation. Writes feature_dim().
   void feature(double x, double y, double* v) const;

@@ -1,7 +1,7 @@
 #pragma once
 // points.csv: a header line naming the columns, then one sample per line: positions (x,y[,z]), then
-// features (v0[,v1,...]), then optional extra columns (radius; stippling adds dot colour). Positions
-// are in the domain's normalised coordinates (see PlanarDomain).
+// features (v0[,v1,...]), then optional extra columns (radius; stippling adds dot colour).
+// Positions are in the domain's normalised coordinates (see PlanarDomain).
 #include <string>
 #include <vector>
 

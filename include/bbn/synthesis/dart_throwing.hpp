@@ -1,8 +1,8 @@
 #pragma once
 // Bilateral dart throwing (paper, Section 4.1): Poisson disk sampling in which the distance between
 // two samples is the bilateral distance of Eq. 1, so that the samples are uniform on the lifted
-// manifold M. Uniform radius r, or adaptive r(s) from an importance field with the pairwise conflict
-// rule of one's choice.
+// manifold M. Uniform radius r, or adaptive r(s) from an importance field with the pairwise
+// conflict rule of one's choice.
 #include <cstddef>
 #include <cstdint>
 
@@ -21,9 +21,12 @@ enum class ConflictRule { Mean, Min, Max };
 
 inline double conflict_threshold(ConflictRule rule, double ra, double rb) {
   switch (rule) {
-    case ConflictRule::Min: return ra < rb ? ra : rb;
-    case ConflictRule::Max: return ra > rb ? ra : rb;
-    case ConflictRule::Mean: break;
+    case ConflictRule::Min:
+      return ra < rb ? ra : rb;
+    case ConflictRule::Max:
+      return ra > rb ? ra : rb;
+    case ConflictRule::Mean:
+      break;
   }
   return 0.5 * (ra + rb);
 }
@@ -53,15 +56,15 @@ struct DartThrowingOptions {
 };
 
 struct DartThrowingResult {
-  SampleSet samples;           ///< positions (x, y) and the domain's features at them
-  double radius = 0;           ///< r used (adaptive: r at the highest importance)
-  double lifted_area = 0;      ///< A_M = ∫ √det(JᵀJ) dp
-  double weighted_area = 0;    ///< ∫ importance_eff √det(JᵀJ) dp (= A_M when uniform)
-  bool saturated = false;      ///< the domain filled up before N samples (given radius only)
-  std::size_t attempts = 0;    ///< darts thrown
-  int rounds = 0;              ///< rounds over the live cells in the last run
-  int restarts = 0;            ///< radius reductions after saturation
-  int threads = 1;             ///< threads used
+  SampleSet samples;         ///< positions (x, y) and the domain's features at them
+  double radius = 0;         ///< r used (adaptive: r at the highest importance)
+  double lifted_area = 0;    ///< A_M = ∫ √det(JᵀJ) dp
+  double weighted_area = 0;  ///< ∫ importance_eff √det(JᵀJ) dp (= A_M when uniform)
+  bool saturated = false;    ///< the domain filled up before N samples (given radius only)
+  std::size_t attempts = 0;  ///< darts thrown
+  int rounds = 0;            ///< rounds over the live cells in the last run
+  int restarts = 0;          ///< radius reductions after saturation
+  int threads = 1;           ///< threads used
   double seconds = 0;
 };
 

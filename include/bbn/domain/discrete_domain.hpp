@@ -1,0 +1,121 @@
+#pragma once
+// A discrete sampling domain: a dense set of points (the pixels of an image; later the dense points
+// of a surface or a point cloud), each with a position, a feature, an area weight and the local
+// metric JᵀJ of Eq. 4. Relaxation (Section 4.2) integrates over these points: the Voronoi step
+// assigns each to its nearest site (Eq. 6), the centroid step sums JᵀJ over them (Eq. 8).
+//
+// Measure. The integrals of Eqs. 5, 7 and 8 run over the lifted manifold M (uniform on M is the
+// target), so a dense point x stands for the lifted area μ(x) = w(x)·√det(JᵀJ(x)), w being its
+// spatial area. Adaptive sampling (Section 4.2, "Non-uniformity") scales d and J by 1/r(x), with
+// r(x) evaluated at the dense point: the Voronoi assignment is unchanged, the lifted area becomes
+// μ(x)/r², the squared distances d²/r², and JᵀJ becomes JᵀJ/r². Here 1/r² = density(x) ∈ (0, 1]
+// relative to the smallest radius, exactly as bilateral dart throwing derives r(s) from importance.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "bbn/core/metric.hpp"
+#include "bbn/core/raster.hpp"
+#include "bbn/domain/planar_domain.hpp"
+
+namespace bbn {
+
+struct DiscreteDomainOptions {
+  BilateralMetric metric{};
+  /// Adaptive r(s): importance ≥ 0 on the domain's pixel grid (nullptr = uniform). As in dart
+  /// throwing, r(x) = r_min / √(importance(x)/max), capped at max_radius_ratio · r_min.
+  const Raster* importance = nullptr;
+  double max_radius_ratio = 8;
+};
+
+class DiscreteDomain {
+ public:
+  /// One dense point per pixel of a planar domain with a feature raster (an image, an analytic
+  /// field). Features and JᵀJ come from the domain's local quadratic fit (Appendix B).
+  static DiscreteDomain from_planar(const PlanarDomain& domain,
+                                    const DiscreteDomainOptions& o = {});
+  /// A featureless width × height grid over the unit-area rectangle (plain or toroidal): the
+  /// uniform domain, e.g. 1024×1024 on the torus.
+  static DiscreteDomain grid(int width, int height, bool toroidal,
+                             const DiscreteDomainOptions& o = {});
+
+  std::size_t size() const { return weight_.size(); }
+  int feature_dim() const { return feature_dim_; }
+  const BilateralMetric& metric() const { return metric_; }
+  bool toroidal() const { return toroidal_; }
+  double width() const { return width_; }
+  double height() const { return height_; }
+  bool adaptive() const { return adaptive_; }
+  /// The pixel grid the dense points lie on (row-major, point index = j·grid_width + i).
+  int grid_width() const { return grid_w_; }
+  int grid_height() const { return grid_h_; }
+
+  const double* position(std::size_t i) const { return &position_[2 * i]; }
+  const double* feature(std::size_t i) const { return feature_.data() + i * feature_dim_; }
+  /// Spatial area w(x) of the dense point.
+  double weight(std::size_t i) const { return weight_[i]; }
+  /// JᵀJ(x) (Eq. 4) as its three distinct entries (xx, xy, yy), not scaled by 1/r².
+  const double* jtj(std::size_t i) const { return &jtj_[3 * i]; }
+  /// 1/r(x)² relative to the smallest radius (1 without adaptivity).
+  double density(std::size_t i) const { return density_.empty() ? 1.0 : density_[i]; }
+  /// μ(x): the dense point's lifted area, scaled by 1/r² — what a CCVT capacity counts.
+  double mass(std::size_t i) const { return mass_[i]; }
+  /// μ(x)/r(x)²: the weight of d² in the energy of Eq. 5 (and of JᵀJ in Eq. 8).
+  double energy_weight(std::size_t i) const { return energy_weight_[i]; }
+  std::span<const double> masses() const { return mass_; }
+  double total_mass() const { return total_mass_; }
+  /// A_M = Σ w·√det(JᵀJ) (without the 1/r² scaling).
+  double lifted_area() const { return lifted_area_; }
+
+  /// Wrapped difference a − b along x / y on the torus, plain otherwise.
+  double delta_x(double a, double b) const {
+    double d = a - b;
+    if (toroidal_) d -= width_ * std::round(d / width_);
+    return d;
+  }
+  double delta_y(double a, double b) const {
+    double d = a - b;
+    if (toroidal_) d -= height_ * std::round(d / height_);
+    return d;
+  }
+  /// Projection of a moved position back onto the domain: wrapped on the torus, clamped to the
+  /// rectangle otherwise.
+  void project(double* p) const;
+  bool contains(const double* p) const {
+    return p[0] >= 0 && p[1] >= 0 && p[0] <= width_ && p[1] <= height_;
+  }
+  /// The feature at a (projected) position, re-read from the underlying field. Writes
+  /// feature_dim() values.
+  void feature_at(const double* p, double* v) const;
+
+  /// d²(x, s) between dense point i and a site (Eq. 1, toroidal where the domain is); the 1/r²
+  /// factor is in energy_weight().
+  double distance2(std::size_t i, const double* site_p, const double* site_v) const {
+    const double dx = delta_x(position_[2 * i], site_p[0]);
+    const double dy = delta_y(position_[2 * i + 1], site_p[1]);
+    const double ip = metric_.inv_sigma_p(), iv = metric_.inv_sigma_v();
+    double d2 = (dx * dx + dy * dy) * ip * ip;
+    if (iv > 0) {
+      const double* v = feature(i);
+      double sv = 0;
+      for (int c = 0; c < feature_dim_; ++c) sv += (v[c] - site_v[c]) * (v[c] - site_v[c]);
+      d2 += sv * iv * iv;
+    }
+    return d2;
+  }
+
+ private:
+  void finish(const Raster* importance, double max_radius_ratio);
+
+  BilateralMetric metric_{};
+  std::shared_ptr<const PlanarDomain> planar_;  // feature re-read (null: featureless grid)
+  bool toroidal_ = false, adaptive_ = false;
+  double width_ = 1, height_ = 1;
+  int grid_w_ = 0, grid_h_ = 0, feature_dim_ = 0;
+  std::vector<double> position_, feature_, weight_, jtj_, density_, mass_, energy_weight_;
+  double total_mass_ = 0, lifted_area_ = 0;
+};
+
+}  // namespace bbn

@@ -1,0 +1,82 @@
+#pragma once
+// Bilateral relaxation (paper, Section 4.2): improves a given distribution by minimising the
+// energy E(S) = Σᵢ ∫_{Vᵢ} d²(s', sᵢ) ds' (Eq. 5) under the bilateral distance, over the dense
+// points of a DiscreteDomain.
+//
+// * Voronoi step (Eq. 6), exact: every dense point goes to the site nearest under d, a
+//   nearest-neighbour query in the lifted space (k-d tree over the sites, multi-threaded; exact
+//   on the torus too: the query's periodic images are searched whenever the border is closer
+//   than the best site found).
+// * Centroid step (Eq. 8), Jacobian approximation: mᵢ = (Σ JᵀJ μ)⁻¹ Σ JᵀJ μ x over the points of
+//   Vᵢ, projected back onto the domain, the feature re-read there. A move that raises the exact
+//   cell energy is halved (up to `backtracks` times) or rejected, so E never increases.
+// * Lloyd alternates the two. CCVT (Balzer et al. 2009) gives every site the same capacity of
+//   lifted area, swaps dense points between neighbouring sites while the energy drops, then runs
+//   the centroid step on the capacity-constrained cells.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "bbn/core/progress.hpp"
+#include "bbn/core/sample_set.hpp"
+#include "bbn/domain/discrete_domain.hpp"
+
+namespace bbn {
+
+enum class RelaxationMethod { Lloyd, Ccvt };
+/// "lloyd" | "ccvt" (throws InputError otherwise).
+RelaxationMethod parse_relaxation_method(const std::string& name);
+const char* to_string(RelaxationMethod m);
+
+struct RelaxationOptions {
+  RelaxationMethod method = RelaxationMethod::Ccvt;
+  int iterations = 10;        ///< the paper runs 10 CCVT iterations
+  int max_swap_passes = 64;   ///< CCVT: passes over the neighbouring site pairs per iteration
+  int power_iterations = 40;  ///< CCVT: weight updates of the initial power diagram (≥ 0)
+  int backtracks = 3;         ///< centroid moves that raise the energy are halved this often
+  ProgressCallback progress{};
+};
+
+struct RelaxationResult {
+  SampleSet samples;         ///< the relaxed sites, features re-read from the domain
+  double energy_before = 0;  ///< Eq. 5 of the initial sites (their Voronoi tessellation)
+  double energy_after = 0;   ///< Eq. 5 of the relaxed sites (their Voronoi tessellation)
+  /// The method's own energy: [0] before the first iteration, [k] after iteration k (Lloyd: of the
+  /// Voronoi cells; CCVT: of the capacity-constrained cells). Never increases.
+  std::vector<double> energy_history;
+  int iterations = 0;                ///< iterations run
+  std::size_t swaps = 0;             ///< CCVT: dense points swapped in all
+  double capacity = 0;               ///< CCVT: target capacity C = Σμ / N
+  std::vector<double> capacities;    ///< CCVT: each site's final capacity
+  std::vector<std::uint32_t> owner;  ///< each dense point's site in the final assignment
+  int threads = 1;
+  double seconds = 0;
+};
+
+/// Relaxes `initial` (2-D positions inside the domain; features are re-read from the domain).
+/// Throws InputError for an empty set, more sites than dense points, non-finite positions or
+/// positions outside the domain, or a non-positive iteration count.
+RelaxationResult relax(const DiscreteDomain& domain, const SampleSet& initial,
+                       const RelaxationOptions& options = {});
+
+// The building blocks, for tests and benchmarks.
+
+/// Eq. 6: the nearest site of every dense point under the bilateral distance (exact). `hint`, if
+/// given (one site per dense point, e.g. the previous assignment), only speeds the search up.
+/// Returns the owner per dense point; `energy`, if given, receives Eq. 5 of that assignment.
+std::vector<std::uint32_t> voronoi_assign(const DiscreteDomain& domain, const SampleSet& sites,
+                                          std::span<const std::uint32_t> hint = {},
+                                          double* energy = nullptr);
+
+/// Eq. 5 for a given assignment: Σ_x μ(x)/r² · d²(x, s(x)).
+double bilateral_energy(const DiscreteDomain& domain, const SampleSet& sites,
+                        std::span<const std::uint32_t> owner);
+
+/// Eq. 8 without projection or safeguard: the Jacobian centroid of the dense points assigned to
+/// `site` (positions unwrapped around the site on the torus). Returns false for an empty cell.
+bool jacobian_centroid(const DiscreteDomain& domain, const SampleSet& sites,
+                       std::span<const std::uint32_t> owner, std::size_t site, double* m);
+
+}  // namespace bbn

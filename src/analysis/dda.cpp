@@ -1,0 +1,383 @@
+#include "bbn/analysis/dda.hpp"
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <nanoflann.hpp>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numbers>
+
+#include "bbn/core/error.hpp"
+
+namespace bbn {
+
+namespace {
+
+struct Cloud2 {
+  const double* data;
+  std::size_t n;
+  std::size_t kdtree_get_point_count() const { return n; }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return data[2 * i + d]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
+};
+using Tree2 = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud2>,
+                                                  Cloud2, 2, std::size_t>;
+
+void validate(const DdaOptions& o) {
+  if (!(o.range > 0) || !std::isfinite(o.range))
+    throw InputError(fmt::format("dda: range {} must be a positive number of spacings", o.range));
+  if (o.resolution < 9 || o.resolution > 4097 || o.resolution % 2 == 0)
+    throw InputError(fmt::format("dda: resolution {} must be odd and in [9, 4097]", o.resolution));
+  if (!(o.kernel_sigma > 0) || o.kernel_sigma > 16)
+    throw InputError(fmt::format("dda: kernel sigma {} must be in (0, 16] bins", o.kernel_sigma));
+  if (o.radius_neighbours < 1 || o.radius_neighbours > 64)
+    throw InputError(
+        fmt::format("dda: radius neighbours {} must be in [1, 64]", o.radius_neighbours));
+  if (o.variant == DdaVariant::Bilateral) o.metric.validate();
+}
+
+// Everything the difference transform χ needs for one set.
+struct Prepared {
+  const SampleSet* s = nullptr;
+  std::size_t n = 0;
+  double spacing = 0;          // s0, domain units
+  double search = 0;           // spatial search radius, domain units
+  double window = 0;           // |χ| components kept up to this, domain units
+  std::vector<double> radius;  // adaptive: r(s)
+  double mean_radius = 1;
+  std::vector<double> jinv;  // bilateral: J'⁻¹(s) as (a, b, c) of [[a, b], [b, c]]
+  double mean_eigenvalue = 1;
+};
+
+std::vector<double> estimate_radius(const SampleSet& s, int k) {
+  const std::size_t n = s.size();
+  Cloud2 cloud{s.positions.data(), n};
+  Tree2 tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(12));
+  tree.buildIndex();
+  std::vector<double> r(n);
+  const std::size_t K = std::min<std::size_t>(k + 1, n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const auto& rg) {
+    std::vector<std::size_t> idx(K);
+    std::vector<double> d2(K);
+    for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
+      const std::size_t got = tree.knnSearch(&s.positions[2 * i], K, idx.data(), d2.data());
+      double sum = 0;
+      std::size_t m = 0;
+      for (std::size_t j = 0; j < got; ++j)
+        if (idx[j] != i) sum += std::sqrt(d2[j]), ++m;
+      r[i] = m ? sum / double(m) : 0.0;
+    }
+  });
+  return r;
+}
+
+Prepared prepare(const SampleSet& s, const PlanarDomain& dom, const DdaOptions& o, double E) {
+  if (s.position_dim != 2)
+    throw InputError(fmt::format("dda: points must be 2-D (got {}-D)", s.position_dim));
+  if (s.size() < 2) throw InputError("dda: a point set needs at least 2 points");
+  Prepared p;
+  p.s = &s;
+  p.n = s.size();
+  const double base = std::sqrt(dom.area() / double(p.n));
+  const double bin = 2.0 * o.range / o.resolution;
+  const double reach = (o.range + 3.0 * o.kernel_sigma * bin) * std::sqrt(2.0);  // in s0
+  double factor = 1;  // |d| ≤ factor·|χ|
+  switch (o.variant) {
+    case DdaVariant::Uniform:
+      p.spacing = base;
+      break;
+    case DdaVariant::Adaptive: {
+      p.radius = s.adaptive() ? s.radius : estimate_radius(s, o.radius_neighbours);
+      double m = 0, m2 = 0, rmax = 0, rmin = std::numeric_limits<double>::infinity();
+      for (double r : p.radius)
+        m += r, m2 += r * r, rmax = std::max(rmax, r), rmin = std::min(rmin, r);
+      if (!(rmin > 0)) throw InputError("dda: adaptive analysis needs positive local radii");
+      m /= double(p.n), m2 /= double(p.n);
+      p.mean_radius = m;
+      p.spacing = base * m / std::sqrt(m2);  // normalised spacing r̄·√(A/N)/rms(r)
+      factor = rmax / m;                     // 2r̄/(r+r') ≥ r̄/r_max
+      break;
+    }
+    case DdaVariant::Bilateral: {
+      p.mean_eigenvalue = E;
+      p.spacing = std::sqrt(dom.lifted_area(o.metric) / double(p.n)) / E;
+      p.jinv.resize(3 * p.n);
+      double lmin = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < p.n; ++i) {
+        const Eigen::Matrix2d jp =
+            square_jacobian(dom.jtj(s.positions[2 * i], s.positions[2 * i + 1], o.metric));
+        const Eigen::Matrix2d inv = jp.inverse();
+        p.jinv[3 * i] = inv(0, 0), p.jinv[3 * i + 1] = inv(0, 1), p.jinv[3 * i + 2] = inv(1, 1);
+        const double tr = jp.trace(), det = jp.determinant();
+        lmin = std::min(lmin, 0.5 * tr - std::sqrt(std::max(0.0, 0.25 * tr * tr - det)));
+      }
+      factor = E / lmin;  // |χ| ≥ λ_min(J')·|d|/E
+      break;
+    }
+  }
+  p.window = reach / std::sqrt(2.0) * p.spacing;
+  p.search = reach * p.spacing * factor;
+  return p;
+}
+
+// Calls fn(chi_x, chi_y, weight) for every ordered pair i ≠ j with |χ|∞ ≤ window, in parallel;
+// fn receives a per-thread state. Neighbours come from a uniform cell grid that wraps on a torus
+// and visits every cell at most once, so a window larger than the domain still counts each pair
+// once (with its minimal-image difference).
+template <class State, class Fn>
+void for_each_difference(const Prepared& p, const PlanarDomain& dom, const DdaOptions& o,
+                         tbb::combinable<State>& states, Fn&& fn) {
+  const SampleSet& s = *p.s;
+  const double W = dom.width(), H = dom.height(), A = W * H;
+  const bool torus = dom.toroidal();
+  const double cell_target = std::max(p.search / 2.0, std::sqrt(A / double(p.n)));
+  const int nx = std::clamp(int(W / cell_target), 1, 2048),
+            ny = std::clamp(int(H / cell_target), 1, 2048);
+  const double cw = W / nx, ch = H / ny;
+  auto cell_of = [&](double x, double y) {
+    const int cx = std::clamp(int(std::floor(x / cw)), 0, nx - 1);
+    const int cy = std::clamp(int(std::floor(y / ch)), 0, ny - 1);
+    return std::pair{cx, cy};
+  };
+  // CSR cell lists.
+  std::vector<std::size_t> start(std::size_t(nx) * ny + 1, 0), order(p.n);
+  for (std::size_t i = 0; i < p.n; ++i) {
+    const auto [cx, cy] = cell_of(s.positions[2 * i], s.positions[2 * i + 1]);
+    ++start[std::size_t(cy) * nx + cx + 1];
+  }
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  {
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < p.n; ++i) {
+      const auto [cx, cy] = cell_of(s.positions[2 * i], s.positions[2 * i + 1]);
+      order[fill[std::size_t(cy) * nx + cx]++] = i;
+    }
+  }
+  const int rx = int(std::ceil(p.search / cw)), ry = int(std::ceil(p.search / ch));
+  const bool all_x = torus && 2 * rx + 1 >= nx, all_y = torus && 2 * ry + 1 >= ny;
+  const double search2 = p.search * p.search;
+  const double inv_e = 1.0 / p.mean_eigenvalue;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.n, 256), [&](const auto& rg) {
+    State& st = states.local();
+    for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
+      const double xi = s.positions[2 * i], yi = s.positions[2 * i + 1];
+      const auto [cx, cy] = cell_of(xi, yi);
+      const int y0 = all_y ? 0 : cy - ry, y1 = all_y ? ny - 1 : cy + ry;
+      const int x0 = all_x ? 0 : cx - rx, x1 = all_x ? nx - 1 : cx + rx;
+      for (int gy = y0; gy <= y1; ++gy) {
+        int yy = gy;
+        if (torus)
+          yy = Raster::wrap(gy, ny);
+        else if (gy < 0 || gy >= ny)
+          continue;
+        for (int gx = x0; gx <= x1; ++gx) {
+          int xx = gx;
+          if (torus)
+            xx = Raster::wrap(gx, nx);
+          else if (gx < 0 || gx >= nx)
+            continue;
+          const std::size_t c = std::size_t(yy) * nx + xx;
+          for (std::size_t k = start[c]; k < start[c + 1]; ++k) {
+            const std::size_t j = order[k];
+            if (j == i) continue;
+            const double dx = dom.delta_x(s.positions[2 * j], xi);
+            const double dy = dom.delta_y(s.positions[2 * j + 1], yi);
+            if (dx * dx + dy * dy > search2) continue;
+            double wgt = 1;
+            if (!torus && o.edge_correction) {
+              const double ov = (W - std::abs(dx)) * (H - std::abs(dy));
+              if (ov <= 0) continue;
+              wgt = A / ov;
+            }
+            double chx = dx, chy = dy;
+            if (o.variant == DdaVariant::Adaptive) {
+              const double f = 2.0 * p.mean_radius / (p.radius[i] + p.radius[j]);
+              chx *= f, chy *= f;
+            } else if (o.variant == DdaVariant::Bilateral) {
+              // Eq. 13: χ = (1/E(λ)) · ((J'⁻¹(s) + J'⁻¹(s'))/2)⁻¹ · d
+              const double a = 0.5 * (p.jinv[3 * i] + p.jinv[3 * j]);
+              const double b = 0.5 * (p.jinv[3 * i + 1] + p.jinv[3 * j + 1]);
+              const double cc = 0.5 * (p.jinv[3 * i + 2] + p.jinv[3 * j + 2]);
+              const double idet = inv_e / (a * cc - b * b);
+              const double tx = (cc * dx - b * dy) * idet, ty = (a * dy - b * dx) * idet;
+              chx = tx, chy = ty;
+            }
+            if (std::abs(chx) > p.window || std::abs(chy) > p.window) continue;
+            fn(st, chx, chy, wgt);
+          }
+        }
+      }
+    }
+  });
+}
+
+}  // namespace
+
+Eigen::Matrix2d square_jacobian(const Eigen::Matrix2d& jtj) {
+  // Eq. 12 in closed form for a 2×2 SPD matrix: √M = (M + √det M · I) / √(tr M + 2√det M).
+  const double sd = std::sqrt(std::max(0.0, jtj.determinant()));
+  const double t = std::sqrt(jtj.trace() + 2.0 * sd);
+  if (!(t > 0)) throw InputError("square Jacobian: JᵀJ is not positive definite");
+  return (jtj + sd * Eigen::Matrix2d::Identity()) / t;
+}
+
+double mean_square_jacobian_eigenvalue(const PlanarDomain& dom, const BilateralMetric& m) {
+  const int w = dom.has_raster() ? dom.raster_width() : 256;
+  const int h = dom.has_raster() ? dom.raster_height() : 256;
+  const double px = dom.width() / w, py = dom.height() / h;
+  std::vector<double> rows(h, 0.0);
+  tbb::parallel_for(0, h, [&](int j) {
+    double acc = 0;
+    for (int i = 0; i < w; ++i) {
+      const Eigen::Matrix2d M = dom.jtj((i + 0.5) * px, (j + 0.5) * py, m);
+      // eigenvalues of J' are √ of those of JᵀJ
+      const double tr = M.trace(), det = M.determinant();
+      const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+      acc += 0.5 * (std::sqrt(std::max(0.0, 0.5 * tr + disc)) +
+                    std::sqrt(std::max(0.0, 0.5 * tr - disc)));
+    }
+    rows[j] = acc;
+  });
+  double s = 0;
+  for (double r : rows) s += r;
+  return s / (double(w) * h);
+}
+
+DdaResult dda(const std::vector<SampleSet>& sets, const PlanarDomain& dom, const DdaOptions& o) {
+  validate(o);
+  if (sets.empty()) throw InputError("dda: no point sets");
+  DdaResult res;
+  res.variant = o.variant;
+  res.bin = 2.0 * o.range / o.resolution;
+  const int R = o.resolution, c = R / 2;
+  const double E =
+      o.variant == DdaVariant::Bilateral ? mean_square_jacobian_eigenvalue(dom, o.metric) : 1.0;
+  res.mean_eigenvalue = E;
+  std::vector<double> hist(std::size_t(R) * R, 0.0);
+  const int reach = int(std::ceil(3.0 * o.kernel_sigma));
+  const double inv2s2 = 1.0 / (2.0 * o.kernel_sigma * o.kernel_sigma);
+  for (const SampleSet& s : sets) {
+    const Prepared p = prepare(s, dom, o, E);
+    const double to_bins = 1.0 / (res.bin * p.spacing);
+    struct State {
+      std::vector<double> h;
+      std::size_t pairs = 0;
+    };
+    tbb::combinable<State> states([R] {
+      return State{std::vector<double>(std::size_t(R) * R, 0.0), 0};
+    });
+    // Each pair's kernel is normalised to unit mass over the bins it covers (its 1/N² and
+    // Gaussian constants cancel in the final mean-1 normalisation).
+    for_each_difference(p, dom, o, states, [&](State& st, double chx, double chy, double w) {
+      const double u = chx * to_bins + c, v = chy * to_bins + c;
+      const int i0 = int(std::floor(u)) - reach, j0 = int(std::floor(v)) - reach;
+      double wx[2 * 16 * 3 + 2], wy[2 * 16 * 3 + 2];
+      const int span = 2 * reach + 2;
+      double sx = 0, sy = 0;
+      for (int k = 0; k < span; ++k) {
+        const double ex = i0 + k - u, ey = j0 + k - v;
+        wx[k] = std::exp(-ex * ex * inv2s2), wy[k] = std::exp(-ey * ey * inv2s2);
+        sx += wx[k], sy += wy[k];
+      }
+      const double norm = w / (sx * sy);
+      ++st.pairs;
+      for (int b = 0; b < span; ++b) {
+        const int y = j0 + b;
+        if (y < 0 || y >= R) continue;
+        double* row = st.h.data() + std::size_t(y) * R;
+        const double wyb = wy[b] * norm;
+        for (int a = 0; a < span; ++a) {
+          const int x = i0 + a;
+          if (x >= 0 && x < R) row[x] += wyb * wx[a];
+        }
+      }
+    });
+    states.combine_each([&](const State& st) {
+      for (std::size_t k = 0; k < hist.size(); ++k) hist[k] += st.h[k];
+      res.pairs += st.pairs;
+    });
+    res.spacing += p.spacing;
+    ++res.sets;
+  }
+  res.spacing /= res.sets;
+  double mean = 0;
+  for (double v : hist) mean += v;
+  mean /= double(hist.size());
+  if (!(mean > 0))
+    throw InputError(
+        "dda: no differences fell in the window (too few points or too small a range)");
+  for (double& v : hist) v /= mean;
+  res.histogram = CentredGrid{R, std::move(hist)};
+  return res;
+}
+
+Differences gather_differences(const SampleSet& s, const PlanarDomain& dom, const DdaOptions& o) {
+  validate(o);
+  const double E =
+      o.variant == DdaVariant::Bilateral ? mean_square_jacobian_eigenvalue(dom, o.metric) : 1.0;
+  const Prepared p = prepare(s, dom, o, E);
+  tbb::combinable<Differences> states;
+  for_each_difference(p, dom, o, states, [](Differences& st, double x, double y, double w) {
+    st.chi.push_back(x), st.chi.push_back(y), st.weight.push_back(w);
+  });
+  Differences out;
+  out.spacing = p.spacing;
+  states.combine_each([&](const Differences& st) {
+    out.chi.insert(out.chi.end(), st.chi.begin(), st.chi.end());
+    out.weight.insert(out.weight.end(), st.weight.begin(), st.weight.end());
+  });
+  return out;
+}
+
+CentredGrid cosine_kernel_spectrum(const Differences& d, std::size_t n, int F, double extent) {
+  if (F < 4 || F % 2) throw InputError(fmt::format("frequencies F = {} must be even and ≥ 4", F));
+  if (n == 0) throw InputError("cosine kernel spectrum: no points");
+  CentredGrid g{F, std::vector<double>(std::size_t(F) * F, 0.0)};
+  const std::size_t m = d.weight.size();
+  tbb::parallel_for(0, F, [&](int ky) {
+    for (int kx = 0; kx < F; ++kx) {
+      const double fx = kx - F / 2, fy = ky - F / 2;
+      double acc = 0;
+      for (std::size_t k = 0; k < m; ++k)
+        acc +=
+            std::cos(2.0 * std::numbers::pi * (fx * d.chi[2 * k] + fy * d.chi[2 * k + 1]) / extent);
+      g.at(kx, ky) = 1.0 + acc / double(n);
+    }
+  });
+  g.at(F / 2, F / 2) = 0;
+  return g;
+}
+
+RadialProfile radial_profile(const DdaResult& r) {
+  return radial_profile(
+      r.histogram, RadialOptions{.cell_size = r.bin, .bin_width = r.bin, .skip_origin = false});
+}
+
+std::string to_string(DdaVariant v) {
+  switch (v) {
+    case DdaVariant::Uniform:
+      return "uniform";
+    case DdaVariant::Adaptive:
+      return "adaptive";
+    case DdaVariant::Bilateral:
+      return "bilateral";
+  }
+  return "uniform";
+}
+
+DdaVariant parse_dda_variant(const std::string& s) {
+  if (s == "uniform") return DdaVariant::Uniform;
+  if (s == "adaptive") return DdaVariant::Adaptive;
+  if (s == "bilateral") return DdaVariant::Bilateral;
+  throw InputError(fmt::format("unknown DDA variant '{}' (use uniform, adaptive or bilateral)", s));
+}
+
+}  // namespace bbn

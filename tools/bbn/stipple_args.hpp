@@ -1,0 +1,96 @@
+#pragma once
+// Options shared by `bbn stipple` and `bbn compare`: the tone curve, dot sizes, colour and the
+// measures' JSON form.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "bbn/apps/stipple.hpp"
+#include "bbn/core/error.hpp"
+#include "bbn/io/image.hpp"
+#include "common.hpp"
+
+namespace bbn::cli {
+
+struct StippleLook {
+  std::string sigma_v = "9", conflict = "mean", dots = "uniform", feature = "grey";
+  double gamma = 1.0, max_ratio = 8, max_size_ratio = 4, tone_sigma = 0;
+  bool color = false;
+  std::uint64_t seed = 1;
+
+  void add_to(CLI::App& c) {
+    c.add_option("--sigma-v", sigma_v, "feature weight σv of the bilateral metric (inf: adaptive)")
+        ->capture_default_str();
+    c.add_option("--seed", seed, "random seed")->capture_default_str();
+    c.add_option("--gamma", gamma, "tone curve: dot density ∝ (1 − grey)^gamma")
+        ->capture_default_str();
+    c.add_option("--conflict", conflict, "conflict rule of bilateral/adaptive: mean|min|max")
+        ->capture_default_str();
+    c.add_option("--max-radius-ratio", max_ratio, "largest / smallest dot spacing")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 64.0));
+    c.add_option("--dots", dots, "dot sizes: uniform | variable (radius ∝ d_p/d, Figure 13)")
+        ->capture_default_str();
+    c.add_option("--max-size-ratio", max_size_ratio, "variable dots: largest / smallest radius")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 64.0));
+    c.add_option("--feature", feature, "bilateral feature: grey | rgb (density follows grey)")
+        ->capture_default_str();
+    c.add_flag("--color,--colour", color, "draw each dot in the image's colour at its position");
+    c.add_option("--tone-sigma", tone_sigma,
+                 "σ (pixels) of the Gaussian blur of the tone measures (0: the mean dot spacing)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1000.0));
+  }
+  StippleOptions options(std::size_t n, StippleMetric metric) const {
+    StippleOptions o;
+    o.dots = n;
+    o.metric = metric;
+    o.sigma_v = parse_sigma_v(sigma_v);
+    o.gamma = gamma;
+    o.seed = seed;
+    o.conflict = parse_conflict_rule(conflict.c_str());
+    o.max_radius_ratio = max_ratio;
+    o.dot_mode = parse_dot_mode(dots);
+    o.max_size_ratio = max_size_ratio;
+    o.feature = parse_stipple_feature(feature);
+    o.color = color;
+    return o;
+  }
+  /// The image as the options need it: RGB for --feature rgb or --color, grey otherwise.
+  Raster load(const std::string& path) const {
+    const bool rgb = color || parse_stipple_feature(feature) == StippleFeature::Rgb;
+    return io::load_image(path, rgb ? io::ImageChannels::Rgb : io::ImageChannels::Grey);
+  }
+  StippleMeasureOptions measure_options() const {
+    StippleMeasureOptions m;
+    m.tone_sigma_px = tone_sigma;
+    return m;
+  }
+};
+
+inline void add_measures(nlohmann::json& j, const StippleMeasures& m) {
+  j["tone_psnr"] = m.tone_psnr;
+  j["tone_ssim"] = m.tone_ssim;
+  j["tone_mae"] = m.tone_mae;
+  j["tone_sigma_px"] = m.tone_sigma_px;
+  j["mean_ink"] = m.mean_ink;
+  j["edge_fraction"] = m.edge_fraction;
+  j["edge_area_fraction"] = m.edge_area_fraction;
+  j["edge_coverage"] = m.edge_coverage;
+  j["edge_distance_px"] = m.edge_distance_px;
+  j["edge_pixels"] = m.edge_pixels;
+  j["overlap_fraction"] = m.overlap_fraction;
+}
+
+inline void add_dot_sizes(nlohmann::json& j, const StippleResult& r) {
+  float lo = 0, hi = 0;
+  if (!r.dot_radii.empty()) {
+    const auto [a, b] = std::minmax_element(r.dot_radii.begin(), r.dot_radii.end());
+    lo = *a, hi = *b;
+  }
+  j["dot_radius_px"] = r.dot_radius_px;
+  j["dot_radius_min_px"] = lo;
+  j["dot_radius_max_px"] = hi;
+}
+
+}  // namespace bbn::cli
