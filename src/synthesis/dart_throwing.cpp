@@ -100,7 +100,9 @@ struct Plan {
   const float* density = nullptr;  // per pixel: importance_eff · √det(JᵀJ)·σp² (nullptr: flat 1)
   const float* r_pixel = nullptr;  // per pixel: r(s) (adaptive only)
   int pw = 0, ph = 0;
-  std::vector<float> mass, maxd, rnear;  // per cell: darts per round, max density, max r nearby
+  std::vector<float> mass, maxd, rnear, rmin;  // per cell: darts per round, max density, max r
+                                               // of samples nearby, smallest r(s) in the cell
+  std::vector<float> fbound;  // adaptive with features: per cell, per channel, (min, max) of v/σv
   std::uint64_t seed = 1;
   int max_failures = 48;
 
@@ -147,24 +149,59 @@ void plan_cells(Plan& P) {
   });
 }
 
+// Adaptive with features: the range of each lifted feature coordinate over each cell (over the
+// pixels its bilinear interpolation reads), so that a new sample can cull the cells its conflict
+// ball surely covers (see Run::cull_around).
+void plan_feature_bounds(Plan& P) {
+  const Raster& v = P.domain->feature_raster();
+  const std::size_t cells = std::size_t(P.nx) * P.ny;
+  const int nv = P.nv_lift;
+  P.fbound.assign(cells * 2 * nv, 0.f);
+  const float iv = float(P.metric.inv_sigma_v());
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      const std::size_t c = std::size_t(iy) * P.nx + ix;
+      const int i0 = int(std::floor(ix * P.cx * P.to_pixel - 0.5));
+      const int i1 = int(std::floor((ix + 1) * P.cx * P.to_pixel + 0.5));
+      const int j0 = int(std::floor(iy * P.cy * P.to_pixel - 0.5));
+      const int j1 = int(std::floor((iy + 1) * P.cy * P.to_pixel + 0.5));
+      for (int k = 0; k < nv; ++k) {
+        float lo = std::numeric_limits<float>::max(), hi = -lo;
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const int ii = P.torus ? Raster::wrap(i, v.width) : std::clamp(i, 0, v.width - 1);
+            const int jj = P.torus ? Raster::wrap(j, v.height) : std::clamp(j, 0, v.height - 1);
+            const float x = v.at(ii, jj, k);
+            lo = std::min(lo, x), hi = std::max(hi, x);
+          }
+        P.fbound[(c * nv + k) * 2] = lo * iv;
+        P.fbound[(c * nv + k) * 2 + 1] = hi * iv;
+      }
+    }
+  });
+}
+
 // Adaptive radius: the largest r(s) any sample within r_max of a cell can have (a max filter over
 // the cells), so that a dart's neighbour search only reaches as far as its neighbourhood needs.
 void plan_rnear(Plan& P) {
   const std::size_t cells = std::size_t(P.nx) * P.ny;
   std::vector<float> rc(cells, 0.f);
+  P.rmin.assign(cells, float(P.r0));
   tbb::parallel_for(0, P.ny, [&](int iy) {
     for (int ix = 0; ix < P.nx; ++ix) {
       const std::size_t c = std::size_t(iy) * P.nx + ix;
       if (P.mass[c] <= 0) continue;
       // The cell's largest radius: sample its corners and centre (radius is per pixel).
-      float r = 0;
+      float r = 0, rlo = std::numeric_limits<float>::max();
       for (double fy : {0.0, 0.5, 0.999})
         for (double fx : {0.0, 0.5, 0.999}) {
           const double X = std::min((ix + fx) * P.cx, P.W * 0.999999);
           const double Y = std::min((iy + fy) * P.cy, P.H * 0.999999);
-          r = std::max(r, P.r_pixel[P.pixel_index(X, Y)]);
+          const float rp = P.r_pixel[P.pixel_index(X, Y)];
+          r = std::max(r, rp), rlo = std::min(rlo, rp);
         }
       rc[c] = r;
+      P.rmin[c] = rlo;  // for culling only (an estimate is enough there)
     }
   });
   const int kx = int(std::ceil(P.r_max / P.cx)) + 1, ky = int(std::ceil(P.r_max / P.cy)) + 1;
@@ -452,7 +489,7 @@ class Run {
           } else if (hit >= 0) {
             const double* qe = hit_q ? hit_q : &q_[std::size_t(hit) * D];
             const float re = P_.adaptive ? r_[hit] : float(P_.r0);
-            mask_[c] &= std::uint16_t(~covered_mask(c, sub, qe, re, hit_shift));
+            mask_[c] &= std::uint16_t(~covered_mask(c, qe, re, hit_shift));
           }
         }
       }
@@ -575,13 +612,13 @@ class Run {
   // Which sub-cells of cell c lie inside the conflict ball of sample e (seen at `shift`) for any
   // dart they could throw? The ball is convex, so containing a sub-cell's lifted corners is enough
   // where M is flat over it; with features a 3% margin allows for the patch's bulge. Only
-  // maximality depends on this test, never the no-conflict guarantee. σv = ∞: all 25 corners of the
-  // 4×4 sub-grid are tested; with features (each corner costs a feature lookup) the whole cell,
-  // then the dart's own sub-cell.
-  std::uint16_t covered_mask(std::uint32_t c, int sub, const double* qe, float re,
+  // maximality depends on this test, never the no-conflict guarantee. All 25 corners of the 4×4
+  // sub-grid are tested at once (with features, a corner costs a feature lookup only when it is
+  // inside the ball spatially).
+  std::uint16_t covered_mask(std::uint32_t c, const double* qe, float re,
                              const double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.r0) : P_.r0;
+    double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0;
     if constexpr (D > 2) t *= 0.97;
     const double t2 = t * t;
     const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];
@@ -600,32 +637,75 @@ class Run {
       }
       return d2 < t2;
     };
+    std::uint32_t in = 0;  // bit gy*5+gx: corner (gx, gy) of the 4×4 sub-grid inside the ball
     if constexpr (D == 2) {
       double ddx[5], ddy[5];
       for (int g = 0; g <= 4; ++g) {
         const double X = (ix + 0.25 * g) * P_.cx, Y = (iy + 0.25 * g) * P_.cy;
         ddx[g] = (ex - X) * (ex - X), ddy[g] = (ey - Y) * (ey - Y);
       }
-      std::uint32_t in = 0;  // bit gy*5+gx: corner (gx, gy) inside
       for (int gy = 0; gy <= 4; ++gy)
         for (int gx = 0; gx <= 4; ++gx)
           in |= std::uint32_t(ddx[gx] + ddy[gy] < t2) << (gy * 5 + gx);
-      // Sub-cell (gx, gy) is covered when corners k, k+1, k+5, k+6 (k = 5gy+gx) all are.
-      const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
-      return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) |
-                           ((b >> 3) & 0xF000u));
     } else {
-      if (inside(0, 0) && inside(4, 0) && inside(0, 4) && inside(4, 4)) return 0xFFFF;
-      const int gx = sub & 3, gy = sub >> 2;
-      if (inside(gx, gy) && inside(gx + 1, gy) && inside(gx, gy + 1) && inside(gx + 1, gy + 1))
-        return std::uint16_t(1u << sub);
-      return 0;
+      for (int gy = 0; gy <= 4; ++gy)
+        for (int gx = 0; gx <= 4; ++gx) in |= std::uint32_t(inside(gx, gy)) << (gy * 5 + gx);
+    }
+    // Sub-cell (gx, gy) is covered when corners k, k+1, k+5, k+6 (k = 5gy+gx) all are.
+    const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
+    return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) |
+                         ((b >> 3) & 0xF000u));
+  }
+
+  // Adaptive radii: a sample in a light region excludes hundreds of the small (r_min-sized) cells;
+  // kill every cell its conflict ball surely covers — farthest corner inside, and with features the
+  // cell's whole feature range too (an exact bound, no margin) — instead of letting each of them
+  // find out with darts of its own. The ball never reaches a tile of the same colour, so
+  // concurrent tiles can only meet in a cell between them, both writing "dead".
+  void cull_around(std::uint32_t c, const Dart& d) {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double tbox = conflict_threshold(P_.rule, d.r, P_.rnear[c]);
+    const int kx = int(std::ceil(tbox / P_.cx)), ky = int(std::ceil(tbox / P_.cy));
+    const double X = d.q[0], Y = d.q[1];
+    for (int dy = -ky; dy <= ky; ++dy) {
+      int jy = iy + dy;
+      if (jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        jy = Raster::wrap(jy, P_.ny);
+      }
+      const double y0 = (iy + dy) * P_.cy, y1 = y0 + P_.cy;
+      const double fy = std::max(std::abs(y0 - Y), std::abs(y1 - Y));
+      if (fy >= tbox) continue;
+      for (int dx = -kx; dx <= kx; ++dx) {
+        int jx = ix + dx;
+        if (jx < 0 || jx >= P_.nx) {
+          if (!P_.torus) continue;
+          jx = Raster::wrap(jx, P_.nx);
+        }
+        const double x0 = (ix + dx) * P_.cx, x1 = x0 + P_.cx;
+        const double fx = std::max(std::abs(x0 - X), std::abs(x1 - X));
+        double far2 = fx * fx + fy * fy;
+        if (far2 >= tbox * tbox) continue;
+        const std::size_t j = std::size_t(jy) * P_.nx + jx;
+        std::atomic_ref<std::uint16_t> m(mask_[j]);
+        if (!m.load(std::memory_order_relaxed)) continue;
+        const double t = conflict_threshold(P_.rule, d.r, P_.rmin[j]);
+        if constexpr (D > 2) {
+          const float* b = &P_.fbound[j * (D - 2) * 2];
+          for (int k = 0; k < D - 2; ++k) {
+            const double dv = std::max(d.q[2 + k] - b[2 * k], b[2 * k + 1] - d.q[2 + k]);
+            far2 += dv * dv;
+          }
+        }
+        if (far2 < t * t) m.store(0, std::memory_order_relaxed);
+      }
     }
   }
 
   void insert(std::uint32_t c, const Dart& dart, int round, int order_in_round, std::uint32_t tile,
               std::uint32_t seq) {
     const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
+    if (P_.adaptive) cull_around(c, dart);
     std::memcpy(&q_[idx * D], dart.q, sizeof(double) * D);
     if (!fast_) w_[idx] = dart.w;
     if (P_.adaptive) r_[idx] = dart.r;
@@ -831,6 +911,7 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     if (P.adaptive) {
       P.r_pixel = rpix.data.data();
       plan_rnear(P);
+      if (P.nv_lift > 0) plan_feature_bounds(P);
     }
     bool reached = false;
     switch (2 + P.nv_lift) {

@@ -20,7 +20,9 @@ void expect_clean_failure(const std::string& args, const std::string& needle,
   EXPECT_NE(r.exit_code, 0) << args;
   EXPECT_EQ(lines(r.err), 1) << args << "\n" << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
-  if (!output.empty()) EXPECT_FALSE(test::file_exists(output)) << args;
+  if (!output.empty()) {
+    EXPECT_FALSE(test::file_exists(output)) << args;
+  }
 }
 }  // namespace
 

@@ -63,6 +63,9 @@ class PlanarDomain {
   /// A_M = ∫ √det(JᵀJ) dp (midpoint rule over the pixels; exact without features).
   double lifted_area(const BilateralMetric& m) const;
 
+  /// The fitted feature values per pixel (the raster feature() interpolates).
+  const Raster& feature_raster() const { return value_; }
+
   /// Pixel containing p (clamped, or wrapped on the torus).
   int pixel_x(double x) const;
   int pixel_y(double y) const;
