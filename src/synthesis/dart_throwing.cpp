@@ -230,6 +230,7 @@ template <int D>
 class Run {
   static constexpr int kSub = 4;  // chunks per round in the first rounds (see run())
   int subs_ = kSub;
+  float rate_ = 1.f;  // darts per unit of live area and round
   struct Dart {
     double q[D];
     double w;
@@ -369,7 +370,10 @@ class Run {
       // on the spectrum (peaks at its frequency); per chunk, each colour's turn adds only a small
       // fraction of the samples and the imprint vanishes.
       // The first rounds place most samples, so they are the ones sliced finely.
+      // Later rounds add few samples but still visit every live cell; four darts' worth of time
+      // per visit there cuts the visits (the same random process, in coarser steps).
       subs_ = round < 4 ? kSub : 1;
+      rate_ = round < 4 ? 1.f : 4.f;
       for (int sub = 0; sub < subs_; ++sub) {
         std::array<int, 4> colours{0, 1, 2, 3};
         SplitMix order_rng =
@@ -458,7 +462,7 @@ class Run {
       const float m = P_.mass[c];
       // Darts ∝ the live part of the cell: the same process as throwing over the whole cell and
       // rejecting in its covered part, without the wasted darts.
-      const float live = m * float(popcount16(mask_[c])) * (1.f / 16.f);
+      const float live = rate_ * m * float(popcount16(mask_[c])) * (1.f / 16.f);
       int darts = int(live);
       if (rng.uniform() < live - float(darts)) ++darts;
       for (int d = 0; d < darts && mask_[c]; ++d) {
@@ -644,9 +648,13 @@ class Run {
         const double X = (ix + 0.25 * g) * P_.cx, Y = (iy + 0.25 * g) * P_.cy;
         ddx[g] = (ex - X) * (ex - X), ddy[g] = (ey - Y) * (ey - Y);
       }
-      for (int gy = 0; gy <= 4; ++gy)
-        for (int gx = 0; gx <= 4; ++gx)
-          in |= std::uint32_t(ddx[gx] + ddy[gy] < t2) << (gy * 5 + gx);
+      for (int gy = 0; gy <= 4; ++gy) {
+        const double room = t2 - ddy[gy];
+        if (room <= 0) continue;
+        std::uint32_t row = 0;
+        for (int gx = 0; gx <= 4; ++gx) row |= std::uint32_t(ddx[gx] < room) << gx;
+        in |= row << (gy * 5);
+      }
     } else {
       for (int gy = 0; gy <= 4; ++gy)
         for (int gx = 0; gx <= 4; ++gx) in |= std::uint32_t(inside(gx, gy)) << (gy * 5 + gx);

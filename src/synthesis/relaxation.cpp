@@ -318,6 +318,7 @@ struct Ccvt {
     recount();
     members = members_of(owner);
     balance();
+    repair();
   }
 
   // Evens out what the power diagram left, to within half of each cell's largest dense point:
@@ -421,12 +422,189 @@ struct Ccvt {
     }
   }
 
+  // The guarantee balance() cannot give (its chains match masses loosely and are undone when they
+  // do not help, so it can get stuck): afterwards every site is within one dense point (its
+  // largest, L) of C. While some site is off by more than that, a breadth-first search over the
+  // site adjacency finds the nearest site off the other way (a surplus site looks for any deficit,
+  // a deficit site for any surplus), and one dense point moves along each hop of that path, from
+  // the surplus end towards the deficit end, the cheapest in energy among the candidates: first
+  // with loosely matching masses, otherwise with exactly the mass of the first point (the point
+  // that just came in always qualifies), so that the intermediate sites keep their capacity and
+  // largest point and only the ends change. A path is kept only if it lowers (Ψ, Φ)
+  // lexicographically, Ψ = Σ max(0, |capᵢ − C| − Lᵢ) the total violation, Φ = Σ |capᵢ − C|.
+  // The exact pass always lowers Ψ: the first point is never the source's only largest one, so
+  // the source keeps its L and, losing m ≤ L, stays within it if it was (−m ≤ dev − m) or gets
+  // closer if it was over; the sink, getting m, ends within max(its L, m) if the point overfills
+  // it, closer by m otherwise, and the violating end is one of the two. A violating surplus site
+  // always has two points or more, and Σ (capᵢ − C) = 0 means the other end exists; the sites are
+  // connected. So every path strictly lowers (Ψ, Φ) and the assignments are finitely many: this
+  // ends. The bounded loop only turns a pathological input (a single point heavier than C) into a
+  // clear error.
+  void repair() {
+    const std::size_t n = sites.size(), M = d.size();
+    std::vector<std::vector<Index>> adj(n);
+    std::vector<Index> parent(n), queue, path;
+    std::vector<std::size_t> seen(n, std::size_t(-1));
+    std::vector<std::tuple<Index, Index, Index>> moves;  // (point, from, to)
+    std::size_t stamp = 0;
+    auto largest = [&](std::size_t i) {
+      double m = 0;
+      for (Index k : members[i]) m = std::max(m, d.mass(k));
+      return m;
+    };
+    // Slightly inside the bound, so that rounding in the capacity sums cannot break it.
+    auto violation = [&](std::size_t i) {
+      return std::max(0.0, std::abs(cap[i] - C) - largest(i) * (1 - 1e-12));
+    };
+    auto move = [&](Index k, Index from, Index to) {
+      auto& mf = members[from];
+      mf.erase(std::find(mf.begin(), mf.end(), k));
+      members[to].push_back(k);
+      owner[k] = to, cap[from] -= d.mass(k), cap[to] += d.mass(k);
+    };
+    // The site adjacency of the pixel grid; an empty site hangs off the site owning the dense
+    // point nearest to it.
+    auto rebuild_adjacency = [&] {
+      for (auto& a : adj) a.clear();
+      for (const auto& [a, b] : neighbour_pairs()) adj[a].push_back(b), adj[b].push_back(a);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!members[i].empty()) continue;
+        Index nearest = 0;
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < M; ++k)
+          if (const double e = d2(Index(k), i); e < best) best = e, nearest = Index(k);
+        const Index o = owner[nearest];
+        adj[i].push_back(o), adj[o].push_back(Index(i));
+      }
+    };
+    // A moved point makes its new site a neighbour of the sites around it.
+    auto link = [&](Index k) {
+      const int W = d.grid_width(), H = d.grid_height();
+      const int i = int(k % Index(W)), j = int(k / Index(W));
+      const Index to = owner[k];
+      auto touch = [&](int x, int y) {
+        if (d.toroidal()) x = (x + W) % W, y = (y + H) % H;
+        if (x < 0 || y < 0 || x >= W || y >= H) return;
+        const Index o = owner[std::size_t(y) * W + x];
+        if (o != to) adj[o].push_back(to), adj[to].push_back(o);
+      };
+      touch(i - 1, j), touch(i + 1, j), touch(i, j - 1), touch(i, j + 1);
+    };
+    // Moves one point along each hop of `p` (surplus end first); tolerance < 0 passes exactly the
+    // first point's mass on.
+    auto push_along = [&](const std::vector<Index>& p, double tolerance) {
+      moves.clear();
+      const Index src = p.front();
+      double top = 0;
+      int tops = 0;
+      for (Index k : members[src]) {
+        if (d.mass(k) > top) top = d.mass(k), tops = 0;
+        tops += d.mass(k) == top;
+      }
+      double target = 0;
+      for (std::size_t h = 0; h + 1 < p.size(); ++h) {
+        const Index from = p[h], to = p[h + 1];
+        double best = std::numeric_limits<double>::infinity(), best_miss = best;
+        Index best_k = Index(-1);
+        for (Index k : members[from]) {
+          const double mk = d.mass(k);
+          double miss = 0;
+          if (h == 0) {
+            if (tops == 1 && mk == top) continue;  // the source keeps its largest point
+          } else if (tolerance < 0) {
+            if (mk != target) continue;
+          } else {
+            miss = std::max(0.0, std::abs(mk - target) - tolerance * target);
+          }
+          const double cost = d.energy_weight(k) * (d2(k, to) - d2(k, from));
+          if (miss < best_miss || (miss == best_miss && cost < best))
+            best_miss = miss, best = cost, best_k = k;
+        }
+        // The source has two points or more, later hops the one that just came in.
+        move(best_k, from, to);
+        moves.emplace_back(best_k, from, to);
+        if (h == 0) target = d.mass(best_k);
+        if (tolerance >= 0) target = d.mass(best_k);
+      }
+    };
+    auto undo = [&] {
+      for (auto it = moves.rbegin(); it != moves.rend(); ++it) {
+        const auto [k, from, to] = *it;
+        move(k, to, from);
+      }
+      moves.clear();
+    };
+    const std::size_t max_paths = 16 * M + 1024;
+    std::size_t paths = 0;
+    std::vector<Index> bad;
+    for (;;) {
+      bad.clear();
+      for (std::size_t i = 0; i < n; ++i)
+        if (violation(i) > 0) bad.push_back(Index(i));
+      if (bad.empty()) break;
+      std::stable_sort(bad.begin(), bad.end(), [&](Index x, Index y) {
+        return std::abs(cap[x] - C) > std::abs(cap[y] - C);
+      });
+      rebuild_adjacency();
+      std::size_t fixed = 0;
+      for (Index s0 : bad) {
+        while (violation(s0) > 0) {
+          if (++paths > max_paths)
+            throw InputError(fmt::format(
+                "CCVT: the capacities could not be balanced to one dense point after {} paths",
+                max_paths));
+          const bool surplus = cap[s0] > C;
+          // Breadth-first over the sites, ends in visiting order: the nearest first.
+          ++stamp;
+          queue.assign(1, s0);
+          seen[s0] = stamp;
+          bool done = false;
+          for (std::size_t h = 0; h < queue.size() && !done; ++h)
+            for (Index nb : adj[queue[h]]) {
+              if (seen[nb] == stamp) continue;
+              seen[nb] = stamp, parent[nb] = queue[h];
+              queue.push_back(nb);
+              const double dev = cap[nb] - C;
+              if (surplus ? !(dev < 0) : !(dev > 0)) continue;
+              path.assign(1, nb);
+              while (path.back() != s0) path.push_back(parent[path.back()]);
+              if (surplus) std::reverse(path.begin(), path.end());  // points flow along it
+              if (members[path.front()].size() < 2) continue;       // never empty a site
+              double psi = 0, phi = 0;
+              for (Index v : path) psi += violation(v), phi += std::abs(cap[v] - C);
+              for (double tol : {0.25, -1.0}) {
+                push_along(path, tol);
+                double psi2 = 0, phi2 = 0;
+                for (Index v : path) psi2 += violation(v), phi2 += std::abs(cap[v] - C);
+                if (psi2 <= psi && (psi2 < psi || phi2 < phi)) {
+                  done = true;
+                  break;
+                }
+                undo();
+              }
+              if (!done) continue;
+              for (const auto& mv : moves) link(std::get<0>(mv));
+              break;
+            }
+          if (!done) break;  // stuck for now: maybe after the other sites have moved
+          ++fixed;
+        }
+      }
+      if (!fixed)
+        throw InputError(
+            "CCVT: no capacity-constrained assignment within one dense point of the target was "
+            "found (the dense point masses are too uneven for this many sites)");
+    }
+    recount();
+  }
+
   // Swaps between neighbouring sites while the energy drops (Balzer et al. 2009, Algorithm 1, in
   // its sorted form): for a pair (i, j) the points of both cells are ordered by the energy saved
   // per unit of capacity by sitting in i rather than j, ρ(x)·(d²(x, sᵢ) − d²(x, sⱼ)) (ρ = 1/r² is
   // energy weight / capacity weight), and the best split of that order into a prefix for i and a
   // suffix for j replaces the current one if it lowers Eq. 5. A split is admissible when both
-  // capacities stay within half a dense point (the cell's largest) of C or get no farther off.
+  // capacities stay within half a dense point (the cell's largest) of C or get no farther off (and
+  // never beyond one dense point, which repair() guarantees at the start).
   // With equal masses this is exactly Balzer's "swap while H_i + H_j > 0", all swaps of the pair
   // at once. O(points of the pair · log) per pair.
   void swap_phase(int max_passes) {
@@ -460,15 +638,19 @@ struct Ccvt {
         suffix_max.assign(m + 1, 0.0);
         for (std::size_t t = m; t-- > 0;) suffix_max[t] = std::max(suffix_max[t + 1], u[t].mass);
         const double T = cap[i] + cap[j], di = std::abs(cap[i] - C), dj = std::abs(cap[j] - C);
-        // A cell within half its largest point stays so; one that is not gets no farther off.
+        // A cell within half its largest point stays so; one that is not gets no farther off, and
+        // one within its largest point (all of them, after repair()) stays within its new largest.
         const double oi = di > 0.5 * largest[0] ? di : 0, oj = dj > 0.5 * largest[1] ? dj : 0;
+        auto bound = [](double o, double dev, double old_largest, double new_largest) {
+          return std::max(0.5 * new_largest, dev > old_largest ? o : std::min(o, new_largest));
+        };
         double ci = 0, e = 0, prefix_max = 0, best_e = e_cur;
         std::size_t best_t = 0;
         for (std::size_t t = 1; t < m; ++t) {  // i gets u[0, t), j gets u[t, m): neither empty
           ci += u[t - 1].mass, e += u[t - 1].de, prefix_max = std::max(prefix_max, u[t - 1].mass);
           if (!(e < best_e)) continue;
-          if (std::abs(ci - C) > std::max(oi, 0.5 * prefix_max) ||
-              std::abs(T - ci - C) > std::max(oj, 0.5 * suffix_max[t]))
+          if (std::abs(ci - C) > bound(oi, di, largest[0], prefix_max) ||
+              std::abs(T - ci - C) > bound(oj, dj, largest[1], suffix_max[t]))
             continue;
           best_e = e, best_t = t;
         }

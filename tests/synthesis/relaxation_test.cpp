@@ -294,6 +294,33 @@ TEST(RelaxCcvt, AdaptiveCapacityFollowsImportance) {
   EXPECT_NEAR(double(left) / r.samples.size(), 0.8, 0.03);  // 1 : ¼ density → 80 % on the left
 }
 
+TEST(RelaxCcvt, AdaptiveCapacitiesHoldForOtherSeedsAndDensities) {
+  // The capacity bound must not depend on a lucky initial distribution: several dart-throwing
+  // seeds, importance ratios and site counts on adaptive domains (masses differ between regions).
+  constexpr int kSeeds = 5;
+  for (const float low : {0.25f, 0.1f})
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      Raster imp(96, 96, 1, 1.f);
+      for (int j = 0; j < 96; ++j)
+        for (int i = 0; i < 96; ++i)
+          if (i >= 48 || j < 24) imp.at(i, j) = low;
+      const DiscreteDomain d = DiscreteDomain::grid(
+          96, 96, false, {.metric = BilateralMetric::spatial(), .importance = &imp});
+      DartThrowingOptions dt;
+      dt.target_count = 150 + 40 * seed;
+      dt.metric = BilateralMetric::spatial();
+      dt.importance = &imp;
+      dt.seed = std::uint64_t(seed);
+      const SampleSet init =
+          throw_darts(PlanarDomain::from_raster(Raster(96, 96, 1, 0.5f)), dt).samples;
+      SCOPED_TRACE(testing::Message() << "seed " << seed << ", low importance " << low);
+      const RelaxationResult r =
+          relax(d, init, {.method = RelaxationMethod::Ccvt, .iterations = 3});
+      expect_monotone(r.energy_history);
+      check_capacities(d, r);
+    }
+}
+
 // ---- API
 // -----------------------------------------------------------------------------------------
 

@@ -56,15 +56,21 @@ class Rng {
   std::uint64_t s_[4];
 };
 
-/// SplitMix64 as a generator: one mix per draw and a one-word state, so a fresh stream per grid
-/// tile and round costs nothing. Passes BigCrush; used in hot loops where streams are short.
+/// wyrand (Wang Yi): a one-word state and one 64×64→128 multiply per draw, so a fresh stream per
+/// grid tile and round costs nothing. Passes BigCrush and PractRand; used in the hot loops, where
+/// streams are short and seeded through mix64.
 class SplitMix {
  public:
   explicit SplitMix(std::uint64_t seed) : s_(seed) {}
   static SplitMix stream(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0) {
     return SplitMix(mix64(seed ^ mix64(a * 0x9e3779b97f4a7c15ULL + b)));
   }
-  std::uint64_t next() { return mix64(s_ += 0x9e3779b97f4a7c15ULL); }
+  std::uint64_t next() {
+    __extension__ using u128 = unsigned __int128;
+    s_ += 0xa0761d6478bd642fULL;
+    const u128 m = static_cast<u128>(s_) * (s_ ^ 0xe7037ed1a0b428dbULL);
+    return static_cast<std::uint64_t>(m >> 64) ^ static_cast<std::uint64_t>(m);
+  }
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
   std::uint64_t below(std::uint64_t n) {
     __extension__ using u128 = unsigned __int128;
