@@ -19,24 +19,37 @@ void basis_row(double x, double y, FitOrder order, double* out) {
 }
 
 // One separable pass along x (horizontal) or y (vertical) with a 1-D kernel centred at its middle.
+// Borders are handled once per row (a padded copy) or once per tap (a clamped row index), so the
+// inner loops are plain multiply-adds over contiguous rows.
 void pass(const float* in, float* out, int w, int h, const Eigen::VectorXd& k, bool horizontal,
           bool periodic) {
   const int r = int(k.size()) / 2;
-  tbb::parallel_for(0, h, [&](int y) {
-    for (int x = 0; x < w; ++x) {
-      double s = 0;
-      for (int t = -r; t <= r; ++t) {
-        int xx = horizontal ? x + t : x, yy = horizontal ? y : y + t;
-        if (periodic) {
-          xx = Raster::wrap(xx, w), yy = Raster::wrap(yy, h);
-        } else {
-          xx = std::clamp(xx, 0, w - 1), yy = std::clamp(yy, 0, h - 1);
-        }
-        s += k[t + r] * in[std::size_t(yy) * w + xx];
+  std::vector<float> kf(k.size());
+  for (Eigen::Index i = 0; i < k.size(); ++i) kf[i] = float(k[i]);
+  auto edge = [&](int i, int n) { return periodic ? Raster::wrap(i, n) : std::clamp(i, 0, n - 1); };
+  if (horizontal) {
+    tbb::parallel_for(0, h, [&](int y) {
+      std::vector<float> row(std::size_t(w) + 2 * r);
+      const float* src = in + std::size_t(y) * w;
+      for (int x = -r; x < w + r; ++x) row[x + r] = src[edge(x, w)];
+      float* dst = out + std::size_t(y) * w;
+      for (int x = 0; x < w; ++x) {
+        float s = 0;
+        for (int t = 0; t <= 2 * r; ++t) s += kf[t] * row[x + t];
+        dst[x] = s;
       }
-      out[std::size_t(y) * w + x] = float(s);
-    }
-  });
+    });
+  } else {
+    tbb::parallel_for(0, h, [&](int y) {
+      float* dst = out + std::size_t(y) * w;
+      std::fill(dst, dst + w, 0.f);
+      for (int t = -r; t <= r; ++t) {
+        const float kt = kf[t + r];
+        const float* src = in + std::size_t(edge(y + t, h)) * w;
+        for (int x = 0; x < w; ++x) dst[x] += kt * src[x];
+      }
+    });
+  }
 }
 
 }  // namespace

@@ -102,7 +102,7 @@ struct Plan {
   int pw = 0, ph = 0;
   std::vector<float> mass, maxd, rnear, rmin;  // per cell: darts per round, max density, max r
                                                // of samples nearby, smallest r(s) in the cell
-  std::vector<float> fbound;  // adaptive with features: per cell, per channel, (min, max) of v/σv
+  std::vector<float> fbound;  // with features: per cell, per channel, (min, max) of v/σv
   std::uint64_t seed = 1;
   int max_failures = 48;
 
@@ -149,9 +149,9 @@ void plan_cells(Plan& P) {
   });
 }
 
-// Adaptive with features: the range of each lifted feature coordinate over each cell (over the
-// pixels its bilinear interpolation reads), so that a new sample can cull the cells its conflict
-// ball surely covers (see Run::cull_around).
+// With features: the range of each lifted feature coordinate over each cell (over the pixels its
+// bilinear interpolation reads), the exact bound the culling tests use (Run::covered_mask,
+// Run::cull_around).
 void plan_feature_bounds(Plan& P) {
   const Raster& v = P.domain->feature_raster();
   const std::size_t cells = std::size_t(P.nx) * P.ny;
@@ -357,7 +357,7 @@ class Run {
 
   // Returns false if the domain saturated (no live cell left) before `target` samples.
   bool run(const ProgressCallback& progress, int& rounds_out) {
-    std::size_t round_start = 0;
+    std::size_t round_start = 0, prev_start = 0;
     for (int round = 0;; ++round) {
       if (live_total_ == 0 || round >= 4000) {
         rounds_out = round;
@@ -370,10 +370,17 @@ class Run {
       // on the spectrum (peaks at its frequency); per chunk, each colour's turn adds only a small
       // fraction of the samples and the imprint vanishes.
       // The first rounds place most samples, so they are the ones sliced finely.
-      // Later rounds add few samples but still visit every live cell; four darts' worth of time
-      // per visit there cuts the visits (the same random process, in coarser steps).
+      // Later rounds add few samples but still visit every live cell; up to four darts' worth of
+      // time per visit there cuts the visits (the same random process, in coarser steps), sized
+      // from the last round's yield so that the final round does not overshoot N by much (the
+      // excess is thrown away).
       subs_ = round < 4 ? kSub : 1;
-      rate_ = round < 4 ? 1.f : 4.f;
+      if (round >= 4) {
+        const double per_rate = double(count_ - prev_start) / double(rate_);
+        const double need = double(target_ - count_);
+        rate_ = per_rate > 0 ? float(std::clamp(1.25 * need / per_rate, 0.25, 4.0)) : 4.f;
+      }
+      prev_start = count_;
       for (int sub = 0; sub < subs_; ++sub) {
         std::array<int, 4> colours{0, 1, 2, 3};
         SplitMix order_rng =
@@ -493,7 +500,15 @@ class Run {
           } else if (hit >= 0) {
             const double* qe = hit_q ? hit_q : &q_[std::size_t(hit) * D];
             const float re = P_.adaptive ? r_[hit] : float(P_.r0);
-            mask_[c] &= std::uint16_t(~covered_mask(c, qe, re, hit_shift));
+            std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
+            if constexpr (D > 2) {
+              // At a feature wall the cell's feature range is too wide for the exact bound; test
+              // the dart's own sub-cell by its lifted corners (4 feature lookups, 3 % margin for
+              // the patch's bulge between them).
+              if (!(gone >> sub & 1u) && sub_covered_lifted(c, sub, qe, re, hit_shift))
+                gone |= std::uint16_t(1u << sub);
+            }
+            mask_[c] &= std::uint16_t(~gone);
           }
         }
       }
@@ -614,55 +629,65 @@ class Run {
   }
 
   // Which sub-cells of cell c lie inside the conflict ball of sample e (seen at `shift`) for any
-  // dart they could throw? The ball is convex, so containing a sub-cell's lifted corners is enough
-  // where M is flat over it; with features a 3% margin allows for the patch's bulge. Only
-  // maximality depends on this test, never the no-conflict guarantee. All 25 corners of the 4×4
-  // sub-grid are tested at once (with features, a corner costs a feature lookup only when it is
-  // inside the ball spatially).
+  // dart they could throw? A sub-cell is covered when its farthest corner is inside the ball
+  // spatially (the ball is convex) and, with features, with the largest feature difference the
+  // cell can have from e's (from the cell's precomputed feature range) added: an exact bound, so
+  // culling never removes a place a sample could still go; and no feature lookup is needed. Only
+  // maximality depends on this test, never the no-conflict guarantee.
   std::uint16_t covered_mask(std::uint32_t c, const double* qe, float re,
                              const double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0;
-    if constexpr (D > 2) t *= 0.97;
-    const double t2 = t * t;
+    const double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0;
+    double t2 = t * t;
+    if constexpr (D > 2) {
+      const float* b = &P_.fbound[std::size_t(c) * (D - 2) * 2];
+      for (int k = 0; k < D - 2; ++k) {
+        const double dv = std::max(qe[2 + k] - b[2 * k], b[2 * k + 1] - qe[2 + k]);
+        t2 -= dv * dv;
+      }
+      if (t2 <= 0) return 0;
+    }
     const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];
-    auto inside = [&](int gx, int gy) {  // corner (gx, gy) of the 4×4 sub-grid, 0..4
-      const double X = (ix + 0.25 * gx) * P_.cx, Y = (iy + 0.25 * gy) * P_.cy;
-      double d2 = (ex - X) * (ex - X) + (ey - Y) * (ey - Y);
-      if constexpr (D > 2) {
-        if (d2 >= t2) return false;
-        double v[4];
-        const double Xc = std::min(X, P_.W * 0.999999), Yc = std::min(Y, P_.H * 0.999999);
-        P_.domain->feature(Xc * P_.metric.sigma_p, Yc * P_.metric.sigma_p, v);
-        for (int j = 0; j < D - 2; ++j) {
-          const double dv = qe[2 + j] - v[j] * P_.metric.inv_sigma_v();
-          d2 += dv * dv;
-        }
-      }
-      return d2 < t2;
-    };
+    double ddx[5], ddy[5];
+    for (int g = 0; g <= 4; ++g) {
+      const double X = (ix + 0.25 * g) * P_.cx, Y = (iy + 0.25 * g) * P_.cy;
+      ddx[g] = (ex - X) * (ex - X), ddy[g] = (ey - Y) * (ey - Y);
+    }
     std::uint32_t in = 0;  // bit gy*5+gx: corner (gx, gy) of the 4×4 sub-grid inside the ball
-    if constexpr (D == 2) {
-      double ddx[5], ddy[5];
-      for (int g = 0; g <= 4; ++g) {
-        const double X = (ix + 0.25 * g) * P_.cx, Y = (iy + 0.25 * g) * P_.cy;
-        ddx[g] = (ex - X) * (ex - X), ddy[g] = (ey - Y) * (ey - Y);
-      }
-      for (int gy = 0; gy <= 4; ++gy) {
-        const double room = t2 - ddy[gy];
-        if (room <= 0) continue;
-        std::uint32_t row = 0;
-        for (int gx = 0; gx <= 4; ++gx) row |= std::uint32_t(ddx[gx] < room) << gx;
-        in |= row << (gy * 5);
-      }
-    } else {
-      for (int gy = 0; gy <= 4; ++gy)
-        for (int gx = 0; gx <= 4; ++gx) in |= std::uint32_t(inside(gx, gy)) << (gy * 5 + gx);
+    // The corners inside form, row by row, one run of columns (the ball is convex).
+    for (int gy = 0; gy <= 4; ++gy) {
+      const double room = t2 - ddy[gy];
+      if (room <= 0) continue;
+      std::uint32_t row = 0;
+      for (int gx = 0; gx <= 4; ++gx) row |= std::uint32_t(ddx[gx] < room) << gx;
+      in |= row << (gy * 5);
     }
     // Sub-cell (gx, gy) is covered when corners k, k+1, k+5, k+6 (k = 5gy+gx) all are.
     const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
     return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) |
                          ((b >> 3) & 0xF000u));
+  }
+
+  bool sub_covered_lifted(std::uint32_t c, int sub, const double* qe, float re,
+                          const double shift[2]) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double t = 0.97 * (P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0);
+    const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];
+    for (int k = 0; k < 4; ++k) {
+      const double X = (ix + 0.25 * ((sub & 3) + (k & 1))) * P_.cx;
+      const double Y = (iy + 0.25 * ((sub >> 2) + (k >> 1))) * P_.cy;
+      double d2 = (ex - X) * (ex - X) + (ey - Y) * (ey - Y);
+      if (d2 >= t * t) return false;
+      double v[4];
+      P_.domain->feature(std::min(X, P_.W * 0.999999) * P_.metric.sigma_p,
+                         std::min(Y, P_.H * 0.999999) * P_.metric.sigma_p, v);
+      for (int j = 0; j < D - 2; ++j) {
+        const double dv = qe[2 + j] - v[j] * P_.metric.inv_sigma_v();
+        d2 += dv * dv;
+      }
+      if (d2 >= t * t) return false;
+    }
+    return true;
   }
 
   // Adaptive radii: a sample in a light region excludes hundreds of the small (r_min-sized) cells;
@@ -919,8 +944,8 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     if (P.adaptive) {
       P.r_pixel = rpix.data.data();
       plan_rnear(P);
-      if (P.nv_lift > 0) plan_feature_bounds(P);
     }
+    if (P.nv_lift > 0) plan_feature_bounds(P);
     bool reached = false;
     switch (2 + P.nv_lift) {
       case 2:

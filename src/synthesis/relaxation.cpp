@@ -181,7 +181,8 @@ double cell_energy(const DiscreteDomain& d, std::span<const Index> pts, const do
 }
 
 // Eq. 8, then projection, feature re-read, and the safeguard that keeps E from increasing.
-void centroid_step(const DiscreteDomain& d, SampleSet& sites, const Cells& cells, int backtracks) {
+void centroid_step(const DiscreteDomain& d, SampleSet& sites, const Cells& cells, int backtracks,
+                   double omega) {
   const int nv = sites.feature_dim;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sites.size(), 64), [&](const auto& r) {
     std::vector<double> v(nv), vbest(nv);
@@ -208,8 +209,10 @@ void centroid_step(const DiscreteDomain& d, SampleSet& sites, const Cells& cells
         m[1] = (a * by - b * bx) / det;
       }
       const double e_old = cell_energy(d, pts, s, sv);
-      double step = 1.0;
-      for (int t = 0; t <= backtracks; ++t, step *= 0.5) {
+      // ω first (if over-relaxing), then 1, 1/2, … (`backtracks` halvings).
+      const int first = omega > 1 ? -1 : 0;
+      for (int t = first; t <= backtracks; ++t) {
+        const double step = t < 0 ? omega : std::ldexp(1.0, -t);
         double p[2] = {s[0] + step * (m[0] - s[0]), s[1] + step * (m[1] - s[1])};
         d.project(p);
         d.feature_at(p, v.data());
@@ -690,6 +693,8 @@ void validate_sites(const DiscreteDomain& d, const SampleSet& s, const Relaxatio
     throw InputError(fmt::format("iterations must be >= 1, got {}", o.iterations));
   if (o.max_swap_passes < 1 || o.backtracks < 0 || o.power_iterations < 0)
     throw InputError("max_swap_passes must be >= 1, backtracks and power_iterations >= 0");
+  if (!(o.over_relaxation >= 1 && o.over_relaxation < 2))
+    throw InputError(fmt::format("over_relaxation must be in [1, 2), got {}", o.over_relaxation));
   const double eps = 1e-9 * std::max(d.width(), d.height());
   for (std::size_t i = 0; i < s.size(); ++i) {
     const double x = s.positions[2 * i], y = s.positions[2 * i + 1];
@@ -766,7 +771,7 @@ RelaxationResult relax(const DiscreteDomain& d, const SampleSet& initial,
   if (o.method == RelaxationMethod::Lloyd) {
     r.energy_history.push_back(r.energy_before);
     for (int it = 0; it < o.iterations; ++it) {
-      centroid_step(d, s, make_cells(owner, s.size()), o.backtracks);
+      centroid_step(d, s, make_cells(owner, s.size()), o.backtracks, o.over_relaxation);
       double e = 0;
       owner = voronoi_assign(d, s, owner, &e);
       r.energy_history.push_back(e);
@@ -781,7 +786,7 @@ RelaxationResult relax(const DiscreteDomain& d, const SampleSet& initial,
     r.energy_history.push_back(bilateral_energy(d, s, cc));
     for (int it = 0; it < o.iterations; ++it) {
       ccvt.swap_phase(o.max_swap_passes);
-      centroid_step(d, s, make_cells(cc, s.size()), o.backtracks);
+      centroid_step(d, s, make_cells(cc, s.size()), o.backtracks, 1.0);
       r.energy_history.push_back(bilateral_energy(d, s, cc));
       ++r.iterations;
       report(o.progress, double(it + 1) / o.iterations);

@@ -36,6 +36,9 @@ struct RelaxationOptions {
   int max_swap_passes = 64;   ///< CCVT: passes over the neighbouring site pairs per iteration
   int power_iterations = 40;  ///< CCVT: weight updates of the initial power diagram (≥ 0)
   int backtracks = 3;         ///< centroid moves that raise the energy are halved this often
+  /// Over-relaxation ω of the centroid step: s ← s + ω (m − s). ω > 1 speeds Lloyd's slow
+  /// convergence up; a move that raises the cell energy falls back to ω = 1, then is halved.
+  double over_relaxation = 1.0;
   ProgressCallback progress{};
 };
 
