@@ -1,4 +1,5 @@
 # bbn — the two commands a new user needs are `make demo` and `make test`.
+MAKEFLAGS += --no-print-directory
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 OUT   ?= out/demo

@@ -12,23 +12,14 @@
 #include <fmt/format.h>
 
 #include "bbn/core/error.hpp"
+#include "bbn/core/row_major_cloud.hpp"
 
 namespace bbn {
 
 namespace {
 
-// nanoflann adaptor over a row-major array (points plus their torus ghosts).
-struct Cloud {
-  const double* data;
-  std::size_t n;
-  int dim;
-  std::size_t kdtree_get_point_count() const { return n; }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const { return data[i * dim + d]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
+// The points plus their torus ghosts, for nanoflann.
+using Cloud = RowMajorCloud;
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud,
                                                  -1, std::size_t>;
 

@@ -1,4 +1,5 @@
 #include "bbn/synthesis/relaxation.hpp"
+#include "bbn/core/row_major_cloud.hpp"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
@@ -31,18 +32,8 @@ namespace {
 using Index = std::uint32_t;
 constexpr std::size_t kBlock = 4096;  // dense points per parallel block (fixed: deterministic sums)
 
-// nanoflann adaptor over the lifted sites (row-major, dim per site).
-struct SiteCloud {
-  const double* data;
-  std::size_t n;
-  int dim;
-  std::size_t kdtree_get_point_count() const { return n; }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const { return data[i * dim + d]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
+// The lifted sites (row-major, dim per site), for nanoflann.
+using SiteCloud = RowMajorCloud;
 using SiteTree =
     nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, SiteCloud>, SiteCloud,
                                         -1, Index>;
@@ -180,10 +171,137 @@ double cell_energy(const DiscreteDomain& d, std::span<const Index> pts, const do
   return e;
 }
 
-// Eq. 8, then projection, feature re-read, and the safeguard that keeps E from increasing.
+// Lifted squared distance between rows a and b (D coordinates each), the spatial ones wrapped on
+// a torus of lifted size LW × LH (0: plain).
+double lifted_d2(const double* a, const double* b, int D, double LW, double LH) {
+  double dx = a[0] - b[0], dy = a[1] - b[1];
+  if (LW > 0) dx -= LW * std::round(dx / LW), dy -= LH * std::round(dy / LH);
+  double e = dx * dx + dy * dy;
+  for (int c = 2; c < D; ++c) e += (a[c] - b[c]) * (a[c] - b[c]);
+  return e;
+}
+
+// A result set that tells whether some other site lies within √r2 and closer than it was before
+// the step (`before`: the lifted sites before the step).
+struct CloserWithin {
+  double r2;
+  Index self;
+  const double* before;
+  int D;
+  double LW, LH;
+  bool hit = false;
+  std::size_t size() const { return 0; }
+  bool full() const { return true; }
+  double worstDist() const { return hit ? 0.0 : r2; }
+  bool addPoint(double dist, Index j) {
+    if (j != self && dist < r2 &&
+        dist < lifted_d2(before + std::size_t(self) * D, before + std::size_t(j) * D, D, LW, LH))
+      hit = true;
+    return !hit;
+  }
+};
+
+// The separation safeguard: a pair of sites may end closer than `sep` (lifted) only if it is no
+// closer than before the step. The moves (positions and features back to `old_p`, `old_v`) of the
+// sites in a pair that breaks this are undone, until none does. Each round undoes at least one
+// move, and with all moves undone nothing breaks it, so this ends; and undoing a move keeps the
+// energy guarantee.
+void keep_separation(const DiscreteDomain& d, SampleSet& s, const std::vector<double>& old_p,
+                     const std::vector<double>& old_v, double sep) {
+  if (!(sep > 0)) return;
+  const std::size_t n = s.size();
+  const int D = lifted_dim(d), nv = s.feature_dim;
+  std::vector<char> moved(n), undo(n);
+  for (std::size_t i = 0; i < n; ++i)
+    moved[i] = s.positions[2 * i] != old_p[2 * i] || s.positions[2 * i + 1] != old_p[2 * i + 1];
+  const double ip = d.metric().inv_sigma_p();
+  const double LW = d.toroidal() ? d.width() * ip : 0, LH = d.toroidal() ? d.height() * ip : 0;
+  std::vector<double> q(n * D), before(n * D);
+  for (std::size_t i = 0; i < n; ++i)
+    lift_point(d, &old_p[2 * i], old_v.data() + i * nv, &before[i * D]);
+  for (;;) {
+    for (std::size_t i = 0; i < n; ++i)
+      lift_point(d, &s.positions[2 * i], site_feature(s, i), &q[i * D]);
+    SiteCloud cloud{q.data(), n, D};
+    SiteTree tree(D, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    tree.buildIndex();
+    std::fill(undo.begin(), undo.end(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const auto& r) {
+      std::vector<double> x(D);
+      const nanoflann::SearchParams params;
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        if (!moved[i]) continue;  // a pair with a moved site is seen from that site
+        CloserWithin hit{sep * sep, Index(i), before.data(), D, LW, LH};
+        const int images = d.toroidal() ? 1 : 0;
+        for (int oy = -images; oy <= images && !hit.hit; ++oy)
+          for (int ox = -images; ox <= images && !hit.hit; ++ox) {
+            std::copy(&q[i * D], &q[i * D] + D, x.begin());
+            x[0] += ox * LW, x[1] += oy * LH;
+            tree.findNeighbors(hit, x.data(), params);
+          }
+        undo[i] = hit.hit;
+      }
+    });
+    std::size_t undone = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!undo[i]) continue;
+      ++undone, moved[i] = 0;
+      s.positions[2 * i] = old_p[2 * i], s.positions[2 * i + 1] = old_p[2 * i + 1];
+      std::copy(old_v.data() + i * nv, old_v.data() + (i + 1) * nv, s.features.data() + i * nv);
+    }
+    if (!undone) return;
+  }
+}
+
+// Eq. 8, then projection, feature re-read, and the safeguards that keep E from increasing and
+// sites apart.
+// Sub-pixel cells for Lloyd: a dense point next to the bisector with a 4-neighbour of another
+// site lends a fraction f of itself to that site, f = ½ − t, t being where the bisector crosses the
+// segment between the two points (linear interpolation of d²ⱼ − d²ᵢ, exact distances), the largest
+// over its neighbours. Hard cells make discrete Lloyd lock into a fixed point as soon as the moves
+// stop changing the assignment (on the 1024² torus at ρ ≈ 0.77, where 2048² reaches 0.80); the
+// fractions make the centroids continuous in the site positions.
+struct Spill {
+  std::vector<float> f;  // per dense point: the fraction lent (0: none)
+  Cells in;              // per site: the dense points lending to it (last bin: none)
+};
+Spill make_spill(const DiscreteDomain& d, const SampleSet& sites, std::span<const Index> owner) {
+  const std::size_t n = sites.size(), M = d.size();
+  const int W = d.grid_width(), H = d.grid_height();
+  Spill sp;
+  sp.f.assign(M, 0.0f);
+  std::vector<Index> to(M, Index(n));
+  auto d2 = [&](std::size_t k, Index i) {
+    return d.distance2(k, &sites.positions[2 * i], site_feature(sites, i));
+  };
+  tbb::parallel_for(0, H, [&](int y) {
+    for (int x = 0; x < W; ++x) {
+      const std::size_t k = std::size_t(y) * W + x;
+      const Index i = owner[k];
+      double best = 0;
+      auto edge = [&](int xx, int yy) {
+        if (d.toroidal()) xx = (xx + W) % W, yy = (yy + H) % H;
+        if (xx < 0 || yy < 0 || xx >= W || yy >= H) return;
+        const std::size_t k2 = std::size_t(yy) * W + xx;
+        const Index j = owner[k2];
+        if (j == i) return;
+        const double g = d2(k, j) - d2(k, i), g2 = d2(k2, j) - d2(k2, i);
+        if (!(g - g2 > 0)) return;
+        const double f = 0.5 - g / (g - g2);
+        if (f > best) best = f, to[k] = j;
+      };
+      edge(x - 1, y), edge(x + 1, y), edge(x, y - 1), edge(x, y + 1);
+      sp.f[k] = float(std::min(best, 0.5));
+    }
+  });
+  sp.in = make_cells(to, n + 1);
+  return sp;
+}
+
 void centroid_step(const DiscreteDomain& d, SampleSet& sites, const Cells& cells, int backtracks,
-                   double omega) {
+                   double omega, double sep, const Spill* spill = nullptr) {
   const int nv = sites.feature_dim;
+  const std::vector<double> old_p = sites.positions, old_v = sites.features;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sites.size(), 64), [&](const auto& r) {
     std::vector<double> v(nv), vbest(nv);
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -194,19 +312,29 @@ void centroid_step(const DiscreteDomain& d, SampleSet& sites, const Cells& cells
       double m[2];
       {
         double a = 0, b = 0, c = 0, bx = 0, by = 0;
-        for (Index k : pts) {
-          const double w = d.energy_weight(k);
+        auto add = [&](Index k, double w) {
           const double* J = d.jtj(k);
           const double* x = d.position(k);
           const double ux = s[0] + d.delta_x(x[0], s[0]), uy = s[1] + d.delta_y(x[1], s[1]);
           a += w * J[0], b += w * J[1], c += w * J[2];
           bx += w * (J[0] * ux + J[1] * uy);
           by += w * (J[1] * ux + J[2] * uy);
-        }
+        };
+        for (Index k : pts) add(k, d.energy_weight(k) * (spill ? 1.0 - spill->f[k] : 1.0));
+        if (spill)
+          for (Index k : spill->in.of(i)) add(k, d.energy_weight(k) * spill->f[k]);
         const double det = a * c - b * b;
         if (!(det > 0)) continue;
         m[0] = (c * bx - b * by) / det;  // (Σ JᵀJ μ)⁻¹ Σ JᵀJ μ x  (Eq. 8)
         m[1] = (a * by - b * bx) / det;
+      }
+      if (spill) {  // no per-cell check: relax() checks the total energy instead
+        double p[2] = {s[0] + omega * (m[0] - s[0]), s[1] + omega * (m[1] - s[1])};
+        d.project(p);
+        d.feature_at(p, v.data());
+        s[0] = p[0], s[1] = p[1];
+        std::copy(v.begin(), v.end(), sv);
+        continue;
       }
       const double e_old = cell_energy(d, pts, s, sv);
       // ω first (if over-relaxing), then 1, 1/2, … (`backtracks` halvings).
@@ -224,6 +352,7 @@ void centroid_step(const DiscreteDomain& d, SampleSet& sites, const Cells& cells
       }
     }
   });
+  keep_separation(d, sites, old_p, old_v, sep);
 }
 
 // ---- CCVT (Balzer et al. 2009) on the dense points ------------------------------------------
@@ -258,19 +387,31 @@ struct Ccvt {
           f(k, std::size_t(i));
       }
   }
+  // The pairs (a < b) of sites owning 4-neighbouring dense points, sorted, each once: bucketed by
+  // the smaller site (counting sort), then each small bucket sorted — O(M), no global sort.
   std::vector<std::pair<Index, Index>> neighbour_pairs() const {
-    std::vector<std::uint64_t> keys;
+    const std::size_t n = sites.size();
+    std::vector<std::size_t> start(n + 1, 0);
     for_each_grid_edge([&](std::size_t a, std::size_t b) {
-      Index oa = owner[a], ob = owner[b];
-      if (oa == ob) return;
-      if (oa > ob) std::swap(oa, ob);
-      keys.push_back((std::uint64_t(oa) << 32) | ob);
+      const Index oa = owner[a], ob = owner[b];
+      if (oa != ob) ++start[std::size_t(std::min(oa, ob)) + 1];
     });
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    std::vector<std::pair<Index, Index>> pairs(keys.size());
-    for (std::size_t t = 0; t < keys.size(); ++t)
-      pairs[t] = {Index(keys[t] >> 32), Index(keys[t] & 0xffffffffu)};
+    for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+    std::vector<Index> other(start[n]);
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for_each_grid_edge([&](std::size_t a, std::size_t b) {
+      const Index oa = owner[a], ob = owner[b];
+      if (oa != ob) other[fill[std::min(oa, ob)]++] = std::max(oa, ob);
+    });
+    std::vector<std::pair<Index, Index>> pairs;
+    pairs.reserve(start[n] / 2 + 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto first = other.begin() + std::ptrdiff_t(start[i]);
+      const auto last = other.begin() + std::ptrdiff_t(start[i + 1]);
+      std::sort(first, last);
+      for (auto it = first; it != last; ++it)
+        if (it == first || *it != *(it - 1)) pairs.emplace_back(Index(i), *it);
+    }
     return pairs;
   }
 
@@ -693,6 +834,8 @@ void validate_sites(const DiscreteDomain& d, const SampleSet& s, const Relaxatio
     throw InputError(fmt::format("iterations must be >= 1, got {}", o.iterations));
   if (o.max_swap_passes < 1 || o.backtracks < 0 || o.power_iterations < 0)
     throw InputError("max_swap_passes must be >= 1, backtracks and power_iterations >= 0");
+  if (!(o.min_separation >= 0 && o.min_separation < 1))
+    throw InputError(fmt::format("min_separation must be in [0, 1), got {}", o.min_separation));
   if (!(o.over_relaxation >= 1 && o.over_relaxation < 2))
     throw InputError(fmt::format("over_relaxation must be in [1, 2), got {}", o.over_relaxation));
   const double eps = 1e-9 * std::max(d.width(), d.height());
@@ -768,12 +911,24 @@ RelaxationResult relax(const DiscreteDomain& d, const SampleSet& initial,
                  site_feature(s, i) ? &s.features[i * d.feature_dim()] : nullptr);
   }
   std::vector<Index> owner = voronoi_assign(d, s, {}, &r.energy_before);
+  const double sep = o.min_separation * hexagonal_spacing(d.total_mass(), double(s.size()));
   if (o.method == RelaxationMethod::Lloyd) {
     r.energy_history.push_back(r.energy_before);
     for (int it = 0; it < o.iterations; ++it) {
-      centroid_step(d, s, make_cells(owner, s.size()), o.backtracks, o.over_relaxation);
+      // The sub-pixel step first; should it raise E (Eq. 5 of the hard Voronoi cells), the
+      // safeguarded hard step instead, which cannot.
+      const SampleSet before = s;
+      const Spill spill = make_spill(d, s, owner);
+      centroid_step(d, s, make_cells(owner, s.size()), o.backtracks, o.over_relaxation, sep,
+                    &spill);
       double e = 0;
-      owner = voronoi_assign(d, s, owner, &e);
+      std::vector<Index> next = voronoi_assign(d, s, owner, &e);
+      if (e > r.energy_history.back()) {
+        s = before;
+        centroid_step(d, s, make_cells(owner, s.size()), o.backtracks, o.over_relaxation, sep);
+        next = voronoi_assign(d, s, owner, &e);
+      }
+      owner = std::move(next);
       r.energy_history.push_back(e);
       ++r.iterations;
       report(o.progress, double(it + 1) / o.iterations);
@@ -786,7 +941,7 @@ RelaxationResult relax(const DiscreteDomain& d, const SampleSet& initial,
     r.energy_history.push_back(bilateral_energy(d, s, cc));
     for (int it = 0; it < o.iterations; ++it) {
       ccvt.swap_phase(o.max_swap_passes);
-      centroid_step(d, s, make_cells(cc, s.size()), o.backtracks, 1.0);
+      centroid_step(d, s, make_cells(cc, s.size()), o.backtracks, 1.0, sep);
       r.energy_history.push_back(bilateral_energy(d, s, cc));
       ++r.iterations;
       report(o.progress, double(it + 1) / o.iterations);

@@ -229,8 +229,21 @@ TEST(RelaxLloyd, UniformTorusConvergesTowardsHexagonal) {
   expect_monotone(r.energy_history);
   EXPECT_DOUBLE_EQ(r.energy_before, r.energy_history.front());
   EXPECT_LT(r.energy_after, r.energy_before);
-  // Measured: ρ 0.75 → 0.73 here; the ρ ≥ 0.8 target is not reached yet (see tests/slow).
-  EXPECT_GE(spatial_rho(r.samples, true), 0.7);
+  // Measured: ρ 0.75 → 0.73 here with hard pixel cells, → 0.823 with the sub-pixel cells and
+  // ω = 1.8 (the 1024² version, ρ ≥ 0.8, is in tests/slow).
+  EXPECT_GE(spatial_rho(r.samples, true), 0.78);
+}
+
+TEST(RelaxLloyd, HardCellsOnlyWithoutOverRelaxationStillMonotone) {
+  const DiscreteDomain d =
+      DiscreteDomain::grid(128, 128, true, {.metric = BilateralMetric::spatial()});
+  const SampleSet init = darts(PlanarDomain::unit_square(true), 200, BilateralMetric::spatial());
+  for (double omega : {1.0, 1.9}) {
+    const RelaxationResult r = relax(
+        d, init, {.method = RelaxationMethod::Lloyd, .iterations = 20, .over_relaxation = omega});
+    expect_monotone(r.energy_history);
+    EXPECT_LT(r.energy_after, r.energy_before);
+  }
 }
 
 // ---- CCVT
@@ -263,6 +276,21 @@ TEST(RelaxCcvt, EnergyNeverIncreasesAndCapacitiesHold) {
   EXPECT_LT(r.energy_history.back(), r.energy_history.front());
   EXPECT_GT(r.swaps, 0u);
   check_capacities(d, r);
+}
+
+// The separation safeguard: no pair ends closer than 0.75 d_max (lifted) unless it already was,
+// for CCVT on steep features, where the sites used to collapse onto the same few dense points.
+TEST(RelaxCcvt, SeparationSafeguardKeepsSitesApart) {
+  const BilateralMetric m{1.0, 9.0};
+  const PlanarDomain p = PlanarDomain::analytic(AnalyticFeature::Circle, false, 128);
+  const DiscreteDomain d = DiscreteDomain::from_planar(p, {.metric = m});
+  const SampleSet init = darts(p, 400, m);
+  const double A = d.lifted_area();
+  const double rho0 = spacing(init, m, A).rho;
+  const RelaxationResult r = relax(d, init, {.method = RelaxationMethod::Ccvt, .iterations = 10});
+  expect_monotone(r.energy_history);
+  check_capacities(d, r);
+  EXPECT_GE(spacing(r.samples, m, A).rho, std::min(rho0, 0.75) * (1 - 1e-9));
 }
 
 TEST(RelaxCcvt, UniformTorusCapacitiesAreExactToOnePixel) {
@@ -350,6 +378,9 @@ TEST(Relax, RejectsBadInput) {
   EXPECT_THROW(relax(d, s), InputError);  // outside the domain
   SampleSet ok = random_sites(d, 4, 1);
   EXPECT_THROW(relax(d, ok, {.iterations = 0}), InputError);
+  EXPECT_THROW(relax(d, ok, {.over_relaxation = 2.0}), InputError);
+  EXPECT_THROW(relax(d, ok, {.over_relaxation = 0.5}), InputError);
+  EXPECT_THROW(relax(d, ok, {.min_separation = 1.0}), InputError);
   EXPECT_THROW(relax(d, random_sites(d, 300, 1)), InputError);  // more sites than points
   EXPECT_THROW(parse_relaxation_method("gradient"), InputError);
   EXPECT_EQ(parse_relaxation_method("lloyd"), RelaxationMethod::Lloyd);
