@@ -865,8 +865,16 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
 
   // The dart density: importance_eff · √det(JᵀJ) per pixel (flat regions at full importance: 1).
   DartThrowingResult result;
-  result.lifted_area = domain.lifted_area(opt.metric);
-  Raster density, runit, rpix;  // runit: r(s)/r0 per pixel
+  // The area element per pixel, computed once: it gives A_M and the dart density.
+  Raster density = P.nv_lift > 0 ? domain.area_element_raster(opt.metric) : Raster();
+  if (density.empty()) {
+    result.lifted_area = domain.lifted_area(opt.metric);
+  } else {
+    double s = 0;
+    for (float v : density.data) s += v;
+    result.lifted_area = s * domain.pixel_size() * domain.pixel_size() / (sp * sp);
+  }
+  Raster runit, rpix;  // runit: r(s)/r0 per pixel
   const double floor_importance = 1.0 / (opt.max_radius_ratio * opt.max_radius_ratio);
   if (opt.importance) {
     const Raster& I = *opt.importance;
@@ -880,16 +888,13 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     }
     if (!(imax > 0)) throw InputError("the importance field is zero everywhere: nothing to sample");
     P.adaptive = true;
-    density =
-        P.nv_lift > 0 ? domain.area_element_raster(opt.metric) : Raster(I.width, I.height, 1, 1.f);
+    if (density.empty()) density = Raster(I.width, I.height, 1, 1.f);
     runit = Raster(I.width, I.height, 1);
     for (std::size_t i = 0; i < I.pixels(); ++i) {
       const double ieff = std::max(double(I.data[i]) / imax, floor_importance);
       density.data[i] = I.data[i] > 0 ? float(density.data[i] * ieff) : 0.f;
       runit.data[i] = float(1.0 / std::sqrt(ieff));
     }
-  } else if (P.nv_lift > 0) {
-    density = domain.area_element_raster(opt.metric);
   }
   if (!density.empty()) {
     P.density = density.data.data();

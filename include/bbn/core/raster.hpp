@@ -29,9 +29,9 @@ struct Raster {
   /// clamped at the border, or wrapped when `periodic`.
   float bilinear(double px, double py, int c, bool periodic = false) const {
     const double fx = px - 0.5, fy = py - 0.5;
-    const double x0f = std::floor(fx), y0f = std::floor(fy);
-    const float tx = float(fx - x0f), ty = float(fy - y0f);
-    int x0 = int(x0f), y0 = int(y0f), x1 = x0 + 1, y1 = y0 + 1;
+    int x0 = fast_floor(fx), y0 = fast_floor(fy);
+    const float tx = float(fx - x0), ty = float(fy - y0);
+    int x1 = x0 + 1, y1 = y0 + 1;
     if (periodic) {
       x0 = wrap(x0, width), x1 = wrap(x1, width), y0 = wrap(y0, height), y1 = wrap(y1, height);
     } else {
@@ -42,6 +42,12 @@ struct Raster {
     const float a = p[std::size_t(y0) * width + x0], b = p[std::size_t(y0) * width + x1];
     const float d = p[std::size_t(y1) * width + x0], e = p[std::size_t(y1) * width + x1];
     return (a + (b - a) * tx) + ((d + (e - d) * tx) - (a + (b - a) * tx)) * ty;
+  }
+
+  /// floor() for the hot loops: without SSE4.1, std::floor is a library call.
+  static int fast_floor(double x) {
+    const int i = int(x);
+    return i - int(x < double(i));
   }
 
   static int wrap(int i, int n) {
