@@ -500,14 +500,7 @@ class Run {
           } else if (hit >= 0) {
             const double* qe = hit_q ? hit_q : &q_[std::size_t(hit) * D];
             const float re = P_.adaptive ? r_[hit] : float(P_.r0);
-            std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
-            if constexpr (D > 2) {
-              // At a feature wall the cell's feature range is too wide for the exact bound; test
-              // the dart's own sub-cell by its lifted corners (4 feature lookups, 3 % margin for
-              // the patch's bulge between them).
-              if (!(gone >> sub & 1u) && sub_covered_lifted(c, sub, qe, re, hit_shift))
-                gone |= std::uint16_t(1u << sub);
-            }
+            const std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
             mask_[c] &= std::uint16_t(~gone);
           }
         }
@@ -666,28 +659,6 @@ class Run {
     const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
     return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) |
                          ((b >> 3) & 0xF000u));
-  }
-
-  bool sub_covered_lifted(std::uint32_t c, int sub, const double* qe, float re,
-                          const double shift[2]) const {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double t = 0.97 * (P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0);
-    const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];
-    for (int k = 0; k < 4; ++k) {
-      const double X = (ix + 0.25 * ((sub & 3) + (k & 1))) * P_.cx;
-      const double Y = (iy + 0.25 * ((sub >> 2) + (k >> 1))) * P_.cy;
-      double d2 = (ex - X) * (ex - X) + (ey - Y) * (ey - Y);
-      if (d2 >= t * t) return false;
-      double v[4];
-      P_.domain->feature(std::min(X, P_.W * 0.999999) * P_.metric.sigma_p,
-                         std::min(Y, P_.H * 0.999999) * P_.metric.sigma_p, v);
-      for (int j = 0; j < D - 2; ++j) {
-        const double dv = qe[2 + j] - v[j] * P_.metric.inv_sigma_v();
-        d2 += dv * dv;
-      }
-      if (d2 >= t * t) return false;
-    }
-    return true;
   }
 
   // Adaptive radii: a sample in a light region excludes hundreds of the small (r_min-sized) cells;
