@@ -922,26 +922,13 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
       plan_rnear(P);
     }
     if (P.nv_lift > 0) plan_feature_bounds(P);
-    bool reached = false;
-    switch (2 + P.nv_lift) {
-      case 2:
-        reached = run_fixed<2>(P, N, parallel, opt.progress, result);
-        break;
-      case 3:
-        reached = run_fixed<3>(P, N, parallel, opt.progress, result);
-        break;
-      case 4:
-        reached = run_fixed<4>(P, N, parallel, opt.progress, result);
-        break;
-      case 5:
-        reached = run_fixed<5>(P, N, parallel, opt.progress, result);
-        break;
-      case 6:
-        reached = run_fixed<6>(P, N, parallel, opt.progress, result);
-        break;
-      default:
-        throw InputError("at most 4 feature channels are supported");
-    }
+    // One instantiation per lifted dimension 2 + nv (nv ≤ 4 is checked by PlanarDomain).
+    using Runner =
+        bool (*)(const Plan&, std::size_t, bool, const ProgressCallback&, DartThrowingResult&);
+    static constexpr Runner kRun[] = {run_fixed<2>, run_fixed<3>, run_fixed<4>, run_fixed<5>,
+                                      run_fixed<6>};
+    if (P.nv_lift > 4) throw InputError("at most 4 feature channels are supported");
+    const bool reached = kRun[P.nv_lift](P, N, parallel, opt.progress, result);
     if (reached || opt.radius > 0 || result.restarts >= opt.max_restarts) {
       result.saturated = !reached;
       break;

@@ -71,6 +71,12 @@ struct BilateralMetric {
   }
 };
 
+/// a − b on a circle of the given period (the nearest image), or plain when period ≤ 0.
+inline double periodic_delta(double a, double b, double period) {
+  const double d = a - b;
+  return period > 0 ? d - period * std::round(d / period) : d;
+}
+
 /// d_max = √(2A/(√3 N)): the spacing of N points in the densest (hexagonal) packing of a 2-manifold
 /// of area A; ρ = d_min / d_max (Lagae and Dutré 2008).
 inline double hexagonal_spacing(double area, double n) {

@@ -71,14 +71,10 @@ class DiscreteDomain {
 
   /// Wrapped difference a − b along x / y on the torus, plain otherwise.
   double delta_x(double a, double b) const {
-    double d = a - b;
-    if (toroidal_) d -= width_ * std::round(d / width_);
-    return d;
+    return periodic_delta(a, b, toroidal_ ? width_ : 0.0);
   }
   double delta_y(double a, double b) const {
-    double d = a - b;
-    if (toroidal_) d -= height_ * std::round(d / height_);
-    return d;
+    return periodic_delta(a, b, toroidal_ ? height_ : 0.0);
   }
   /// Projection of a moved position back onto the domain: wrapped on the torus, clamped to the
   /// rectangle otherwise.

@@ -72,14 +72,10 @@ class PlanarDomain {
 
   /// Wrapped difference a − b along x / y (toroidal domains), plain otherwise.
   double delta_x(double a, double b) const {
-    double d = a - b;
-    if (toroidal_) d -= width_ * std::round(d / width_);
-    return d;
+    return periodic_delta(a, b, toroidal_ ? width_ : 0.0);
   }
   double delta_y(double a, double b) const {
-    double d = a - b;
-    if (toroidal_) d -= height_ * std::round(d / height_);
-    return d;
+    return periodic_delta(a, b, toroidal_ ? height_ : 0.0);
   }
 
  private:
