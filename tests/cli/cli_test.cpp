@@ -88,6 +88,10 @@ TEST(Cli, BadInputGivesOneLineAndNoOutput) {
   expect_clean_failure("sample --domain square --feature wave -n 10 -o " + out, "unknown feature",
                        out);
   expect_clean_failure("analyze " + dir + "/missing.csv", "cannot open", "");
+  expect_clean_failure("sample --domain torus -n abc -o " + out, "Could not convert", out);
+  expect_clean_failure("sample -n 10 -o " + out, "--domain is required", out);
+  expect_clean_failure("sample --domain torus -n 10 --threads -1 -o " + out, "--threads", out);
+  EXPECT_EQ(test::run_cli("sample --domain torus -n abc -o " + out).exit_code, 2);
   expect_clean_failure("sample --domain square -n 10 -o " + dir + "/no/such/dir/p.csv",
                        "cannot write", "");
 }

@@ -14,6 +14,10 @@ int main(int argc, char** argv) {
       "gathered along features. σv = inf is ordinary blue noise.",
       "bbn"};
   app.require_subcommand(1);
+  // A bad command line is bad input too: one line on stderr, exit code 2.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("bbn: error: ") + e.what() + " (see --help)\n";
+  });
   app.set_version_flag("--version", "bbn 0.1.0");
   bbn::cli::register_sample(app);
   bbn::cli::register_stipple(app);
@@ -22,7 +26,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);  // prints help/version on success codes, the one line otherwise
+    return code == 0 ? 0 : 2;
   } catch (const bbn::Error& e) {
     bbn::cli::end_progress();
     std::fprintf(stderr, "bbn: error: %s\n", e.what());
