@@ -293,7 +293,12 @@ class Run {
   // cell itself and a dart tests only the columns its sub-cell can reach (about 14 of the 5×5).
   void setup_fast() {
     fast_ = true;
-    cellq_.assign(std::size_t(P_.nx) * P_.ny * 2, std::numeric_limits<double>::quiet_NaN());
+    cellq_.assign(std::size_t(P_.nx) * P_.ny * 2, std::numeric_limits<float>::quiet_NaN());
+    // A float offset is off by at most half an ulp of a value below the cell side: 2⁻²⁴·c per
+    // coordinate. Testing against r + 4× the worst position error keeps the guarantee exact for
+    // the double output positions, at the price of refusing darts within 1e-7·r of the radius.
+    const double err = std::sqrt(2.0) * std::ldexp(std::max(P_.cx, P_.cy), -24);
+    guard2_ = (P_.r0 + 4 * err) * (P_.r0 + 4 * err);
     reach_ = int(std::ceil(P_.r0 / std::min(P_.cx, P_.cy)));
     const double r2 = P_.r0 * P_.r0;
     std::vector<std::tuple<double, int, int>> order;
@@ -320,17 +325,18 @@ class Run {
     }
   }
 
-  // Samples are stored as offsets from their cell's corner; the test reconstructs each neighbour's
-  // position from its column's corner, exactly as the dart's own offset is taken.
+  // Samples are stored as float offsets from their cell's corner (half the memory traffic of
+  // doubles at N = 10⁶); the test reconstructs each neighbour's position from its column's corner
+  // and compares against a radius padded by the float rounding error (guard2_).
   bool accept_uniform(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
                       double hit_pos[2], double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double r2 = P_.r0 * P_.r0;
+    const double r2 = guard2_;
     const double rx = dart.q[0] - ix * P_.cx, ry = dart.q[1] - iy * P_.cy;
-    const double* cq = cellq_.data();
+    const float* cq = cellq_.data();
     if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
       for (const Offset& o : linear_[sub]) {
-        const double* e = cq + 2 * (std::ptrdiff_t(c) + o.cell);
+        const float* e = cq + 2 * (std::ptrdiff_t(c) + o.cell);
         const double ddx = (o.x + e[0]) - rx, ddy = (o.y + e[1]) - ry;
         if (ddx * ddx + ddy * ddy < r2) {  // NaN (empty cell) compares false
           hit_pos[0] = dart.q[0] + ddx, hit_pos[1] = dart.q[1] + ddy;
@@ -343,7 +349,7 @@ class Run {
     for (const auto& [dx, dy] : offsets_[sub]) {
       int jx = ix + dx, jy = iy + dy;
       if (!P_.torus && (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny)) continue;
-      const double* e =
+      const float* e =
           cq + 2 * (std::size_t(Raster::wrap(jy, P_.ny)) * P_.nx + Raster::wrap(jx, P_.nx));
       const double ddx = (dx * P_.cx + e[0]) - rx, ddy = (dy * P_.cy + e[1]) - ry;
       if (ddx * ddx + ddy * ddy < r2) {
@@ -720,7 +726,8 @@ class Run {
     }
     if (fast_) {
       const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-      cellq_[2 * c] = dart.q[0] - ix * P_.cx, cellq_[2 * c + 1] = dart.q[1] - iy * P_.cy;
+      cellq_[2 * c] = float(dart.q[0] - ix * P_.cx);
+      cellq_[2 * c + 1] = float(dart.q[1] - iy * P_.cy);
       return;
     }
     std::int32_t* link = &head_[c];
@@ -777,7 +784,8 @@ class Run {
     std::ptrdiff_t cell;
     double x, y;  // the column's corner relative to the dart's cell
   };
-  std::vector<double> cellq_;
+  std::vector<float> cellq_;
+  double guard2_ = 0;
   std::array<std::vector<std::array<int, 2>>, 16> offsets_;
   std::array<std::vector<Offset>, 16> linear_;
   std::size_t count_ = 0, attempts_ = 0;
