@@ -471,6 +471,13 @@ struct Ccvt {
   // cheapest in energy among those whose mass matches what came in, so that the intermediate sites
   // keep their capacity where the masses are equal). A chain that does not lower Σ (cap − C)² over
   // its sites is undone, so the rounds terminate.
+  // The heaviest dense point of site i's cell: the unit of the capacity bound.
+  double largest_mass(std::size_t i) const {
+    double m = 0;
+    for (Index k : members[i]) m = std::max(m, d.mass(k));
+    return m;
+  }
+
   void balance() {
     const std::size_t n = sites.size();
     std::vector<std::vector<Index>> adj(n);
@@ -482,11 +489,7 @@ struct Ccvt {
     std::vector<std::size_t> seen(n, std::size_t(-1));
     std::vector<std::tuple<Index, Index, Index>> moves;  // (point, from, to)
     std::size_t stamp = 0;
-    auto largest = [&](std::size_t i) {
-      double m = 0;
-      for (Index k : members[i]) m = std::max(m, d.mass(k));
-      return m;
-    };
+    auto largest = [&](std::size_t i) { return largest_mass(i); };
     auto excess = [&](std::size_t i) { return std::abs(cap[i] - C) - 0.5 * largest(i); };
     for (int round = 0; round < 128; ++round) {
       for (auto& a : adj) a.clear();
@@ -591,11 +594,7 @@ struct Ccvt {
     std::vector<std::size_t> seen(n, std::size_t(-1));
     std::vector<std::tuple<Index, Index, Index>> moves;  // (point, from, to)
     std::size_t stamp = 0;
-    auto largest = [&](std::size_t i) {
-      double m = 0;
-      for (Index k : members[i]) m = std::max(m, d.mass(k));
-      return m;
-    };
+    auto largest = [&](std::size_t i) { return largest_mass(i); };
     // Slightly inside the bound, so that rounding in the capacity sums cannot break it.
     auto violation = [&](std::size_t i) {
       return std::max(0.0, std::abs(cap[i] - C) - largest(i) * (1 - 1e-12));

@@ -252,15 +252,9 @@ void run(const AnalyzeArgs& a) {
 
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   j["files"] = files;
-  j["command"] = "analyze";
+  add_run_keys(j, "analyze", total, secs, metric, nullptr, thread_count());
   j["domain"] = d.kind;
   j["feature"] = d.feature;
-  j["seconds"] = secs;
-  j["samples_per_second"] = secs > 0 ? double(total) / secs : 0.0;
-  j["sigma_p"] = metric.sigma_p;
-  j["sigma_v"] = sigma_json(metric.sigma_v);
-  j["seed"] = nullptr;
-  j["threads"] = thread_count();
   if (!a.report.empty()) write_report(a.report, j);
   std::printf("rho %.4f  rho_spatial %.4f  rho_mean_nn %.4f  (%zu points)\n",
               j["rho"].get<double>(), j["rho_spatial"].get<double>(),

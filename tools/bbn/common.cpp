@@ -128,6 +128,18 @@ double peak_memory_mib() {
   return double(u.ru_maxrss) / 1024.0;
 }
 
+void add_run_keys(nlohmann::json& j, const std::string& command, std::size_t n, double seconds,
+                  const BilateralMetric& metric, const nlohmann::json& seed, int threads) {
+  j["command"] = command;
+  j["n"] = n;
+  j["seconds"] = seconds;
+  j["samples_per_second"] = seconds > 0 ? double(n) / seconds : 0.0;
+  j["sigma_p"] = metric.sigma_p;
+  j["sigma_v"] = sigma_json(metric.sigma_v);
+  j["seed"] = seed;
+  j["threads"] = threads;
+}
+
 void write_report(const std::string& path, const nlohmann::json& j) {
   io::write_atomically(path, j.dump(2) + "\n");
 }

@@ -44,6 +44,11 @@ void end_progress();
 /// Peak resident memory of this process, in MiB.
 double peak_memory_mib();
 
+/// The keys every report carries (issue 2's contract): command, n, seconds, samples_per_second,
+/// sigma_p, sigma_v ("inf" when infinite), seed (null when none) and threads.
+void add_run_keys(nlohmann::json& report, const std::string& command, std::size_t n, double seconds,
+                  const BilateralMetric& metric, const nlohmann::json& seed, int threads);
+
 /// Writes a JSON report atomically (pretty-printed).
 void write_report(const std::string& path, const nlohmann::json& j);
 

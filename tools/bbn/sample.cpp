@@ -91,18 +91,11 @@ void run(const SampleArgs& a) {
   io::write_points(a.output, r.samples);
   if (!a.report.empty()) {
     nlohmann::json j;
-    j["command"] = "sample";
+    add_run_keys(j, "sample", r.samples.size(), r.seconds, o.metric, a.seed, r.threads);
     j["domain"] = d.kind;
     if (!d.path.empty()) j["image"] = d.path;
     j["feature"] = d.feature;
-    j["n"] = r.samples.size();
     j["n_requested"] = a.n;
-    j["seconds"] = r.seconds;
-    j["samples_per_second"] = r.seconds > 0 ? double(r.samples.size()) / r.seconds : 0.0;
-    j["sigma_p"] = o.metric.sigma_p;
-    j["sigma_v"] = sigma_json(o.metric.sigma_v);
-    j["seed"] = a.seed;
-    j["threads"] = r.threads;
     j["radius"] = r.radius;
     j["conflict"] = to_string(o.conflict);
     j["adaptive"] = o.importance != nullptr;

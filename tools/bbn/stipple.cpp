@@ -77,18 +77,12 @@ void run(StippleArgs a) {
   if (!a.report.empty()) {
     const double secs = r.sampling.seconds;
     nlohmann::json j;
-    j["command"] = "stipple";
+    add_run_keys(j, "stipple", r.sampling.samples.size(), secs, r.bilateral, o.seed,
+                 r.sampling.threads);
     j["image"] = a.image;
     j["width"] = r.width_px;
     j["height"] = r.height_px;
-    j["n"] = r.sampling.samples.size();
-    j["seconds"] = secs;
-    j["samples_per_second"] = secs > 0 ? double(r.sampling.samples.size()) / secs : 0.0;
     j["metric"] = to_string(o.metric);
-    j["sigma_p"] = 1.0;
-    j["sigma_v"] = sigma_json(r.bilateral.sigma_v);
-    j["seed"] = o.seed;
-    j["threads"] = r.sampling.threads;
     j["gamma"] = o.gamma;
     j["tone_curve"] = "importance = (1 - grey)^gamma";
     j["conflict"] = to_string(stipple_conflict(o));
