@@ -69,11 +69,6 @@ int PlanarDomain::pixel_y(double y) const {
   return toroidal_ ? Raster::wrap(j, value_.height) : std::clamp(j, 0, value_.height - 1);
 }
 
-void PlanarDomain::feature(double x, double y, double* v) const {
-  const double px = x / pixel_, py = y / pixel_;
-  for (int c = 0; c < value_.channels; ++c) v[c] = value_.bilinear(px, py, c, toroidal_);
-}
-
 void PlanarDomain::gradient(double x, double y, double* G) const {
   const double px = x / pixel_, py = y / pixel_;
   for (int c = 0; c < gradient_.channels; ++c) G[c] = gradient_.bilinear(px, py, c, toroidal_);

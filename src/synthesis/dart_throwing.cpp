@@ -286,6 +286,7 @@ class Run {
       const double a = 1.0 / std::sqrt(double(D - 2));
       axis_.fill(a);
     }
+    if (!P.adaptive) setup_columns();
     if (D == 2 && !P.adaptive) setup_fast();
   }
 
@@ -299,6 +300,13 @@ class Run {
     // the double output positions, at the price of refusing darts within 1e-7·r of the radius.
     const double err = std::sqrt(2.0) * std::ldexp(std::max(P_.cx, P_.cy), -24);
     guard2_ = (P_.r0 + 4 * err) * (P_.r0 + 4 * err);
+    setup_cover_table();
+  }
+
+  // One radius: per sub-cell, the columns a dart there can reach (their nearest point closer than
+  // r), nearest first, so the test never visits the ~half of the 5×5 neighbourhood that is out of
+  // reach, and most failing darts stop at the first columns.
+  void setup_columns() {
     reach_ = int(std::ceil(P_.r0 / std::min(P_.cx, P_.cy)));
     const double r2 = P_.r0 * P_.r0;
     std::vector<std::tuple<double, int, int>> order;
@@ -323,6 +331,49 @@ class Run {
       }
       order.clear();
     }
+  }
+
+  // σv = ∞ with one radius: which sub-cells a conflicting sample covers depends only on where it
+  // lies relative to the cell, so it is tabulated once over bins of 1/kLutRes of a sub-cell.
+  // An entry holds the sub-cells covered for *every* position in its bin (the farthest corners of
+  // the bin and the sub-cell within r): conservative, so culling still never removes a place a
+  // sample could go. One lookup instead of the 25 corner tests of covered_mask().
+  static constexpr int kLutRes = 16;
+  void setup_cover_table() {
+    // A conflicting sample is within r of a dart in the cell: at most r + one cell from its corner.
+    const double reach = P_.r0 * 4 / std::min(P_.cx, P_.cy) + 1;  // in sub-cell units
+    lut_lo_ = -reach;
+    lut_n_ = int(std::ceil((4 + 2 * reach) * kLutRes));
+    cover_lut_.assign(std::size_t(lut_n_) * lut_n_, 0);
+    // Separable: the farthest x distance between bin column bx and sub-cell column gx, squared.
+    const double r2 = P_.r0 * P_.r0;
+    auto far2 = [&](double side) {
+      std::vector<std::array<double, 4>> f(static_cast<std::size_t>(lut_n_));
+      for (int b = 0; b < lut_n_; ++b) {
+        const double b0 = lut_lo_ + double(b) / kLutRes, b1 = b0 + 1.0 / kLutRes;
+        for (int g = 0; g < 4; ++g) {
+          const double d = std::max(std::abs(g + 1 - b0), std::abs(b1 - g)) * side / 4;
+          f[std::size_t(b)][std::size_t(g)] = d * d;
+        }
+      }
+      return f;
+    };
+    const auto fx = far2(P_.cx), fy = far2(P_.cy);
+    tbb::parallel_for(0, lut_n_, [&](int by) {
+      for (int bx = 0; bx < lut_n_; ++bx) {
+        std::uint16_t m = 0;
+        for (int b = 0; b < 16; ++b)
+          m |= std::uint16_t((fx[std::size_t(bx)][b & 3] + fy[std::size_t(by)][b >> 2] < r2) << b);
+        cover_lut_[std::size_t(by) * lut_n_ + bx] = m;
+      }
+    });
+  }
+  std::uint16_t covered_fast(std::uint32_t c, const double* qe) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const int bx = int(((qe[0] - ix * P_.cx) * (4 / P_.cx) - lut_lo_) * kLutRes);
+    const int by = int(((qe[1] - iy * P_.cy) * (4 / P_.cy) - lut_lo_) * kLutRes);
+    if (bx < 0 || by < 0 || bx >= lut_n_ || by >= lut_n_) return 0;
+    return cover_lut_[std::size_t(by) * lut_n_ + bx];
   }
 
   // Samples are stored as float offsets from their cell's corner (half the memory traffic of
@@ -410,11 +461,22 @@ class Run {
     return (tx & 1) | ((ty & 1) << 1);
   }
   std::int64_t dart_bound(std::uint32_t c) const { return std::int64_t(P_.mass[c]) + 1; }
-  static int popcount16(std::uint32_t x) {  // portable: no -mpopcnt needed
-    x = x - ((x >> 1) & 0x5555u);
-    x = (x & 0x3333u) + ((x >> 2) & 0x3333u);
-    x = (x + (x >> 4)) & 0x0F0Fu;
-    return int((x + (x >> 8)) & 0x1Fu);
+  // Bit counts and the j-th set bit of a 16-bit mask from byte tables (the build targets baseline
+  // x86-64, without popcnt or pdep).
+  struct ByteTables {
+    std::array<std::uint8_t, 256> pop{};
+    std::array<std::array<std::uint8_t, 8>, 256> select{};
+    constexpr ByteTables() {
+      for (int b = 0; b < 256; ++b)
+        for (int i = 0; i < 8; ++i)
+          if (b >> i & 1) select[b][pop[b]++] = std::uint8_t(i);
+    }
+  };
+  static constexpr ByteTables kBytes{};
+  static int popcount16(std::uint32_t x) { return kBytes.pop[x & 0xFF] + kBytes.pop[x >> 8]; }
+  static int select16(std::uint32_t x, int j) {
+    const int low = kBytes.pop[x & 0xFF];
+    return j < low ? kBytes.select[x & 0xFF][j] : 8 + kBytes.select[x >> 8][j - low];
   }
 
   std::size_t attempts() const { return attempts_; }
@@ -464,12 +526,18 @@ class Run {
     int n = live_[k];
     if (n == 0) return 0;
     std::uint32_t* o = order_.data() + std::size_t(k) * P_.t * P_.t;
+    const auto un = unsigned(n), us = unsigned(sub);
+    const int first = subs_ == 1 ? 0 : int(un * us / kSub);
+    const int last = subs_ == 1 ? n : int(un * (us + 1) / kSub);
+    std::size_t thrown = 0;
+    if (first == last && sub != 0) {
+      if (sub == subs_ - 1) compact(k, o, n);
+      return 0;
+    }
     SplitMix rng = SplitMix::stream(P_.seed, k, std::uint64_t(round) * 16 + order_in_round);
     if (sub == 0)
       for (int i = n - 1; i > 0; --i) std::swap(o[i], o[rng.below(i + 1)]);
-    std::size_t thrown = 0;
     std::uint32_t seq = 0;
-    const int first = n * sub / subs_, last = n * (sub + 1) / subs_;
     for (int i = first; i < last; ++i) {
       const std::uint32_t c = o[i];
       const float m = P_.mass[c];
@@ -493,7 +561,8 @@ class Run {
                      : accept(c, dart, hit, hit_shift);
           if (fast_) hit_q = hit_pos;
         } else {
-          ok = accept(c, dart, hit, hit_shift);
+          ok = P_.adaptive ? accept(c, dart, hit, hit_shift)
+                           : accept_columns(c, sub, dart, hit, hit_shift);
         }
         if (ok) {
           insert(c, dart, round, order_in_round, k, seq++);
@@ -506,14 +575,19 @@ class Run {
           } else if (hit >= 0) {
             const double* qe = hit_q ? hit_q : &q_[std::size_t(hit) * D];
             const float re = P_.adaptive ? r_[hit] : float(P_.r0);
-            const std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
+            const std::uint16_t gone =
+                fast_ ? covered_fast(c, qe) : covered_mask(c, qe, re, hit_shift);
             mask_[c] &= std::uint16_t(~gone);
           }
         }
       }
     }
-    if (sub != subs_ - 1) return thrown;
-    // Compact: dead cells leave the tile's live list.
+    if (sub == subs_ - 1) compact(k, o, n);
+    return thrown;
+  }
+
+  // After a tile's last chunk of a round: dead cells leave its live list.
+  void compact(std::uint32_t k, std::uint32_t* o, int n) {
     int kept = 0;
     std::int64_t freed = 0;
     for (int i = 0; i < n; ++i) {
@@ -527,7 +601,6 @@ class Run {
       live_[k] = kept;
       live_total_delta(n - kept);
     }
-    return thrown;
   }
 
   void live_total_delta(int removed) {
@@ -545,12 +618,13 @@ class Run {
     const int live = popcount16(mask);
     for (int tries = 0; tries < 64; ++tries) {
       // The j-th live sub-cell, j uniform.
-      int j = int(rng.below(std::uint64_t(live)));
-      std::uint32_t mm = mask;
-      while (j--) mm &= mm - 1;
-      sub = std::countr_zero(mm);
-      double X = (ix + ((sub & 3) + rng.uniform()) * 0.25) * P_.cx;
-      double Y = (iy + ((sub >> 2) + rng.uniform()) * 0.25) * P_.cy;
+      const int j = int(rng.below(std::uint64_t(live)));
+      sub = mask == 0xFFFF ? j : select16(mask, j);
+      // One draw for both coordinates: 32 bits each, 2⁻³² of a sub-cell.
+      const std::uint64_t u = rng.next();
+      const double ux = double(u >> 32) * 0x1.0p-32, uy = double(u & 0xFFFFFFFFu) * 0x1.0p-32;
+      double X = (ix + ((sub & 3) + ux) * 0.25) * P_.cx;
+      double Y = (iy + ((sub >> 2) + uy) * 0.25) * P_.cy;
       if (X >= P_.W || Y >= P_.H) continue;
       std::size_t pix = 0;
       if (P_.density || P_.adaptive) pix = P_.pixel_index(X, Y);
@@ -572,8 +646,55 @@ class Run {
     return false;
   }
 
+  static int ceil_int(double x) {  // std::ceil is a library call without SSE4.1; x ≥ 0 here
+    const int i = int(x);
+    return i + int(double(i) < x);
+  }
+
   double threshold(double ra, double rb) const {
     return P_.adaptive ? conflict_threshold(P_.rule, ra, rb) : P_.r0;
+  }
+
+  // One radius, with features: the exact test over the sub-cell's reachable columns (see
+  // setup_columns), each walked in its window of the principal feature coordinate.
+  bool accept_columns(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
+                      double shift[2]) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double T = P_.r0, T2 = T * T;
+    auto walk = [&](std::size_t col, double sx, double sy) {
+      for (std::int32_t e = head_[col]; e >= 0; e = next_[e]) {
+        if constexpr (D > 2) {
+          if (w_[e] >= dart.w + T) break;     // sorted by w: nothing further can conflict
+          if (w_[e] <= dart.w - T) continue;  // below the window
+        }
+        const double* qe = &q_[std::size_t(e) * D];
+        const double ddx = qe[0] + sx - dart.q[0], ddy = qe[1] + sy - dart.q[1];
+        double d2 = ddx * ddx + ddy * ddy;
+        for (int j = 2; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
+        if (d2 < T2) {
+          hit = e, shift[0] = sx, shift[1] = sy;
+          return true;
+        }
+      }
+      return false;
+    };
+    if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
+      for (const Offset& o : linear_[sub])
+        if (walk(std::size_t(std::ptrdiff_t(c) + o.cell), 0, 0)) return false;
+      return true;
+    }
+    for (const auto& [dx, dy] : offsets_[sub]) {
+      int jx = ix + dx, jy = iy + dy;
+      double sx = 0, sy = 0;
+      if (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        const int wx = Raster::wrap(jx, P_.nx), wy = Raster::wrap(jy, P_.ny);
+        sx = double(jx - wx) / P_.nx * P_.W, sy = double(jy - wy) / P_.ny * P_.H;
+        jx = wx, jy = wy;
+      }
+      if (walk(std::size_t(jy) * P_.nx + jx, sx, sy)) return false;
+    }
+    return true;
   }
 
   // The exact conflict test against every sample within reach. On a conflict, `hit` is the sample
@@ -581,7 +702,7 @@ class Run {
   bool accept(std::uint32_t c, const Dart& dart, std::int32_t& hit, double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
     const double T = P_.adaptive ? conflict_threshold(P_.rule, dart.r, P_.rnear[c]) : P_.r0;
-    const int kx = int(std::ceil(T / P_.cx)), ky = int(std::ceil(T / P_.cy));
+    const int kx = ceil_int(T / P_.cx), ky = ceil_int(T / P_.cy);
     const double T2 = T * T;
     for (int dy = -ky; dy <= ky; ++dy) {
       int jy = iy + dy;
@@ -675,7 +796,7 @@ class Run {
   void cull_around(std::uint32_t c, const Dart& d) {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
     const double tbox = conflict_threshold(P_.rule, d.r, P_.rnear[c]);
-    const int kx = int(std::ceil(tbox / P_.cx)), ky = int(std::ceil(tbox / P_.cy));
+    const int kx = ceil_int(tbox / P_.cx), ky = ceil_int(tbox / P_.cy);
     const double X = d.q[0], Y = d.q[1];
     for (int dy = -ky; dy <= ky; ++dy) {
       int jy = iy + dy;
@@ -786,6 +907,9 @@ class Run {
   };
   std::vector<float> cellq_;
   double guard2_ = 0;
+  std::vector<std::uint16_t> cover_lut_;
+  double lut_lo_ = 0;
+  int lut_n_ = 0;
   std::array<std::vector<std::array<int, 2>>, 16> offsets_;
   std::array<std::vector<Offset>, 16> linear_;
   std::size_t count_ = 0, attempts_ = 0;

@@ -50,7 +50,11 @@ class PlanarDomain {
   bool contains(double x, double y) const { return x >= 0 && y >= 0 && x < width_ && y < height_; }
 
   /// The smoothed feature (the fit's value) at p, by bilinear interpolation. Writes feature_dim().
-  void feature(double x, double y, double* v) const;
+  /// (Inline: dart throwing calls it once per dart.)
+  void feature(double x, double y, double* v) const {
+    const double px = x / pixel_, py = y / pixel_;
+    for (int c = 0; c < value_.channels; ++c) v[c] = value_.bilinear(px, py, c, toroidal_);
+  }
   /// ∂v/∂p at p, row-major feature_dim()×2, by bilinear interpolation of the fitted gradients.
   void gradient(double x, double y, double* G) const;
   /// Eq. 4: JᵀJ = I/σp² + ∇vᵀ∇v/σv² at p.
