@@ -301,6 +301,7 @@ class Run {
     const double err = std::sqrt(2.0) * std::ldexp(std::max(P_.cx, P_.cy), -24);
     guard2_ = (P_.r0 + 4 * err) * (P_.r0 + 4 * err);
     setup_cover_table();
+    setup_neighbours();
   }
 
   // One radius: per sub-cell, the columns a dart there can reach (their nearest point closer than
@@ -340,10 +341,10 @@ class Run {
   // sample could go. One lookup instead of the 25 corner tests of covered_mask().
   static constexpr int kLutRes = 16;
   void setup_cover_table() {
-    // A conflicting sample is within r of a dart in the cell: at most r + one cell from its corner.
-    const double reach = P_.r0 * 4 / std::min(P_.cx, P_.cy) + 1;  // in sub-cell units
+    // Samples up to reach_ cells away from the cell (every cell a sample can cover a part of).
+    const int reach = 4 * reach_;  // in sub-cell units
     lut_lo_ = -reach;
-    lut_n_ = int(std::ceil((4 + 2 * reach) * kLutRes));
+    lut_n_ = (4 + 2 * reach) * kLutRes;
     cover_lut_.assign(std::size_t(lut_n_) * lut_n_, 0);
     // Separable: the farthest x distance between bin column bx and sub-cell column gx, squared.
     const double r2 = P_.r0 * P_.r0;
@@ -368,12 +369,44 @@ class Run {
       }
     });
   }
-  std::uint16_t covered_fast(std::uint32_t c, const double* qe) const {
+  // A new sample's cover, applied at once to every cell around it (in place of each of them
+  // finding out with darts of its own): one table lookup per neighbouring cell, the table index
+  // shifting by a constant per cell offset. Same-colour tiles are at least r apart, so concurrent
+  // tiles can only meet in a cell between them, where the AND is atomic (and commutes: the result
+  // does not depend on the order).
+  void setup_neighbours() {
+    for (int dy = -reach_; dy <= reach_; ++dy)
+      for (int dx = -reach_; dx <= reach_; ++dx)
+        if (dx != 0 || dy != 0)
+          neighbours_.push_back({dx, dy, std::ptrdiff_t(dy) * P_.nx + dx,
+                                 std::ptrdiff_t(4 * kLutRes) * (std::ptrdiff_t(dy) * lut_n_ + dx)});
+  }
+  void cover_neighbours(std::uint32_t c, const double* q) {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const int bx = int(((qe[0] - ix * P_.cx) * (4 / P_.cx) - lut_lo_) * kLutRes);
-    const int by = int(((qe[1] - iy * P_.cy) * (4 / P_.cy) - lut_lo_) * kLutRes);
-    if (bx < 0 || by < 0 || bx >= lut_n_ || by >= lut_n_) return 0;
-    return cover_lut_[std::size_t(by) * lut_n_ + bx];
+    // The sample lies in its own cell: bins [4·reach_, 4·reach_ + 4)·kLutRes per axis.
+    const int lo = 4 * reach_ * kLutRes, hi = lo + 4 * kLutRes - 1;
+    const int bx = std::clamp(int(((q[0] - ix * P_.cx) * (4 / P_.cx) - lut_lo_) * kLutRes), lo, hi);
+    const int by = std::clamp(int(((q[1] - iy * P_.cy) * (4 / P_.cy) - lut_lo_) * kLutRes), lo, hi);
+    const std::uint16_t* base = cover_lut_.data() + std::size_t(by) * lut_n_ + bx;
+    const bool inside = ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_;
+    for (const Neighbour& nb : neighbours_) {
+      const std::uint16_t m = *(base - nb.lut);
+      if (!m) continue;
+      std::size_t j;
+      if (inside) {
+        j = std::size_t(std::ptrdiff_t(c) + nb.cell);
+      } else {
+        int jx = ix + nb.dx, jy = iy + nb.dy;
+        if (!P_.torus && (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny)) continue;
+        jx = Raster::wrap(jx, P_.nx), jy = Raster::wrap(jy, P_.ny);
+        j = std::size_t(jy) * P_.nx + jx;
+      }
+      if (par_)
+        std::atomic_ref<std::uint16_t>(mask_[j]).fetch_and(std::uint16_t(~m),
+                                                           std::memory_order_relaxed);
+      else
+        mask_[j] &= std::uint16_t(~m);
+    }
   }
 
   // Samples are stored as float offsets from their cell's corner (half the memory traffic of
@@ -435,7 +468,7 @@ class Run {
       if (round >= 4) {
         const double per_rate = double(count_ - prev_start) / double(rate_);
         const double need = double(target_ - count_);
-        rate_ = per_rate > 0 ? float(std::clamp(1.25 * need / per_rate, 0.25, 4.0)) : 4.f;
+        rate_ = per_rate > 0 ? float(std::clamp(1.25 * need / per_rate, 0.25, 16.0)) : 16.f;
       }
       prev_start = count_;
       for (int sub = 0; sub < subs_; ++sub) {
@@ -572,11 +605,10 @@ class Run {
           const int limit = std::min(60000, P_.max_failures * std::max(1, int(m)));
           if (++fails_[c] >= limit) {
             mask_[c] = 0;
-          } else if (hit >= 0) {
+          } else if (hit >= 0 && !fast_) {  // (σv = ∞: applied when the hit was placed)
             const double* qe = hit_q ? hit_q : &q_[std::size_t(hit) * D];
             const float re = P_.adaptive ? r_[hit] : float(P_.r0);
-            const std::uint16_t gone =
-                fast_ ? covered_fast(c, qe) : covered_mask(c, qe, re, hit_shift);
+            const std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
             mask_[c] &= std::uint16_t(~gone);
           }
         }
@@ -849,6 +881,7 @@ class Run {
       const int ix = int(c % P_.nx), iy = int(c / P_.nx);
       cellq_[2 * c] = float(dart.q[0] - ix * P_.cx);
       cellq_[2 * c + 1] = float(dart.q[1] - iy * P_.cy);
+      cover_neighbours(c, dart.q);
       return;
     }
     std::int32_t* link = &head_[c];
@@ -910,6 +943,11 @@ class Run {
   std::vector<std::uint16_t> cover_lut_;
   double lut_lo_ = 0;
   int lut_n_ = 0;
+  struct Neighbour {
+    int dx, dy;
+    std::ptrdiff_t cell, lut;
+  };
+  std::vector<Neighbour> neighbours_;
   std::array<std::vector<std::array<int, 2>>, 16> offsets_;
   std::array<std::vector<Offset>, 16> linear_;
   std::size_t count_ = 0, attempts_ = 0;
