@@ -736,7 +736,42 @@ class Run {
     const double T = P_.adaptive ? conflict_threshold(P_.rule, dart.r, P_.rnear[c]) : P_.r0;
     const int kx = ceil_int(T / P_.cx), ky = ceil_int(T / P_.cy);
     const double T2 = T * T;
+    const double fx = dart.q[0] - ix * P_.cx;  // the dart within its cell, in [0, cx)
+    const bool inside = ix >= kx && iy >= ky && ix + kx < P_.nx && iy + ky < P_.ny;
+    auto walk = [&](std::size_t col, double sx, double sy) {
+      for (std::int32_t e = head_[col]; e >= 0; e = next_[e]) {
+        if constexpr (D > 2) {
+          if (w_[e] >= dart.w + T) break;     // sorted by w: nothing further can conflict
+          if (w_[e] <= dart.w - T) continue;  // below the window
+        }
+        const double* qe = &q_[std::size_t(e) * D];
+        const double t = P_.adaptive ? threshold(dart.r, r_[e]) : P_.r0;
+        double ddx = qe[0] + sx - dart.q[0], ddy = qe[1] + sy - dart.q[1];
+        double d2 = ddx * ddx + ddy * ddy;
+        for (int j = 2; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
+        if (d2 < t * t) {
+          hit = e, shift[0] = sx, shift[1] = sy;
+          return true;
+        }
+      }
+      return false;
+    };
     for (int dy = -ky; dy <= ky; ++dy) {
+      const double ylo = (iy + dy) * P_.cy;
+      const double gy = std::max({0.0, ylo - dart.q[1], dart.q[1] - (ylo + P_.cy)});
+      const double room = T2 - gy * gy;
+      if (room <= 0) continue;
+      // The columns of this row whose x-gap to the dart is at most the chord s (padded: a column
+      // too many costs a look, a column too few would miss a conflict).
+      const double sch = std::sqrt(room) * (1 + 1e-9) + 1e-12 * P_.cx;
+      const int hi = std::min(kx, int((sch + fx) / P_.cx));
+      const int lo = -std::min(kx, int((sch - fx) / P_.cx + 1));
+      if (inside) {
+        const std::size_t row = std::size_t(iy + dy) * P_.nx + ix;
+        for (int dx = lo; dx <= hi; ++dx)
+          if (walk(row + std::ptrdiff_t(dx), 0, 0)) return false;
+        continue;
+      }
       int jy = iy + dy;
       double sy = 0;
       if (jy < 0 || jy >= P_.ny) {
@@ -745,10 +780,7 @@ class Run {
         sy = double(jy - wrapped) / P_.ny * P_.H;
         jy = wrapped;
       }
-      const double ylo = (iy + dy) * P_.cy;
-      const double gy = std::max({0.0, ylo - dart.q[1], dart.q[1] - (ylo + P_.cy)});
-      if (gy * gy >= T2) continue;
-      for (int dx = -kx; dx <= kx; ++dx) {
+      for (int dx = lo; dx <= hi; ++dx) {
         int jx = ix + dx;
         double sx = 0;
         if (jx < 0 || jx >= P_.nx) {
@@ -757,24 +789,7 @@ class Run {
           sx = double(jx - wrapped) / P_.nx * P_.W;
           jx = wrapped;
         }
-        const double xlo = (ix + dx) * P_.cx;
-        const double gx = std::max({0.0, xlo - dart.q[0], dart.q[0] - (xlo + P_.cx)});
-        if (gx * gx + gy * gy >= T2) continue;
-        for (std::int32_t e = head_[std::size_t(jy) * P_.nx + jx]; e >= 0; e = next_[e]) {
-          if constexpr (D > 2) {
-            if (w_[e] >= dart.w + T) break;     // sorted by w: nothing further can conflict
-            if (w_[e] <= dart.w - T) continue;  // below the window
-          }
-          const double* qe = &q_[std::size_t(e) * D];
-          const double t = P_.adaptive ? threshold(dart.r, r_[e]) : P_.r0;
-          double ddx = qe[0] + sx - dart.q[0], ddy = qe[1] + sy - dart.q[1];
-          double d2 = ddx * ddx + ddy * ddy;
-          for (int j = 2; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
-          if (d2 < t * t) {
-            hit = e, shift[0] = sx, shift[1] = sy;
-            return false;
-          }
-        }
+        if (walk(std::size_t(jy) * P_.nx + jx, sx, sy)) return false;
       }
     }
     return true;
