@@ -244,23 +244,34 @@ class Run {
     fails_.assign(cells, 0);
     // Live quarter-cells (4×4 per cell): darts go only where a sample could still be placed. A
     // sub-cell outside the domain starts dead.
-    mask_.assign(cells, 0xFFFF);
-    for (int iy = 0; iy < P.ny; ++iy)
+    mask_.resize(cells);
+    std::atomic<bool> unit{!P.density};
+    tbb::parallel_for(0, P.ny, [&](int iy) {
+      bool row_unit = true;
       for (int ix = 0; ix < P.nx; ++ix) {
         const std::size_t c = std::size_t(iy) * P.nx + ix;
-        if ((ix + 1) * P.cx <= P.W && (iy + 1) * P.cy <= P.H) continue;
-        std::uint16_t m = 0;
-        for (int b = 0; b < 16; ++b)
-          if ((ix + (b & 3) / 4.0) * P.cx < P.W && (iy + (b >> 2) / 4.0) * P.cy < P.H) m |= 1u << b;
+        std::uint16_t m = 0xFFFF;
+        if ((ix + 1) * P.cx > P.W || (iy + 1) * P.cy > P.H) {
+          m = 0;
+          for (int b = 0; b < 16; ++b)
+            if ((ix + (b & 3) / 4.0) * P.cx < P.W && (iy + (b >> 2) / 4.0) * P.cy < P.H)
+              m |= std::uint16_t(1u << b);
+        }
+        if (!(P.mass[c] > 0)) m = 0;  // a cell is live while it has a live sub-cell
+        row_unit = row_unit && P.mass[c] == 1.f;
         mask_[c] = m;
       }
-    for (std::size_t c = 0; c < cells; ++c)
-      if (!(P.mass[c] > 0)) mask_[c] = 0;  // a cell is live while it has a live sub-cell
+      if (!row_unit) unit.store(false, std::memory_order_relaxed);
+    });
+    unit_mass_ = unit.load();
     // Tile-major order of the live cells: tile k owns order_[k·t², (k+1)·t²), live_[k] of them.
     const int t = P.t;
     order_.resize(std::size_t(P.ntx) * P.nty * t * t);
     live_.assign(std::size_t(P.ntx) * P.nty, 0);
-    for (int ty = 0; ty < P.nty; ++ty)
+    std::vector<std::array<std::int64_t, 5>> rows(std::size_t(P.nty));  // per colour, live
+    tbb::parallel_for(0, P.nty, [&](int ty) {
+      auto& acc = rows[std::size_t(ty)];
+      acc.fill(0);
       for (int tx = 0; tx < P.ntx; ++tx) {
         const std::size_t k = std::size_t(ty) * P.ntx + tx;
         std::uint32_t* o = order_.data() + k * t * t;
@@ -272,12 +283,17 @@ class Run {
             const std::size_t c = std::size_t(iy) * P.nx + ix;
             if (mask_[c]) {
               o[n++] = std::uint32_t(c);
-              bound_[colour_of(k)] += dart_bound(c);
+              acc[std::size_t(colour_of(std::uint32_t(k)))] += dart_bound(std::uint32_t(c));
             }
           }
-        live_[k] = n;
-        live_total_ += n;
+        live_[k] = std::uint32_t(n);
+        acc[4] += n;
       }
+    });
+    for (const auto& acc : rows) {
+      for (int c = 0; c < 4; ++c) bound_[c] += acc[std::size_t(c)];
+      live_total_ += acc[4];
+    }
     for (int c = 0; c < 4; ++c)
       for (int ty = (c >> 1); ty < P.nty; ty += 2)
         for (int tx = (c & 1); tx < P.ntx; tx += 2)
@@ -294,12 +310,13 @@ class Run {
   // cell itself and a dart tests only the columns its sub-cell can reach (about 14 of the 5×5).
   void setup_fast() {
     fast_ = true;
-    cellq_.assign(std::size_t(P_.nx) * P_.ny * 2, std::numeric_limits<float>::quiet_NaN());
-    // A float offset is off by at most half an ulp of a value below the cell side: 2⁻²⁴·c per
-    // coordinate. Testing against r + 4× the worst position error keeps the guarantee exact for
-    // the double output positions, at the price of refusing darts within 1e-7·r of the radius.
-    const double err = std::sqrt(2.0) * std::ldexp(std::max(P_.cx, P_.cy), -24);
-    guard2_ = (P_.r0 + 4 * err) * (P_.r0 + 4 * err);
+    cellq_.assign(std::size_t(P_.nx) * P_.ny, kEmptyCell);
+    qsx_ = P_.cx / kQuant, qsy_ = P_.cy / kQuant;
+    // A 16-bit offset is off by at most half a quantum (c/65534) per coordinate, a bit more at the
+    // clamp. Testing against r + 4 quanta keeps the guarantee exact for the double output
+    // positions, at the price of refusing darts within 4e-5·r of the radius.
+    const double err = 4 * std::max(qsx_, qsy_);
+    guard2_ = (P_.r0 + err) * (P_.r0 + err);
     setup_cover_table();
     setup_neighbours();
   }
@@ -401,46 +418,48 @@ class Run {
         jx = Raster::wrap(jx, P_.nx), jy = Raster::wrap(jy, P_.ny);
         j = std::size_t(jy) * P_.nx + jx;
       }
-      if (par_)
-        std::atomic_ref<std::uint16_t>(mask_[j]).fetch_and(std::uint16_t(~m),
-                                                           std::memory_order_relaxed);
-      else
+      if (par_) {  // a locked AND only where there is something to clear
+        std::atomic_ref<std::uint16_t> a(mask_[j]);
+        if (a.load(std::memory_order_relaxed) & m)
+          a.fetch_and(std::uint16_t(~m), std::memory_order_relaxed);
+      } else {
         mask_[j] &= std::uint16_t(~m);
+      }
     }
   }
 
-  // Samples are stored as float offsets from their cell's corner (half the memory traffic of
-  // doubles at N = 10⁶); the test reconstructs each neighbour's position from its column's corner
-  // and compares against a radius padded by the float rounding error (guard2_).
-  bool accept_uniform(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
-                      double hit_pos[2], double shift[2]) const {
+  // Samples are stored as 16-bit fixed-point offsets from their cell's corner, 4 bytes a cell (a
+  // quarter of the memory traffic of doubles: at N = 10⁶ the test waits on memory); the test
+  // reconstructs each neighbour's position from its column's corner and compares against a
+  // radius padded by the quantisation error (guard2_).
+  static constexpr std::uint32_t kEmptyCell = 0xFFFFFFFFu;
+  static constexpr double kQuant = 65534;  // offsets 0..65534; 0xFFFF marks an empty cell
+  std::uint32_t pack_offset(double fx, double fy) const {
+    const auto qx = std::uint32_t(std::clamp(fx / qsx_ + 0.5, 0.0, kQuant));
+    const auto qy = std::uint32_t(std::clamp(fy / qsy_ + 0.5, 0.0, kQuant));
+    return qx | (qy << 16);
+  }
+  bool accept_uniform(std::uint32_t c, int sub, const Dart& dart) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
     const double r2 = guard2_;
     const double rx = dart.q[0] - ix * P_.cx, ry = dart.q[1] - iy * P_.cy;
-    const float* cq = cellq_.data();
+    const std::uint32_t* cq = cellq_.data();
+    auto conflicts = [&](std::uint32_t e, double ox, double oy) {
+      if (e == kEmptyCell) return false;
+      const double ddx = (ox + double(e & 0xFFFFu) * qsx_) - rx;
+      const double ddy = (oy + double(e >> 16) * qsy_) - ry;
+      return ddx * ddx + ddy * ddy < r2;
+    };
     if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
-      for (const Offset& o : linear_[sub]) {
-        const float* e = cq + 2 * (std::ptrdiff_t(c) + o.cell);
-        const double ddx = (o.x + e[0]) - rx, ddy = (o.y + e[1]) - ry;
-        if (ddx * ddx + ddy * ddy < r2) {  // NaN (empty cell) compares false
-          hit_pos[0] = dart.q[0] + ddx, hit_pos[1] = dart.q[1] + ddy;
-          hit = 0, shift[0] = shift[1] = 0;
-          return false;
-        }
-      }
+      for (const Offset& o : linear_[sub])
+        if (conflicts(cq[std::ptrdiff_t(c) + o.cell], o.x, o.y)) return false;
       return true;
     }
     for (const auto& [dx, dy] : offsets_[sub]) {
-      int jx = ix + dx, jy = iy + dy;
+      const int jx = ix + dx, jy = iy + dy;
       if (!P_.torus && (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny)) continue;
-      const float* e =
-          cq + 2 * (std::size_t(Raster::wrap(jy, P_.ny)) * P_.nx + Raster::wrap(jx, P_.nx));
-      const double ddx = (dx * P_.cx + e[0]) - rx, ddy = (dy * P_.cy + e[1]) - ry;
-      if (ddx * ddx + ddy * ddy < r2) {
-        hit_pos[0] = dart.q[0] + ddx, hit_pos[1] = dart.q[1] + ddy;
-        hit = 0, shift[0] = shift[1] = 0;
-        return false;
-      }
+      const std::size_t j = std::size_t(Raster::wrap(jy, P_.ny)) * P_.nx + Raster::wrap(jx, P_.nx);
+      if (conflicts(cq[j], dx * P_.cx, dy * P_.cy)) return false;
     }
     return true;
   }
@@ -571,9 +590,13 @@ class Run {
     if (sub == 0)
       for (int i = n - 1; i > 0; --i) std::swap(o[i], o[rng.below(i + 1)]);
     std::uint32_t seq = 0;
+    Batch batch;
     for (int i = first; i < last; ++i) {
       const std::uint32_t c = o[i];
-      const float m = P_.mass[c];
+      // At N = 10⁶ the grid is far larger than the caches and the loop waits on memory: fetch the
+      // next cell's state and its neighbourhood rows while this cell is processed.
+      if (i + 1 < last) prefetch_cell(o[i + 1]);
+      const float m = unit_mass_ ? 1.f : P_.mass[c];
       // Darts ∝ the live part of the cell: the same process as throwing over the whole cell and
       // rejecting in its covered part, without the wasted darts.
       const float live = rate_ * m * float(popcount16(mask_[c])) * (1.f / 16.f);
@@ -586,27 +609,25 @@ class Run {
         if (!draw(c, rng, dart, sub)) continue;
         std::int32_t hit = -1;
         double hit_shift[2] = {0, 0};
-        double hit_pos[2];  // the σv = ∞ fast path's hit (cell-resident samples)
-        const double* hit_q = nullptr;
+
         bool ok;
         if constexpr (D == 2) {
-          ok = fast_ ? accept_uniform(c, sub, dart, hit, hit_pos, hit_shift)
-                     : accept(c, dart, hit, hit_shift);
-          if (fast_) hit_q = hit_pos;
+          // (σv = ∞: no hit is needed, its cover was applied when it was placed.)
+          ok = fast_ ? accept_uniform(c, sub, dart) : accept(c, dart, hit, hit_shift);
         } else {
           ok = P_.adaptive ? accept(c, dart, hit, hit_shift)
                            : accept_columns(c, sub, dart, hit, hit_shift);
         }
         if (ok) {
-          insert(c, dart, round, order_in_round, k, seq++);
+          insert(c, dart, round, order_in_round, k, seq++, fast_ && par_ ? &batch : nullptr);
           fails_[c] = 0;
           if constexpr (D == 2) mask_[c] = 0;  // σv = ∞: a sample covers its cell
         } else {
           const int limit = std::min(60000, P_.max_failures * std::max(1, int(m)));
           if (++fails_[c] >= limit) {
             mask_[c] = 0;
-          } else if (hit >= 0 && !fast_) {  // (σv = ∞: applied when the hit was placed)
-            const double* qe = hit_q ? hit_q : &q_[std::size_t(hit) * D];
+          } else if (hit >= 0) {
+            const double* qe = &q_[std::size_t(hit) * D];
             const float re = P_.adaptive ? r_[hit] : float(P_.r0);
             const std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
             mask_[c] &= std::uint16_t(~gone);
@@ -614,8 +635,23 @@ class Run {
         }
       }
     }
+    flush(batch);
     if (sub == subs_ - 1) compact(k, o, n);
     return thrown;
+  }
+
+  void prefetch_cell(std::uint32_t c) const {
+    __builtin_prefetch(&mask_[c]);
+    if (!unit_mass_) __builtin_prefetch(&P_.mass[c]);
+    if (!fast_) return;
+    const std::ptrdiff_t nx = P_.nx, cells = std::ptrdiff_t(mask_.size());
+    for (int dy = -reach_; dy <= reach_; ++dy) {
+      const std::ptrdiff_t j = std::ptrdiff_t(c) + dy * nx - reach_;
+      if (j >= 0 && j + 2 * reach_ < cells) {
+        __builtin_prefetch(&cellq_[std::size_t(j)]);
+        __builtin_prefetch(&cellq_[std::size_t(j + 2 * reach_)]);
+      }
+    }
   }
 
   // After a tile's last chunk of a round: dead cells leave its live list.
@@ -880,8 +916,41 @@ class Run {
     }
   }
 
+  // σv = ∞ with threads: nothing reads a sample's output slot during the run (the test reads the
+  // cell offsets), so a tile's new samples are appended in one batch, with one atomic increment
+  // instead of one per sample and without threads interleaving their writes in q_.
+  struct Pending {
+    double q[2];
+    std::uint64_t key;
+  };
+  static constexpr int kBatch = 32;
+  struct Batch {
+    std::array<Pending, kBatch> at;
+    int n = 0;
+  };
+  void flush(Batch& b) {
+    if (b.n == 0) return;
+    const std::size_t idx = atomic_count_.fetch_add(std::size_t(b.n));
+    for (int i = 0; i < b.n; ++i) {
+      std::memcpy(&q_[(idx + i) * D], b.at[i].q, sizeof(double) * 2);
+      key_[idx + i] = b.at[i].key;
+    }
+    b.n = 0;
+  }
+
   void insert(std::uint32_t c, const Dart& dart, int round, int order_in_round, std::uint32_t tile,
-              std::uint32_t seq) {
+              std::uint32_t seq, Batch* batch = nullptr) {
+    if (batch) {  // σv = ∞, parallel: see Batch
+      if (batch->n == kBatch) flush(*batch);
+      Pending& p = batch->at[batch->n++];
+      p.q[0] = dart.q[0], p.q[1] = dart.q[1];
+      p.key = (std::uint64_t(round) << 52) | (std::uint64_t(order_in_round) << 48) |
+              (std::uint64_t(tile) << 22) | std::uint64_t(seq & 0x3fffff);
+      const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+      cellq_[c] = pack_offset(dart.q[0] - ix * P_.cx, dart.q[1] - iy * P_.cy);
+      cover_neighbours(c, dart.q);
+      return;
+    }
     const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
     if (P_.adaptive) cull_around(c, dart);
     std::memcpy(&q_[idx * D], dart.q, sizeof(double) * D);
@@ -894,8 +963,7 @@ class Run {
     }
     if (fast_) {
       const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-      cellq_[2 * c] = float(dart.q[0] - ix * P_.cx);
-      cellq_[2 * c + 1] = float(dart.q[1] - iy * P_.cy);
+      cellq_[c] = pack_offset(dart.q[0] - ix * P_.cx, dart.q[1] - iy * P_.cy);
       cover_neighbours(c, dart.q);
       return;
     }
@@ -908,11 +976,17 @@ class Run {
   // Deterministic order (the serial one), then exactly `target` samples: the excess of the last
   // round is removed uniformly at random (removal never creates a conflict).
   void finish(std::size_t round_start) {
+    if (!par_ && count_ == target_) return;  // already in the serial order, exactly N
     std::vector<std::size_t> idx(count_);
-    std::iota(idx.begin(), idx.end(), 0);
-    if (par_) {
-      tbb::parallel_sort(idx.begin(), idx.end(),
-                         [&](std::size_t a, std::size_t b) { return key_[a] < key_[b]; });
+    if (par_) {  // (key, index) pairs sort without the indirection's cache misses
+      std::vector<std::pair<std::uint64_t, std::uint32_t>> kv(count_);
+      tbb::parallel_for(std::size_t(0), count_, [&](std::size_t i) {
+        kv[i] = {key_[i], std::uint32_t(i)};
+      });
+      tbb::parallel_sort(kv.begin(), kv.end());
+      tbb::parallel_for(std::size_t(0), count_, [&](std::size_t i) { idx[i] = kv[i].second; });
+    } else {
+      std::iota(idx.begin(), idx.end(), 0);
     }
     if (count_ > target_) {
       Rng rng = Rng::stream(P_.seed, 0x7121ULL, count_);
@@ -926,10 +1000,10 @@ class Run {
     }
     Buffer<double> q(idx.size() * D);
     Buffer<float> r(P_.adaptive ? idx.size() : 0);
-    for (std::size_t i = 0; i < idx.size(); ++i) {
+    tbb::parallel_for(std::size_t(0), idx.size(), [&](std::size_t i) {
       std::memcpy(&q[i * D], &q_[idx[i] * D], sizeof(double) * D);
       if (P_.adaptive) r[i] = r_[idx[i]];
-    }
+    });
     q_ = std::move(q), r_ = std::move(r);
     count_ = idx.size();
   }
@@ -948,13 +1022,14 @@ class Run {
   std::array<std::vector<std::uint32_t>, 4> colour_tiles_;
   std::array<double, 4> axis_{};
   bool fast_ = false;
+  bool unit_mass_ = false;  // every cell has mass 1 (σv = ∞ on the torus): no need to read it
   int reach_ = 2;
   struct Offset {
     std::ptrdiff_t cell;
     double x, y;  // the column's corner relative to the dart's cell
   };
-  std::vector<float> cellq_;
-  double guard2_ = 0;
+  std::vector<std::uint32_t> cellq_;
+  double guard2_ = 0, qsx_ = 0, qsy_ = 0;
   std::vector<std::uint16_t> cover_lut_;
   double lut_lo_ = 0;
   int lut_n_ = 0;
