@@ -542,7 +542,7 @@ class Run {
     if (q_.size() < need * D) {
       const std::size_t cap = std::max(need, count_ + count_ / 2 + 4096);
       q_.resize(cap * D);
-      if (!fast_) w_.resize(cap), next_.resize(cap);
+      if (!fast_) node_.resize(cap);
       if (P_.adaptive) r_.resize(cap);
       if (par_) key_.resize(cap);
     }
@@ -723,28 +723,44 @@ class Run {
     return P_.adaptive ? conflict_threshold(P_.rule, ra, rb) : P_.r0;
   }
 
+  // One column's samples against a dart: the list is sorted by the principal feature coordinate
+  // w (kept as a float next to the link, one load a node; the window is widened by far more than
+  // the float's rounding, so it never skips a sample it should test). T bounds every threshold.
+  bool walk_column(std::size_t col, double sx, double sy, const Dart& dart, double T,
+                   std::int32_t& hit, double shift[2]) const {
+    const double pad = (std::abs(dart.w) + T) * 1e-6;
+    const double above = dart.w + T + pad, below = dart.w - T - pad;
+    for (std::int32_t e = head_[col]; e >= 0;) {
+      const Node nd = node_[std::size_t(e)];
+      if constexpr (D > 2) {
+        if (nd.w >= above) break;  // sorted by w: nothing further can conflict
+        if (nd.w <= below) {       // below the window
+          e = nd.next;
+          continue;
+        }
+      }
+      const double* qe = &q_[std::size_t(e) * D];
+      const double t = P_.adaptive ? threshold(dart.r, r_[e]) : P_.r0;
+      const double ddx = qe[0] + sx - dart.q[0], ddy = qe[1] + sy - dart.q[1];
+      double d2 = ddx * ddx + ddy * ddy;
+      for (int j = 2; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
+      if (d2 < t * t) {
+        hit = e, shift[0] = sx, shift[1] = sy;
+        return true;
+      }
+      e = nd.next;
+    }
+    return false;
+  }
+
   // One radius, with features: the exact test over the sub-cell's reachable columns (see
   // setup_columns), each walked in its window of the principal feature coordinate.
   bool accept_columns(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
                       double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double T = P_.r0, T2 = T * T;
+    const double T = P_.r0;
     auto walk = [&](std::size_t col, double sx, double sy) {
-      for (std::int32_t e = head_[col]; e >= 0; e = next_[e]) {
-        if constexpr (D > 2) {
-          if (w_[e] >= dart.w + T) break;     // sorted by w: nothing further can conflict
-          if (w_[e] <= dart.w - T) continue;  // below the window
-        }
-        const double* qe = &q_[std::size_t(e) * D];
-        const double ddx = qe[0] + sx - dart.q[0], ddy = qe[1] + sy - dart.q[1];
-        double d2 = ddx * ddx + ddy * ddy;
-        for (int j = 2; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
-        if (d2 < T2) {
-          hit = e, shift[0] = sx, shift[1] = sy;
-          return true;
-        }
-      }
-      return false;
+      return walk_column(col, sx, sy, dart, T, hit, shift);
     };
     if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
       for (const Offset& o : linear_[sub])
@@ -773,24 +789,10 @@ class Run {
     const int kx = ceil_int(T / P_.cx), ky = ceil_int(T / P_.cy);
     const double T2 = T * T;
     const double fx = dart.q[0] - ix * P_.cx;  // the dart within its cell, in [0, cx)
+    const double icx = 1 / P_.cx;
     const bool inside = ix >= kx && iy >= ky && ix + kx < P_.nx && iy + ky < P_.ny;
     auto walk = [&](std::size_t col, double sx, double sy) {
-      for (std::int32_t e = head_[col]; e >= 0; e = next_[e]) {
-        if constexpr (D > 2) {
-          if (w_[e] >= dart.w + T) break;     // sorted by w: nothing further can conflict
-          if (w_[e] <= dart.w - T) continue;  // below the window
-        }
-        const double* qe = &q_[std::size_t(e) * D];
-        const double t = P_.adaptive ? threshold(dart.r, r_[e]) : P_.r0;
-        double ddx = qe[0] + sx - dart.q[0], ddy = qe[1] + sy - dart.q[1];
-        double d2 = ddx * ddx + ddy * ddy;
-        for (int j = 2; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
-        if (d2 < t * t) {
-          hit = e, shift[0] = sx, shift[1] = sy;
-          return true;
-        }
-      }
-      return false;
+      return walk_column(col, sx, sy, dart, T, hit, shift);
     };
     for (int dy = -ky; dy <= ky; ++dy) {
       const double ylo = (iy + dy) * P_.cy;
@@ -800,8 +802,8 @@ class Run {
       // The columns of this row whose x-gap to the dart is at most the chord s (padded: a column
       // too many costs a look, a column too few would miss a conflict).
       const double sch = std::sqrt(room) * (1 + 1e-9) + 1e-12 * P_.cx;
-      const int hi = std::min(kx, int((sch + fx) / P_.cx));
-      const int lo = -std::min(kx, int((sch - fx) / P_.cx + 1));
+      const int hi = std::min(kx, int((sch + fx) * icx));
+      const int lo = -std::min(kx, int((sch - fx) * icx + 1));
       if (inside) {
         const std::size_t row = std::size_t(iy + dy) * P_.nx + ix;
         for (int dx = lo; dx <= hi; ++dx)
@@ -954,7 +956,7 @@ class Run {
     const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
     if (P_.adaptive) cull_around(c, dart);
     std::memcpy(&q_[idx * D], dart.q, sizeof(double) * D);
-    if (!fast_) w_[idx] = dart.w;
+    if (!fast_) node_[idx].w = float(dart.w);
     if (P_.adaptive) r_[idx] = dart.r;
     if (par_) {
       // (round, colour, tile, seq): the order a serial run commits in.
@@ -968,8 +970,9 @@ class Run {
       return;
     }
     std::int32_t* link = &head_[c];
-    while (*link >= 0 && w_[*link] <= dart.w) link = &next_[*link];
-    next_[idx] = *link;
+    while (*link >= 0 && node_[std::size_t(*link)].w <= node_[idx].w)
+      link = &node_[std::size_t(*link)].next;
+    node_[idx].next = *link;
     *link = std::int32_t(idx);
   }
 
@@ -1012,8 +1015,12 @@ class Run {
   std::size_t target_;
   bool par_;
   std::vector<std::int32_t> head_;
-  Buffer<std::int32_t> next_;
-  Buffer<double> q_, w_;
+  struct Node {
+    float w;  // the principal feature coordinate (lists are sorted by it)
+    std::int32_t next;
+  };
+  Buffer<Node> node_;
+  Buffer<double> q_;
   Buffer<float> r_;
   std::array<std::atomic<std::int64_t>, 4> bound_{};  // darts a colour can still throw per round
   Buffer<std::uint64_t> key_;
