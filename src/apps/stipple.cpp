@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <Eigen/LU>  // determinant
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -39,6 +42,23 @@ DotMode parse_dot_mode(const std::string& s) {
 }
 const char* to_string(DotMode m) {
   return m == DotMode::Variable ? "variable" : "uniform";
+}
+SizeRule parse_size_rule(const std::string& s) {
+  if (s == "jacobian") return SizeRule::Jacobian;
+  if (s == "density") return SizeRule::Density;
+  if (s == "fit") return SizeRule::Fit;
+  throw InputError(fmt::format("unknown dot size rule '{}': use jacobian, density or fit", s));
+}
+const char* to_string(SizeRule r) {
+  switch (r) {
+    case SizeRule::Jacobian:
+      return "jacobian";
+    case SizeRule::Fit:
+      return "fit";
+    case SizeRule::Density:
+      break;
+  }
+  return "density";
 }
 StippleFeature parse_stipple_feature(const std::string& s) {
   if (s == "grey" || s == "gray") return StippleFeature::Grey;
@@ -92,14 +112,15 @@ ConflictRule stipple_conflict(const StippleOptions& o) {
 
 namespace {
 
-// Over-compositing of one dot into a 1-channel raster: v ← v·(1 − cov) + cov·ink, coverage from the
-// signed distance of the pixel centre to the circle (a 1-pixel ramp).
-inline void splat_dot(Raster& img, int c, double cx, double cy, double rad, float ink) {
-  const int w = img.width, h = img.height;
+// Over-compositing of one dot into a 1-channel raster, rows [ylo, yhi) only: v ← v·(1 − cov) +
+// cov·ink, coverage from the signed distance of the pixel centre to the circle (a 1-pixel ramp).
+inline void splat_dot(Raster& img, int c, double cx, double cy, double rad, float ink, int ylo,
+                      int yhi) {
+  const int w = img.width;
   const int x0 = std::max(0, int(std::floor(cx - rad - 1))),
             x1 = std::min(w - 1, int(cx + rad + 1));
-  const int y0 = std::max(0, int(std::floor(cy - rad - 1))),
-            y1 = std::min(h - 1, int(cy + rad + 1));
+  const int y0 = std::max(ylo, int(std::floor(cy - rad - 1))),
+            y1 = std::min(yhi - 1, int(cy + rad + 1));
   float* plane = img.plane(c);
   for (int y = y0; y <= y1; ++y) {
     const double dy = y + 0.5 - cy;
@@ -120,11 +141,48 @@ float dot_luma(const StippleResult& r, std::size_t i) {
   return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
 }
 
+// Renders the dots into img (scale × the image), in bands of rows in parallel: each band draws the
+// dots that reach it in index order, so every pixel sees the same sequence of "over" operations as
+// a serial render (the result is identical). `ink(i, c)` is dot i's value in channel c.
+template <class Ink>
+void render_dots(const StippleResult& r, double scale, Raster& img, Ink ink) {
+  constexpr int kBand = 32;
+  const int h = img.height, bands = (h + kBand - 1) / kBand;
+  const std::size_t n = r.size();
+  auto rows = [&](std::size_t i, int& b0, int& b1) {
+    const double cy = r.y_px(i) * scale, rad = r.dot_radii[i] * scale;
+    const int y0 = std::max(0, int(std::floor(cy - rad - 1))),
+              y1 = std::min(h - 1, int(cy + rad + 1));
+    if (y0 > y1) return false;
+    b0 = y0 / kBand, b1 = y1 / kBand;
+    return true;
+  };
+  std::vector<std::uint32_t> start(std::size_t(bands) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    int b0, b1;
+    if (rows(i, b0, b1))
+      for (int b = b0; b <= b1; ++b) ++start[std::size_t(b) + 1];
+  }
+  for (int b = 0; b < bands; ++b) start[std::size_t(b) + 1] += start[std::size_t(b)];
+  std::vector<std::uint32_t> items(start.back()), fill(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    int b0, b1;
+    if (rows(i, b0, b1))
+      for (int b = b0; b <= b1; ++b) items[fill[std::size_t(b)]++] = std::uint32_t(i);
+  }
+  tbb::parallel_for(0, bands, [&](int b) {
+    const int ylo = b * kBand, yhi = std::min(h, ylo + kBand);
+    for (std::uint32_t k = start[std::size_t(b)]; k < start[std::size_t(b) + 1]; ++k) {
+      const std::uint32_t i = items[k];
+      const double cx = r.x_px(i) * scale, cy = r.y_px(i) * scale, rad = r.dot_radii[i] * scale;
+      for (int c = 0; c < img.channels; ++c) splat_dot(img, c, cx, cy, rad, ink(i, c), ylo, yhi);
+    }
+  });
+}
+
 // The render's luma at scale 1 (what the tone match and the measures look at).
 double mean_ink(const StippleResult& r) {
-  Raster img(r.width_px, r.height_px, 1, 1.f);
-  for (std::size_t i = 0; i < r.size(); ++i)
-    splat_dot(img, 0, r.x_px(i), r.y_px(i), r.dot_radii[i], dot_luma(r, i));
+  const Raster img = render_stipple_luma(r);
   double ink = 0;
   for (float v : img.data) ink += 1.0 - v;
   return ink / double(img.pixels());
@@ -137,16 +195,9 @@ void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o)
     throw InputError(fmt::format("--max-size-ratio must be at least 1, got {}", o.max_size_ratio));
   const std::size_t n = r.size();
   r.dot_mode = o.dot_mode;
-  // d_p(s)/d(s) = 1 / (σp det(JᵀJ)^¼) (see the header), capped below at 1/max_size_ratio.
-  std::vector<float> ratio(n, 1.f);
-  if (o.dot_mode == DotMode::Variable && !r.bilateral.spatial_only()) {
-    const double floor_ratio = 1.0 / o.max_size_ratio;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto p = r.sampling.samples.position(i);
-      const double det = r.domain.jtj(p[0], p[1], r.bilateral).determinant();
-      ratio[i] = float(std::max(floor_ratio, 1.0 / (r.bilateral.sigma_p * std::pow(det, 0.25))));
-    }
-  }
+  r.size_rule = o.size_rule;
+  const bool variable = o.dot_mode == DotMode::Variable;
+  const SizeRule rule = o.size_rule;
   r.dot_colors.clear();
   if (o.color) {
     r.dot_colors.resize(3 * n);
@@ -157,11 +208,35 @@ void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o)
         r.dot_colors[3 * i + c] = image.at(px, py, image.channels == 3 ? c : 0);
     }
   }
-  // Ink: Σ π r_i² = mean darkness × image area (overlaps aside), then the tone match.
-  double sum_ratio2 = 0;
-  for (float q : ratio) sum_ratio2 += double(q) * q;
+  if (variable && rule == SizeRule::Fit) {  // territories, then fitted on the render
+    fit_dot_sizes(r, luma(image),
+                  {o.max_size_ratio, o.territory_iterations, o.blur_fit_iterations});
+    return;
+  }
+  // Relative sizes (largest 1), then one base radius from the ink and the tone match.
+  std::vector<float> ratio(n, 1.f);
+  double base = 0;
   const double area_px = double(r.width_px) * r.height_px;
-  double base = n ? std::sqrt(r.mean_darkness * area_px / (std::numbers::pi * sum_ratio2)) : 0.0;
+  if (variable && rule == SizeRule::Density) {
+    // π r_i² = darkness summed over dot i's Voronoi territory (stipple_sizes.cpp).
+    fit_dot_sizes(r, luma(image), {o.max_size_ratio, 0, 0});
+    base = r.dot_radius_px;
+    for (std::size_t i = 0; i < n; ++i) ratio[i] = base > 0 ? float(r.dot_radii[i] / base) : 1.f;
+  } else {
+    // d_p(s)/d(s) = 1 / (σp det(JᵀJ)^¼) (see the header), capped below at 1/max_size_ratio.
+    if (variable && !r.bilateral.spatial_only()) {
+      const double floor_ratio = 1.0 / o.max_size_ratio;
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto p = r.sampling.samples.position(i);
+        const double det = r.domain.jtj(p[0], p[1], r.bilateral).determinant();
+        ratio[i] = float(std::max(floor_ratio, 1.0 / (r.bilateral.sigma_p * std::pow(det, 0.25))));
+      }
+    }
+    // Ink: Σ π r_i² = mean darkness × image area (overlaps aside).
+    double sum_ratio2 = 0;
+    for (float q : ratio) sum_ratio2 += double(q) * q;
+    base = n ? std::sqrt(r.mean_darkness * area_px / (std::numbers::pi * sum_ratio2)) : 0.0;
+  }
   r.dot_radii.assign(n, 0.f);
   auto set_radii = [&] {
     for (std::size_t i = 0; i < n; ++i) r.dot_radii[i] = float(base * ratio[i]);
@@ -249,14 +324,24 @@ Raster render_stipple(const StippleResult& r, double scale) {
   const bool color = !r.dot_colors.empty();
   Raster img(w, h, color ? 3 : 1, 1.f);
   // Coverage of each pixel by a disk, composited "over" (overlapping dots do not add up past ink).
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    const double cx = r.x_px(i) * scale, cy = r.y_px(i) * scale, rad = r.dot_radii[i] * scale;
-    if (!color) {
-      splat_dot(img, 0, cx, cy, rad, 0.f);
-    } else {
-      for (int c = 0; c < 3; ++c) splat_dot(img, c, cx, cy, rad, r.dot_colors[3 * i + c]);
-    }
+  render_dots(r, scale, img, [&](std::size_t i, int c) {
+    return color ? r.dot_colors[3 * i + std::size_t(c)] : 0.f;
+  });
+  return img;
+}
+
+void render_stipple_luma(const StippleResult& r, Raster& out) {
+  const int w = std::max(1, r.width_px), h = std::max(1, r.height_px);
+  if (out.width != w || out.height != h || out.channels != 1) {
+    out = Raster(w, h, 1, 1.f);
+  } else {
+    std::fill(out.data.begin(), out.data.end(), 1.f);
   }
+  render_dots(r, 1.0, out, [&](std::size_t i, int) { return dot_luma(r, i); });
+}
+Raster render_stipple_luma(const StippleResult& r) {
+  Raster img;
+  render_stipple_luma(r, img);
   return img;
 }
 

@@ -45,6 +45,7 @@ TEST(StippleCli, ReportHasTheMeasuresAndPointsCsvRoundTrips) {
   EXPECT_EQ(j["metric"], "bilateral");
   EXPECT_EQ(j["feature"], "rgb");
   EXPECT_EQ(j["dots"], "variable");
+  EXPECT_EQ(j["size_rule"], "density");  // the default for variable dots
   EXPECT_GT(j["tone_psnr"].get<double>(), 10.0);
   EXPECT_GT(j["path_length"].get<double>(), 0.0);
   EXPECT_LE(j["path_length"].get<double>(), j["path_length_nearest_neighbour"].get<double>());
@@ -136,6 +137,18 @@ TEST(StippleCli, CompareWritesASheetAndEveryMetricsMeasures) {
       EXPECT_TRUE(j["runs"][k].contains(key)) << key;
   }
   EXPECT_EQ(j["runs"][1]["sigma_v"], "inf");
+  // The size rules by name; a wrong one is a clean error.
+  for (const char* rule : {"jacobian", "density", "fit"}) {
+    const auto v =
+        test::run_cli("stipple " + img + " -n 800 --dots variable --size-rule " + rule + " -o " +
+                      dir + "/v.svg --png " + dir + "/v.png --report " + dir + "/v.json");
+    ASSERT_EQ(v.exit_code, 0) << v.err;
+    EXPECT_EQ(nlohmann::json::parse(test::read_file(dir + "/v.json"))["size_rule"], rule);
+  }
+  const auto bad = test::run_cli("stipple " + img + " -n 800 --dots variable --size-rule big -o " +
+                                 dir + "/b.svg --png " + dir + "/b.png");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("size rule"), std::string::npos) << bad.err;
   const auto help = test::run_cli("--help");
   EXPECT_NE(help.out.find("compare"), std::string::npos);
 }

@@ -122,15 +122,21 @@ TEST(StippleDots, VariableDotsReproduceToneBetterThanUniformOnStrongEdges) {
   StippleOptions o{.dots = 4000};
   const StippleMeasures uni = measure_stipple(stipple(g, o), g);
   o.dot_mode = DotMode::Variable;
-  const StippleMeasures var = measure_stipple(stipple(g, o), g);
-  EXPECT_GT(var.tone_psnr, uni.tone_psnr + 1.0);
-  EXPECT_LT(var.tone_mae, uni.tone_mae);
-  EXPECT_GT(var.tone_ssim, uni.tone_ssim);
+  for (SizeRule rule : {SizeRule::Jacobian, SizeRule::Density, SizeRule::Fit}) {
+    o.size_rule = rule;
+    const StippleMeasures var = measure_stipple(stipple(g, o), g);
+    EXPECT_GT(var.tone_psnr, uni.tone_psnr + 1.0) << to_string(rule);
+    EXPECT_LT(var.tone_mae, uni.tone_mae) << to_string(rule);
+    EXPECT_GT(var.tone_ssim, uni.tone_ssim) << to_string(rule);
+  }
 }
 
 TEST(StippleDots, VariableDotsShrinkOnEdgesWithinTheCap) {
   const Raster g = edge_image(200, 160);
-  StippleOptions o{.dots = 4000, .dot_mode = DotMode::Variable, .max_size_ratio = 3};
+  StippleOptions o{.dots = 4000,
+                   .dot_mode = DotMode::Variable,
+                   .max_size_ratio = 3,
+                   .size_rule = SizeRule::Jacobian};
   const StippleResult r = stipple(g, o);
   const auto [lo, hi] = std::minmax_element(r.dot_radii.begin(), r.dot_radii.end());
   EXPECT_LT(*lo, 0.8f * *hi);               // sizes vary

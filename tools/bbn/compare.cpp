@@ -93,6 +93,7 @@ void run(CompareArgs a) {
   j["seed"] = a.look.seed;
   j["sigma_v"] = sigma_json(parse_sigma_v(a.look.sigma_v));
   j["dots"] = a.look.dots;
+  if (parse_dot_mode(a.look.dots) == DotMode::Variable) j["size_rule"] = a.look.size_rule;
   j["feature"] = a.look.feature;
   j["color"] = a.look.color;
   StippleMeasures first{};

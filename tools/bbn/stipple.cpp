@@ -90,6 +90,7 @@ void run(StippleArgs a) {
     j["color"] = o.color;
     j["dots"] = to_string(o.dot_mode);
     j["max_size_ratio"] = o.max_size_ratio;
+    if (o.dot_mode == DotMode::Variable) j["size_rule"] = to_string(o.size_rule);
     add_dot_sizes(j, r);
     j["mean_darkness"] = r.mean_darkness;
     j["radius"] = r.sampling.radius;
@@ -128,6 +129,8 @@ void register_stipple(CLI::App& app) {
       "  bbn stipple data/camera.png -n 40000 --metric adaptive -o plain.svg --png plain.png\n"
       "  bbn stipple data/coffee.png -n 30000 --feature rgb --color --dots variable --report "
       "r.json\n"
+      "  bbn stipple data/camera.png -n 20000 --dots variable --size-rule jacobian  (Figure 13's "
+      "rule)\n"
       "  bbn stipple data/coins.png -n 20000 --plotter -o pen.svg   (dots ordered along a short "
       "path)\n"
       "Tone curve: dot density ∝ (1 − grey)^gamma; white stays empty. The SVG has one <circle> "

@@ -12,7 +12,8 @@
 namespace bbn::cli {
 
 struct StippleLook {
-  std::string sigma_v = "9", conflict = "mean", dots = "uniform", feature = "grey";
+  std::string sigma_v = "9", conflict = "mean", dots = "uniform", feature = "grey",
+              size_rule = "density";
   double gamma = 1.0, max_ratio = 8, max_size_ratio = 4, tone_sigma = 0;
   bool color = false;
   std::uint64_t seed = 1;
@@ -28,7 +29,11 @@ struct StippleLook {
     c.add_option("--max-radius-ratio", max_ratio, "largest / smallest dot spacing")
         ->capture_default_str()
         ->check(CLI::Range(1.0, 64.0));
-    c.add_option("--dots", dots, "dot sizes: uniform | variable (radius ∝ d_p/d, Figure 13)")
+    c.add_option("--dots", dots, "dot sizes: uniform | variable (see --size-rule)")
+        ->capture_default_str();
+    c.add_option("--size-rule", size_rule,
+                 "variable dots: density (π r² = darkness × the dot's Voronoi area) | fit "
+                 "(density, then fitted on the render) | jacobian (radius ∝ d_p/d, Figure 13)")
         ->capture_default_str();
     c.add_option("--max-size-ratio", max_size_ratio, "variable dots: largest / smallest radius")
         ->capture_default_str()
@@ -52,6 +57,7 @@ struct StippleLook {
     o.max_radius_ratio = max_ratio;
     o.dot_mode = parse_dot_mode(dots);
     o.max_size_ratio = max_size_ratio;
+    o.size_rule = parse_size_rule(size_rule);
     o.feature = parse_stipple_feature(feature);
     o.color = color;
     return o;

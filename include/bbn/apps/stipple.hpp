@@ -21,6 +21,16 @@
 // directions, d_p/d = (1/σp) / √(λ1 λ2) = 1 / (σp · det(JᵀJ)^¼). Bilateral sampling packs dots
 // √det(JᵀJ) times more densely per unit area, so dots of area ∝ (d_p/d)² keep the ink per unit area
 // (the tone) unchanged. `max_size_ratio` caps the largest to smallest dot (Figure 13).
+//
+// That is the paper's rule (`SizeRule::Jacobian`). It is a local, smoothed estimate of how densely
+// the sampler packed the dots, and at a 1–2 px edge it misses (docs/EXPERIMENTS.md). The default
+// for variable dots, `SizeRule::Density`, measures the packing instead: each dot's territory is
+// the set of pixels nearer to it than to any other dot (a pixel Voronoi diagram of the actual
+// dots) and π r² = the darkness summed over its territory (capped at twice the territory's area),
+// then one global scale makes the mean ink match (the tone match, as for uniform dots).
+// `SizeRule::Fit` goes on from there: the radii are corrected on the render so that the ink of
+// every territory, then the blurred ink at every dot, matches its target, overlaps and spill into
+// the neighbours included (see fit_dot_sizes). Every rule applies to every metric alike.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -33,6 +43,9 @@ namespace bbn {
 enum class StippleMetric { Bilateral, Adaptive, MeanConflict, MinConflict };
 enum class DotMode { Uniform, Variable };
 enum class StippleFeature { Grey, Rgb };
+/// How variable dots get their sizes: the paper's d_p/d from the Jacobian; ink per Voronoi
+/// territory (density); or that, then fitted on the render (fit). See fit_dot_sizes.
+enum class SizeRule { Jacobian, Density, Fit };
 
 /// "bilateral" | "adaptive" | "mean-conflict" | "min-conflict" (InputError otherwise).
 StippleMetric parse_stipple_metric(const std::string& s);
@@ -40,6 +53,9 @@ const char* to_string(StippleMetric m);
 /// "uniform" | "variable".
 DotMode parse_dot_mode(const std::string& s);
 const char* to_string(DotMode m);
+/// "jacobian" | "density" | "fit".
+SizeRule parse_size_rule(const std::string& s);
+const char* to_string(SizeRule r);
 /// "grey" (or "gray") | "rgb".
 StippleFeature parse_stipple_feature(const std::string& s);
 const char* to_string(StippleFeature f);
@@ -61,8 +77,11 @@ struct StippleOptions {
   ConflictRule conflict = ConflictRule::Mean;     ///< bilateral and adaptive metrics
   StippleFeature feature = StippleFeature::Grey;  ///< rgb needs a 3-channel image
   DotMode dot_mode = DotMode::Uniform;
-  double max_size_ratio = 4;  ///< variable dots: largest / smallest dot radius
-  bool color = false;         ///< draw each dot in the image's colour at its position
+  double max_size_ratio = 4;               ///< variable dots: largest / smallest dot radius
+  SizeRule size_rule = SizeRule::Density;  ///< variable dots: jacobian | density | fit
+  /// Fit rule: render-and-correct updates of the radii on hard, then on blurred territories.
+  int territory_iterations = 1, blur_fit_iterations = 5;
+  bool color = false;  ///< draw each dot in the image's colour at its position
   /// Rescale the dot radii this many times so that the render's mean ink matches the image's mean
   /// darkness (overlapping dots would otherwise make the picture too light).
   int tone_match_iterations = 2;
@@ -84,7 +103,8 @@ struct StippleResult {
   double mean_darkness = 0;
   StippleMetric metric = StippleMetric::Bilateral;
   DotMode dot_mode = DotMode::Uniform;
-  BilateralMetric bilateral{};  ///< the metric the dots were thrown with
+  SizeRule size_rule = SizeRule::Density;  ///< with dot_mode Variable
+  BilateralMetric bilateral{};             ///< the metric the dots were thrown with
 
   std::size_t size() const { return sampling.samples.size(); }
   /// Dot i's centre in pixels.
@@ -104,6 +124,36 @@ StippleResult stipple(const Raster& image, const StippleOptions& options);
 /// the dot mode, colours from `image` when options.color, then the tone match.
 void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& options);
 
+/// The territory of every dot: for each pixel (row-major, image size) the index of the nearest dot
+/// centre (ties: the lower index), or −1 for pure white pixels (`darkness` 0 there) farther than
+/// two mean dot spacings from every dot (they are nobody's; ink there is counted by no dot).
+/// `darkness` may be empty (every pixel is labelled). Uniform grid of the dots, ring search,
+/// parallel over rows.
+std::vector<std::int32_t> dot_territories(const StippleResult& r, const Raster* darkness = nullptr);
+
+struct DotFitOptions {
+  double max_size_ratio = 4;     ///< largest / smallest dot radius
+  int territory_iterations = 1;  ///< render-and-correct updates on the hard territories
+  int blur_iterations = 5;       ///< then on blurred ink (σ = the mean dot spacing)
+};
+/// The density size rule: sets r.dot_radii so that each dot's ink matches the darkness of its
+/// territory. Start: π r_i² e_i = Σ darkness over the territory (dot_territories; e_i the dot's
+/// darkness, 1 for black), as if dots did not overlap, capped at twice the territory's area. Then
+/// `territory_iterations` times: render the dots (overlaps composited as in render_stipple) and
+/// scale each r_i² by target / rendered ink of its territory (clamped to [¼, 4]); then
+/// `blur_iterations` times the same with soft territories: r_i² scaled by blurred darkness /
+/// blurred rendered ink at the dot (clamped to [½, 2]), both blurred by approx_gaussian_blur over
+/// one mean dot spacing √(W·H/N). After every step the radii are capped to
+/// [r_hi / max_size_ratio, r_hi], r_hi the 99.5 % quantile of the fitted radii, so largest /
+/// smallest ≤ max_size_ratio. dot_colors must be set (or empty); `grey` is the luma of the image.
+void fit_dot_sizes(StippleResult& r, const Raster& grey, const DotFitOptions& o = {});
+
+/// In-place blur of a w×h row-major raster by three box passes per axis (≈ Gaussian of σ pixels),
+/// replicated borders, O(1) per pixel whatever σ; parallel.
+/// `scratch` (optional) is reused for the intermediate passes.
+void approx_gaussian_blur(std::vector<float>& img, int w, int h, double sigma,
+                          std::vector<float>* scratch = nullptr);
+
 /// The stippling as SVG: viewBox in pixels at the image's aspect, dots on white, one <circle> per
 /// dot with its radius (and fill colour with --color), in image units. `order` (a permutation of
 /// the dots, e.g. a plotter path) sets the order of the circles; empty keeps the sampling order.
@@ -112,6 +162,12 @@ std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>
 /// Anti-aliased render of the dots on white, at the image's resolution × scale: grey raster for
 /// black dots, RGB with colours.
 Raster render_stipple(const StippleResult& r, double scale = 1.0);
+
+/// The render's luma at the image's resolution (a colour render's luma, composited directly): what
+/// the tone measures, the tone match and the density size fit look at.
+Raster render_stipple_luma(const StippleResult& r);
+/// The same into `out` (resized only if its size differs: no new allocation when repeated).
+void render_stipple_luma(const StippleResult& r, Raster& out);
 
 // ---- Measures (stipple_metrics.cpp) --------------------------------------------------------
 
