@@ -17,6 +17,10 @@ DiscreteDomain DiscreteDomain::from_planar(const PlanarDomain& domain,
     throw InputError(
         "a discrete domain needs a planar domain with a pixel grid (an image or a feature field); "
         "for the plain square or torus use DiscreteDomain::grid(width, height, toroidal)");
+  if (o.max_subdivision < 1 || o.max_subdivision > 64 || !(o.subpixel_spacing > 0))
+    throw InputError(
+        fmt::format("max_subdivision must be in [1, 64] and subpixel_spacing > 0, got {} and {}",
+                    o.max_subdivision, o.subpixel_spacing));
   DiscreteDomain d;
   d.metric_ = o.metric;
   d.planar_ = std::make_shared<const PlanarDomain>(domain);
@@ -26,34 +30,101 @@ DiscreteDomain DiscreteDomain::from_planar(const PlanarDomain& domain,
   d.grid_w_ = domain.raster_width();
   d.grid_h_ = domain.raster_height();
   d.feature_dim_ = domain.feature_dim();
-  const std::size_t n = std::size_t(d.grid_w_) * d.grid_h_;
+  const int W = d.grid_w_, H = d.grid_h_, nv = d.feature_dim_;
+  const std::size_t pixels = std::size_t(W) * H;
   const double h = domain.pixel_size();
-  d.position_.resize(2 * n);
-  d.feature_.resize(n * d.feature_dim_);
-  d.weight_.assign(n, h * h);
-  d.jtj_.resize(3 * n);
-  const int nv = d.feature_dim_;
-  tbb::parallel_for(0, d.grid_h_, [&](int j) {
-    double G[8];
-    for (int i = 0; i < d.grid_w_; ++i) {
-      const std::size_t k = std::size_t(j) * d.grid_w_ + i;
-      const double x = (i + 0.5) * h, y = (j + 0.5) * h;
-      d.position_[2 * k] = x;
-      d.position_[2 * k + 1] = y;
-      domain.feature(x, y, &d.feature_[k * nv]);
-      domain.gradient(x, y, G);
-      // Eq. 4: JᵀJ = I/σp² + ∇vᵀ∇v/σv².
-      const double ip2 = o.metric.inv_sigma_p() * o.metric.inv_sigma_p();
-      const double iv2 = o.metric.inv_sigma_v() * o.metric.inv_sigma_v();
-      double a = ip2, b = 0, c = ip2;
-      for (int ch = 0; ch < nv && iv2 > 0; ++ch) {
-        a += G[2 * ch] * G[2 * ch] * iv2;
-        b += G[2 * ch] * G[2 * ch + 1] * iv2;
-        c += G[2 * ch + 1] * G[2 * ch + 1] * iv2;
+  const double ip2 = o.metric.inv_sigma_p() * o.metric.inv_sigma_p();
+  const double iv2 = o.metric.inv_sigma_v() * o.metric.inv_sigma_v();
+  // Eq. 4 at p: JᵀJ = I/σp² + ∇vᵀ∇v/σv², written as (xx, xy, yy); G receives ∇v.
+  auto jtj_at = [&](double x, double y, double* G, double* J) {
+    domain.gradient(x, y, G);
+    double a = ip2, b = 0, c = ip2;
+    for (int ch = 0; ch < nv && iv2 > 0; ++ch) {
+      a += G[2 * ch] * G[2 * ch] * iv2;
+      b += G[2 * ch] * G[2 * ch + 1] * iv2;
+      c += G[2 * ch + 1] * G[2 * ch + 1] * iv2;
+    }
+    J[0] = a, J[1] = b, J[2] = c;
+  };
+  // Subdivision per pixel: the lifted extent of the pixel along each axis (largest over its centre
+  // and corners, in pixels of flat spacing σp), over the wanted spacing.
+  std::vector<int> sx(pixels, 1), sy(pixels, 1);
+  if (o.max_subdivision > 1 && iv2 > 0) {
+    tbb::parallel_for(0, H, [&](int j) {
+      std::vector<double> G(2 * std::size_t(nv)), v0(nv), v1(nv);
+      double J[3];
+      for (int i = 0; i < W; ++i) {
+        double ex = 0, ey = 0;
+        for (int c = 0; c < 5; ++c) {
+          const double x = (i + (c == 0 ? 0.5 : double(c & 1))) * h;
+          const double y = (j + (c == 0 ? 0.5 : double((c - 1) >> 1))) * h;
+          jtj_at(std::clamp(x, 0.0, d.width_), std::clamp(y, 0.0, d.height_), G.data(), J);
+          ex = std::max(ex, std::sqrt(J[0] / ip2)), ey = std::max(ey, std::sqrt(J[2] / ip2));
+        }
+        // The features between pixel centres are bilinear: their slope towards each neighbour.
+        const double cx = (i + 0.5) * h, cy = (j + 0.5) * h;
+        domain.feature(cx, cy, v0.data());
+        for (int dir = 0; dir < 4; ++dir) {
+          const double x = std::clamp(cx + (dir == 0   ? -h
+                                            : dir == 1 ? h
+                                                       : 0),
+                                      0.5 * h, d.width_ - 0.5 * h);
+          const double y = std::clamp(cy + (dir == 2   ? -h
+                                            : dir == 3 ? h
+                                                       : 0),
+                                      0.5 * h, d.height_ - 0.5 * h);
+          domain.feature(x, y, v1.data());
+          double dv2 = 0;
+          for (int c = 0; c < nv; ++c) dv2 += (v1[c] - v0[c]) * (v1[c] - v0[c]);
+          const double e = std::sqrt(1 + dv2 * iv2 / (ip2 * h * h));
+          (dir < 2 ? ex : ey) = std::max(dir < 2 ? ex : ey, e);
+        }
+        const std::size_t p = std::size_t(j) * W + i;
+        auto count = [&](double e) {
+          return int(
+              std::clamp(std::ceil(e / o.subpixel_spacing - 1e-9), 1.0, double(o.max_subdivision)));
+        };
+        sx[p] = count(ex), sy[p] = count(ey);
       }
-      d.jtj_[3 * k] = a, d.jtj_[3 * k + 1] = b, d.jtj_[3 * k + 2] = c;
+    });
+  }
+  std::size_t n = 0;
+  bool split = false;
+  std::vector<std::size_t> first(pixels + 1, 0);
+  for (std::size_t p = 0; p < pixels; ++p) {
+    first[p] = n, n += std::size_t(sx[p]) * sy[p];
+    split = split || sx[p] * sy[p] > 1;
+  }
+  first[pixels] = n;
+  d.position_.resize(2 * n);
+  d.extent_.resize(2 * n);
+  d.feature_.resize(n * nv);
+  d.gradient_.resize(n * 2 * nv);
+  d.weight_.resize(n);
+  d.jtj_.resize(3 * n);
+  if (split) {
+    d.first_ = first;
+    d.pixel_.resize(n);
+  }
+  tbb::parallel_for(0, H, [&](int j) {
+    for (int i = 0; i < W; ++i) {
+      const std::size_t p = std::size_t(j) * W + i;
+      const int nx = sx[p], ny = sy[p];
+      const double ex = h / nx, ey = h / ny;
+      for (int b = 0; b < ny; ++b)
+        for (int a = 0; a < nx; ++a) {
+          const std::size_t k = first[p] + std::size_t(b) * nx + a;
+          const double x = i * h + (a + 0.5) * ex, y = j * h + (b + 0.5) * ey;
+          d.position_[2 * k] = x, d.position_[2 * k + 1] = y;
+          d.extent_[2 * k] = ex, d.extent_[2 * k + 1] = ey;
+          d.weight_[k] = ex * ey;
+          domain.feature(x, y, &d.feature_[k * nv]);
+          jtj_at(x, y, &d.gradient_[k * 2 * nv], &d.jtj_[3 * k]);
+          if (split) d.pixel_[k] = std::uint32_t(p);
+        }
     }
   });
+  d.build_adjacency(sx, sy);
   d.finish(o.importance, o.max_radius_ratio);
   return d;
 }
@@ -74,6 +145,7 @@ DiscreteDomain DiscreteDomain::grid(int width, int height, bool toroidal,
   d.grid_h_ = height;
   const std::size_t n = std::size_t(width) * height;
   d.position_.resize(2 * n);
+  d.extent_.assign(2 * n, h);
   d.weight_.assign(n, h * h);
   d.jtj_.resize(3 * n);
   const double ip2 = o.metric.inv_sigma_p() * o.metric.inv_sigma_p();
@@ -84,8 +156,79 @@ DiscreteDomain DiscreteDomain::grid(int width, int height, bool toroidal,
       d.position_[2 * k + 1] = (j + 0.5) * h;
       d.jtj_[3 * k] = ip2, d.jtj_[3 * k + 1] = 0, d.jtj_[3 * k + 2] = ip2;
     }
+  d.build_adjacency(std::vector<int>(n, 1), std::vector<int>(n, 1));
   d.finish(o.importance, o.max_radius_ratio);
   return d;
+}
+
+// The rectangles of the dense points tile the domain; two points are neighbours when their
+// rectangles share a stretch of edge: inside a pixel the sub-grid's 4-neighbours, across a pixel
+// border the sub-points of the two facing columns (rows) whose intervals overlap.
+void DiscreteDomain::build_adjacency(const std::vector<int>& sx, const std::vector<int>& sy) {
+  const int W = grid_w_, H = grid_h_;
+  const std::size_t n = size();
+  auto first = [&](std::size_t p) { return first_point(p); };
+  // Visits the neighbours of every point of pixel (i, j): f(k, neighbour).
+  auto visit = [&](int i, int j, auto&& f) {
+    const std::size_t p = std::size_t(j) * W + i;
+    const int nx = sx[p], ny = sy[p];
+    auto other = [&](int di, int dj) -> std::ptrdiff_t {
+      int x = i + di, y = j + dj;
+      if (toroidal_) x = (x + W) % W, y = (y + H) % H;
+      if (x < 0 || y < 0 || x >= W || y >= H) return -1;
+      return std::ptrdiff_t(y) * W + x;
+    };
+    const std::ptrdiff_t L = other(-1, 0), R = other(1, 0), U = other(0, -1), D = other(0, 1);
+    for (int b = 0; b < ny; ++b)
+      for (int a = 0; a < nx; ++a) {
+        const std::size_t k = first(p) + std::size_t(b) * nx + a;
+        // Facing column / row of pixel q: the sub-points whose intervals overlap [t, t+1)/m.
+        auto across = [&](std::ptrdiff_t q, bool vertical_edge, bool far_side, int t, int m) {
+          if (q < 0) return;
+          const int qx = sx[std::size_t(q)], qy = sy[std::size_t(q)];
+          const int mq = vertical_edge ? qy : qx;
+          const int lo = t * mq / m, hi = ((t + 1) * mq - 1) / m;
+          for (int u = lo; u <= hi; ++u) {
+            const int ca = vertical_edge ? (far_side ? qx - 1 : 0) : u;
+            const int cb = vertical_edge ? u : (far_side ? qy - 1 : 0);
+            const std::size_t kq = first(std::size_t(q)) + std::size_t(cb) * qx + ca;
+            if (kq != k) f(k, kq);
+          }
+        };
+        if (a > 0)
+          f(k, k - 1);
+        else
+          across(L, true, true, b, ny);
+        if (a + 1 < nx)
+          f(k, k + 1);
+        else
+          across(R, true, false, b, ny);
+        if (b > 0)
+          f(k, k - nx);
+        else
+          across(U, false, true, a, nx);
+        if (b + 1 < ny)
+          f(k, k + nx);
+        else
+          across(D, false, false, a, nx);
+      }
+  };
+  adjacency_start_.assign(n + 1, 0);
+  tbb::parallel_for(0, H, [&](int j) {
+    for (int i = 0; i < W; ++i)
+      visit(i, j, [&](std::size_t k, std::size_t) { ++adjacency_start_[k + 1]; });
+  });
+  for (std::size_t k = 0; k < n; ++k) adjacency_start_[k + 1] += adjacency_start_[k];
+  adjacency_.resize(adjacency_start_[n]);
+  tbb::parallel_for(0, H, [&](int j) {
+    for (int i = 0; i < W; ++i) {
+      std::size_t fill = std::size_t(-1), last = std::size_t(-1);
+      visit(i, j, [&](std::size_t k, std::size_t q) {
+        if (k != last) last = k, fill = adjacency_start_[k];
+        adjacency_[fill++] = std::uint32_t(q);
+      });
+    }
+  });
 }
 
 void DiscreteDomain::finish(const Raster* importance, double max_radius_ratio) {
@@ -108,7 +251,7 @@ void DiscreteDomain::finish(const Raster* importance, double max_radius_ratio) {
     const double floor_density = 1.0 / (max_radius_ratio * max_radius_ratio);
     density_.resize(n);
     for (std::size_t k = 0; k < n; ++k)
-      density_[k] = std::max(double(importance->data[k]) / imax, floor_density);
+      density_[k] = std::max(double(importance->data[pixel(k)]) / imax, floor_density);
     adaptive_ = true;
   }
   mass_.resize(n);

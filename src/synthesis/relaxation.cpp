@@ -5,6 +5,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <Eigen/Core>
+#include <Eigen/QR>
 #include <nanoflann.hpp>
 
 #include <algorithm>
@@ -181,23 +183,17 @@ double lifted_d2(const double* a, const double* b, int D, double LW, double LH) 
   return e;
 }
 
-// A result set that tells whether some other site lies within √r2 and closer than it was before
-// the step (`before`: the lifted sites before the step).
-struct CloserWithin {
+// A result set that collects the sites (rows < n: current position, ≥ n: the position before the
+// step) within √r2 of the query.
+struct WithinRadius {
   double r2;
-  Index self;
-  const double* before;
-  int D;
-  double LW, LH;
-  bool hit = false;
-  std::size_t size() const { return 0; }
+  std::vector<Index>* out;
+  std::size_t size() const { return out->size(); }
   bool full() const { return true; }
-  double worstDist() const { return hit ? 0.0 : r2; }
+  double worstDist() const { return r2; }
   bool addPoint(double dist, Index j) {
-    if (j != self && dist < r2 &&
-        dist < lifted_d2(before + std::size_t(self) * D, before + std::size_t(j) * D, D, LW, LH))
-      hit = true;
-    return !hit;
+    if (dist < r2) out->push_back(j);
+    return true;
   }
 };
 
@@ -205,139 +201,268 @@ struct CloserWithin {
 // closer than before the step. The moves (positions and features back to `old_p`, `old_v`) of the
 // sites in a pair that breaks this are undone, until none does. Each round undoes at least one
 // move, and with all moves undone nothing breaks it, so this ends; and undoing a move keeps the
-// energy guarantee.
+// energy guarantee. One k-d tree holds every site at both its new and its old position, so the
+// rounds need no rebuild: the first checks every moved site, the later ones only the pairs of a
+// site undone in the round before (the only pairs that can have changed).
 void keep_separation(const DiscreteDomain& d, SampleSet& s, const std::vector<double>& old_p,
                      const std::vector<double>& old_v, double sep) {
   if (!(sep > 0)) return;
   const std::size_t n = s.size();
   const int D = lifted_dim(d), nv = s.feature_dim;
-  std::vector<char> moved(n), undo(n);
+  std::vector<char> moved(n);
   for (std::size_t i = 0; i < n; ++i)
     moved[i] = s.positions[2 * i] != old_p[2 * i] || s.positions[2 * i + 1] != old_p[2 * i + 1];
   const double ip = d.metric().inv_sigma_p();
   const double LW = d.toroidal() ? d.width() * ip : 0, LH = d.toroidal() ? d.height() * ip : 0;
-  std::vector<double> q(n * D), before(n * D);
-  for (std::size_t i = 0; i < n; ++i)
-    lift_point(d, &old_p[2 * i], old_v.data() + i * nv, &before[i * D]);
-  for (;;) {
-    for (std::size_t i = 0; i < n; ++i)
-      lift_point(d, &s.positions[2 * i], site_feature(s, i), &q[i * D]);
-    SiteCloud cloud{q.data(), n, D};
-    SiteTree tree(D, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-    tree.buildIndex();
-    std::fill(undo.begin(), undo.end(), 0);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const auto& r) {
-      std::vector<double> x(D);
-      const nanoflann::SearchParams params;
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        if (!moved[i]) continue;  // a pair with a moved site is seen from that site
-        CloserWithin hit{sep * sep, Index(i), before.data(), D, LW, LH};
-        const int images = d.toroidal() ? 1 : 0;
-        for (int oy = -images; oy <= images && !hit.hit; ++oy)
-          for (int ox = -images; ox <= images && !hit.hit; ++ox) {
-            std::copy(&q[i * D], &q[i * D] + D, x.begin());
-            x[0] += ox * LW, x[1] += oy * LH;
-            tree.findNeighbors(hit, x.data(), params);
-          }
-        undo[i] = hit.hit;
+  std::vector<double> q(2 * n * D);  // rows 0..n−1 new, n..2n−1 old
+  for (std::size_t i = 0; i < n; ++i) {
+    lift_point(d, &s.positions[2 * i], site_feature(s, i), &q[i * D]);
+    lift_point(d, &old_p[2 * i], old_v.data() + i * nv, &q[(n + i) * D]);
+  }
+  SiteCloud cloud{q.data(), 2 * n, D};
+  SiteTree tree(D, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  auto cur = [&](std::size_t i) { return &q[(moved[i] ? i : n + i) * D]; };
+  auto old = [&](std::size_t i) { return &q[(n + i) * D]; };
+  const double r2 = sep * sep;
+  // Sites whose pair with site i (at its current position) breaks the rule; `self`: i itself
+  // if any does, else the moved partners.
+  auto check = [&](std::size_t i, bool self, std::vector<Index>& found, std::vector<Index>& hits) {
+    std::vector<double> x(D);
+    const nanoflann::SearchParams params;
+    const int images = d.toroidal() ? 1 : 0;
+    found.clear();
+    for (int oy = -images; oy <= images; ++oy)
+      for (int ox = -images; ox <= images; ++ox) {
+        std::copy(cur(i), cur(i) + D, x.begin());
+        x[0] += ox * LW, x[1] += oy * LH;
+        WithinRadius rs{r2, &found};
+        tree.findNeighbors(rs, x.data(), params);
       }
+    for (Index row : found) {
+      const std::size_t j = row < n ? row : row - n;
+      if (j == i || (row < n) != bool(moved[j]) || (!self && !moved[j])) continue;
+      const double now = lifted_d2(cur(i), cur(j), D, LW, LH);
+      if (now < r2 && now < lifted_d2(old(i), old(j), D, LW, LH)) {
+        hits.push_back(self ? Index(i) : Index(j));
+        if (self) return;
+      }
+    }
+  };
+  std::vector<Index> frontier;
+  for (std::size_t i = 0; i < n; ++i)
+    if (moved[i]) frontier.push_back(Index(i));
+  bool first = true;
+  while (!frontier.empty()) {
+    const std::size_t blocks = (frontier.size() + 255) / 256;
+    std::vector<std::vector<Index>> hits(blocks);
+    tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
+      std::vector<Index> found;
+      for (std::size_t t = b * 256; t < std::min(frontier.size(), (b + 1) * 256); ++t)
+        check(frontier[t], first, found, hits[b]);
     });
-    std::size_t undone = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!undo[i]) continue;
-      ++undone, moved[i] = 0;
+    std::vector<Index> undo;
+    for (const auto& h : hits) undo.insert(undo.end(), h.begin(), h.end());
+    std::sort(undo.begin(), undo.end());
+    undo.erase(std::unique(undo.begin(), undo.end()), undo.end());
+    for (Index i : undo) {
+      moved[i] = 0;
       s.positions[2 * i] = old_p[2 * i], s.positions[2 * i + 1] = old_p[2 * i + 1];
       std::copy(old_v.data() + i * nv, old_v.data() + (i + 1) * nv, s.features.data() + i * nv);
     }
-    if (!undone) return;
+    frontier = std::move(undo);
+    first = false;
   }
 }
 
-// Eq. 8, then projection, feature re-read, and the safeguards that keep E from increasing and
-// sites apart.
-// Sub-pixel cells for Lloyd: a dense point next to the bisector with a 4-neighbour of another
-// site lends a fraction f of itself to that site, f = ½ − t, t being where the bisector crosses the
-// segment between the two points (linear interpolation of d²ⱼ − d²ᵢ, exact distances), the largest
-// over its neighbours. Hard cells make discrete Lloyd lock into a fixed point as soon as the moves
-// stop changing the assignment (on the 1024² torus at ρ ≈ 0.77, where 2048² reaches 0.80); the
-// fractions make the centroids continuous in the site positions.
-struct Spill {
-  std::vector<float> f;  // per dense point: the fraction lent (0: none)
-  Cells in;              // per site: the dense points lending to it (last bin: none)
+// Sub-pixel cells for Lloyd. Every dense point stands for a rectangle (extent()); where a
+// neighbour belongs to another site the Voronoi bisectors cross it, and the rectangle is cut
+// exactly along them: within the rectangle d² is taken to first order around the point (feature
+// linear with the point's gradient), so d²(x, sᵢ) − d²(x, sⱼ) is linear and the cut lines are
+// straight (exact for σv = ∞, where the quadratic parts cancel; then the pieces of a uniform grid
+// are exactly the Voronoi polygons). Each piece goes to its site with its area fraction and its
+// own centroid. Hard pixel cells make discrete Lloyd lock into a fixed point as soon as the moves
+// stop changing the assignment (docs/EXPERIMENTS.md); with the pieces the centroids are
+// continuous in the site positions.
+struct Piece {
+  Index point, site;
+  float frac, dx, dy;  // area fraction of the point, centroid offset from the point
 };
-Spill make_spill(const DiscreteDomain& d, const SampleSet& sites, std::span<const Index> owner) {
-  const std::size_t n = sites.size(), M = d.size();
-  const int W = d.grid_width(), H = d.grid_height();
-  Spill sp;
-  sp.f.assign(M, 0.0f);
-  std::vector<Index> to(M, Index(n));
-  auto d2 = [&](std::size_t k, Index i) {
-    return d.distance2(k, &sites.positions[2 * i], site_feature(sites, i));
-  };
-  tbb::parallel_for(0, H, [&](int y) {
-    for (int x = 0; x < W; ++x) {
-      const std::size_t k = std::size_t(y) * W + x;
-      const Index i = owner[k];
-      double best = 0;
-      auto edge = [&](int xx, int yy) {
-        if (d.toroidal()) xx = (xx + W) % W, yy = (yy + H) % H;
-        if (xx < 0 || yy < 0 || xx >= W || yy >= H) return;
-        const std::size_t k2 = std::size_t(yy) * W + xx;
-        const Index j = owner[k2];
-        if (j == i) return;
-        const double g = d2(k, j) - d2(k, i), g2 = d2(k2, j) - d2(k2, i);
-        if (!(g - g2 > 0)) return;
-        const double f = 0.5 - g / (g - g2);
-        if (f > best) best = f, to[k] = j;
-      };
-      edge(x - 1, y), edge(x + 1, y), edge(x, y - 1), edge(x, y + 1);
-      sp.f[k] = float(std::min(best, 0.5));
+struct Pieces {
+  std::vector<char> cut;           // per dense point: its rectangle is cut (see the pieces)
+  std::vector<Piece> list;         // grouped by site (counting sort, stable)
+  std::vector<std::size_t> start;  // per site (+1)
+  std::span<const Piece> of(std::size_t site) const {
+    return {list.data() + start[site], start[site + 1] - start[site]};
+  }
+};
+
+// Convex polygon clipped by the half-plane f0 + g·u ≤ 0 (Sutherland–Hodgman).
+int clip(const double* px, const double* py, int n, double f0, double gx, double gy, double* qx,
+         double* qy) {
+  int m = 0;
+  for (int a = 0; a < n; ++a) {
+    const int b = a + 1 == n ? 0 : a + 1;
+    const double fa = f0 + gx * px[a] + gy * py[a], fb = f0 + gx * px[b] + gy * py[b];
+    if (fa <= 0) qx[m] = px[a], qy[m] = py[a], ++m;
+    if ((fa < 0 && fb > 0) || (fa > 0 && fb < 0)) {
+      const double t = fa / (fa - fb);
+      qx[m] = px[a] + t * (px[b] - px[a]), qy[m] = py[a] + t * (py[b] - py[a]), ++m;
     }
-  });
-  sp.in = make_cells(to, n + 1);
-  return sp;
+  }
+  return m;
 }
 
+Pieces make_pieces(const DiscreteDomain& d, const SampleSet& sites, std::span<const Index> owner) {
+  const std::size_t n = sites.size(), M = d.size();
+  const int nv = sites.feature_dim;
+  const double ip2 = d.metric().inv_sigma_p() * d.metric().inv_sigma_p();
+  const double iv2 =
+      d.metric().spatial_only() ? 0.0 : d.metric().inv_sigma_v() * d.metric().inv_sigma_v();
+  constexpr int kMaxSites = 8, kMaxVerts = 4 + kMaxSites + 2;
+  Pieces P;
+  P.cut.assign(M, 0);
+  const std::size_t blocks = (M + kBlock - 1) / kBlock;
+  std::vector<std::vector<Piece>> found(blocks);
+  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t blk) {
+    Index S[kMaxSites];
+    double f0[kMaxSites], gx[kMaxSites], gy[kMaxSites];
+    double ax[kMaxVerts], ay[kMaxVerts], bx[kMaxVerts], by[kMaxVerts];
+    auto& out = found[blk];
+    for (std::size_t k = blk * kBlock; k < std::min(M, (blk + 1) * kBlock); ++k) {
+      int m = 0;
+      S[m++] = owner[k];
+      for (Index q : d.neighbours(k)) {
+        const Index j = owner[q];
+        if (m < kMaxSites && std::find(S, S + m, j) == S + m) S[m++] = j;
+      }
+      if (m == 1) continue;
+      P.cut[k] = 1;
+      // D_s(u) = d²(x_k, s) + g_s·u (+ a part common to all sites), u the offset from x_k.
+      const double* x = d.position(k);
+      const double* G = d.gradient(k);
+      const double* v = d.feature(k);
+      for (int t = 0; t < m; ++t) {
+        const double* s = &sites.positions[2 * S[t]];
+        const double* sv = site_feature(sites, S[t]);
+        f0[t] = d.distance2(k, s, sv);
+        gx[t] = 2 * ip2 * d.delta_x(x[0], s[0]), gy[t] = 2 * ip2 * d.delta_y(x[1], s[1]);
+        for (int c = 0; c < nv && iv2 > 0; ++c) {
+          const double dv = v[c] - sv[c];
+          gx[t] += 2 * iv2 * dv * G[2 * c], gy[t] += 2 * iv2 * dv * G[2 * c + 1];
+        }
+      }
+      const std::size_t pieces_before = out.size();
+      const double hx = 0.5 * d.extent(k)[0], hy = 0.5 * d.extent(k)[1];
+      const double area = 4 * hx * hy;
+      for (int t = 0; t < m; ++t) {
+        int nvtx = 4;
+        ax[0] = -hx, ay[0] = -hy, ax[1] = hx, ay[1] = -hy;
+        ax[2] = hx, ay[2] = hy, ax[3] = -hx, ay[3] = hy;
+        double *px = ax, *py = ay, *qx = bx, *qy = by;
+        for (int o = 0; o < m && nvtx > 0; ++o) {
+          if (o == t) continue;
+          nvtx = clip(px, py, nvtx, f0[t] - f0[o], gx[t] - gx[o], gy[t] - gy[o], qx, qy);
+          std::swap(px, qx), std::swap(py, qy);
+        }
+        if (nvtx < 3) continue;
+        double A = 0, cx = 0, cy = 0;
+        for (int a = 0; a < nvtx; ++a) {
+          const int b = a + 1 == nvtx ? 0 : a + 1;
+          const double cr = px[a] * py[b] - px[b] * py[a];
+          A += cr, cx += (px[a] + px[b]) * cr, cy += (py[a] + py[b]) * cr;
+        }
+        if (!(A > 0)) continue;
+        out.push_back(
+            {Index(k), S[t], float(0.5 * A / area), float(cx / (3 * A)), float(cy / (3 * A))});
+      }
+      if (out.size() == pieces_before) P.cut[k] = 0;  // degenerate cut: the point stays whole
+    }
+  });
+  P.start.assign(n + 1, 0);
+  for (const auto& b : found)
+    for (const Piece& p : b) ++P.start[p.site + 1];
+  for (std::size_t i = 0; i < n; ++i) P.start[i + 1] += P.start[i];
+  P.list.resize(P.start[n]);
+  std::vector<std::size_t> fill(P.start.begin(), P.start.end() - 1);
+  for (const auto& b : found)
+    for (const Piece& p : b) P.list[fill[p.site]++] = p;
+  return P;
+}
+
+// Eq. 8 for site i over its hard cell `pts` and, if given, the pieces of cut points (whose hard
+// membership is then ignored). False for an empty or degenerate cell.
+bool cell_centroid(const DiscreteDomain& d, const double* s, std::span<const Index> pts,
+                   const Pieces* pieces, std::size_t i, double* m) {
+  double a = 0, b = 0, c = 0, bx = 0, by = 0;
+  auto add = [&](Index k, double w, double ox, double oy) {
+    const double* J = d.jtj(k);
+    const double* x = d.position(k);
+    const double ux = s[0] + d.delta_x(x[0], s[0]) + ox;
+    const double uy = s[1] + d.delta_y(x[1], s[1]) + oy;
+    a += w * J[0], b += w * J[1], c += w * J[2];
+    bx += w * (J[0] * ux + J[1] * uy);
+    by += w * (J[1] * ux + J[2] * uy);
+  };
+  for (Index k : pts)
+    if (!pieces || !pieces->cut[k]) add(k, d.energy_weight(k), 0, 0);
+  if (pieces)
+    for (const Piece& p : pieces->of(i))
+      add(p.point, d.energy_weight(p.point) * p.frac, p.dx, p.dy);
+  const double det = a * c - b * b;
+  if (!(det > 0)) return false;
+  m[0] = (c * bx - b * by) / det;  // (Σ JᵀJ μ)⁻¹ Σ JᵀJ μ x  (Eq. 8)
+  m[1] = (a * by - b * bx) / det;
+  return true;
+}
+
+// The Lloyd map on the sub-pixel cells as a displacement per site (m − s, unwrapped; 0 for an
+// empty cell).
+std::vector<double> lloyd_displacement(const DiscreteDomain& d, const SampleSet& sites,
+                                       const Cells& cells, const Pieces& pieces) {
+  std::vector<double> f(2 * sites.size(), 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sites.size(), 64), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const double* s = &sites.positions[2 * i];
+      double m[2];
+      if (cell_centroid(d, s, cells.of(i), &pieces, i, m))
+        f[2 * i] = m[0] - s[0], f[2 * i + 1] = m[1] - s[1];
+    }
+  });
+  return f;
+}
+
+// Moves every site to s + u (projected, feature re-read), then the separation safeguard.
+void move_sites(const DiscreteDomain& d, SampleSet& sites, std::span<const double> u, double sep) {
+  const int nv = sites.feature_dim;
+  const std::vector<double> old_p = sites.positions, old_v = sites.features;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sites.size(), 256), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      double* s = &sites.positions[2 * i];
+      s[0] += u[2 * i], s[1] += u[2 * i + 1];
+      d.project(s);
+      if (nv) d.feature_at(s, &sites.features[i * nv]);
+    }
+  });
+  keep_separation(d, sites, old_p, old_v, sep);
+}
+
+// The hard-cell centroid step: ω first (if over-relaxing), then 1, 1/2, … (`backtracks`
+// halvings), the first that does not raise the exact cell energy; then the separation safeguard.
 void centroid_step(const DiscreteDomain& d, SampleSet& sites, const Cells& cells, int backtracks,
-                   double omega, double sep, const Spill* spill = nullptr) {
+                   double omega, double sep) {
   const int nv = sites.feature_dim;
   const std::vector<double> old_p = sites.positions, old_v = sites.features;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sites.size(), 64), [&](const auto& r) {
-    std::vector<double> v(nv), vbest(nv);
+    std::vector<double> v(nv);
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const std::span<const Index> pts = cells.of(i);
       if (pts.empty()) continue;
       double* s = &sites.positions[2 * i];
       double* sv = nv ? &sites.features[i * nv] : nullptr;
       double m[2];
-      {
-        double a = 0, b = 0, c = 0, bx = 0, by = 0;
-        auto add = [&](Index k, double w) {
-          const double* J = d.jtj(k);
-          const double* x = d.position(k);
-          const double ux = s[0] + d.delta_x(x[0], s[0]), uy = s[1] + d.delta_y(x[1], s[1]);
-          a += w * J[0], b += w * J[1], c += w * J[2];
-          bx += w * (J[0] * ux + J[1] * uy);
-          by += w * (J[1] * ux + J[2] * uy);
-        };
-        for (Index k : pts) add(k, d.energy_weight(k) * (spill ? 1.0 - spill->f[k] : 1.0));
-        if (spill)
-          for (Index k : spill->in.of(i)) add(k, d.energy_weight(k) * spill->f[k]);
-        const double det = a * c - b * b;
-        if (!(det > 0)) continue;
-        m[0] = (c * bx - b * by) / det;  // (Σ JᵀJ μ)⁻¹ Σ JᵀJ μ x  (Eq. 8)
-        m[1] = (a * by - b * bx) / det;
-      }
-      if (spill) {  // no per-cell check: relax() checks the total energy instead
-        double p[2] = {s[0] + omega * (m[0] - s[0]), s[1] + omega * (m[1] - s[1])};
-        d.project(p);
-        d.feature_at(p, v.data());
-        s[0] = p[0], s[1] = p[1];
-        std::copy(v.begin(), v.end(), sv);
-        continue;
-      }
+      if (!cell_centroid(d, s, pts, nullptr, i, m)) continue;
       const double e_old = cell_energy(d, pts, s, sv);
-      // ω first (if over-relaxing), then 1, 1/2, … (`backtracks` halvings).
       const int first = omega > 1 ? -1 : 0;
       for (int t = first; t <= backtracks; ++t) {
         const double step = t < 0 ? omega : std::ldexp(1.0, -t);
@@ -370,22 +495,13 @@ struct Ccvt {
     return d.distance2(k, &sites.positions[2 * site], site_feature(sites, site));
   }
 
-  // The 4-neighbour pixel grid (wrapped on the torus) tells which sites are neighbours.
+  // The adjacency of the dense points (wrapped on the torus) tells which sites are neighbours:
+  // f(a, b) for each neighbouring pair once.
   template <class F>
   void for_each_grid_edge(F&& f) const {
-    const int W = d.grid_width(), H = d.grid_height();
-    for (int j = 0; j < H; ++j)
-      for (int i = 0; i < W; ++i) {
-        const std::size_t k = std::size_t(j) * W + i;
-        if (i + 1 < W)
-          f(k, k + 1);
-        else if (d.toroidal())
-          f(k, std::size_t(j) * W);
-        if (j + 1 < H)
-          f(k, k + W);
-        else if (d.toroidal())
-          f(k, std::size_t(i));
-      }
+    for (std::size_t k = 0; k < d.size(); ++k)
+      for (Index q : d.neighbours(k))
+        if (q > k) f(k, std::size_t(q));
   }
   // The pairs (a < b) of sites owning 4-neighbouring dense points, sorted, each once: bucketed by
   // the smaller site (counting sort), then each small bucket sorted — O(M), no global sort.
@@ -465,12 +581,6 @@ struct Ccvt {
     repair();
   }
 
-  // Evens out what the power diagram left, to within half of each cell's largest dense point:
-  // from a site off its target, a breadth-first search over the neighbouring sites finds the
-  // nearest site off the other way, and one dense point moves along each hop of that path (the
-  // cheapest in energy among those whose mass matches what came in, so that the intermediate sites
-  // keep their capacity where the masses are equal). A chain that does not lower Σ (cap − C)² over
-  // its sites is undone, so the rounds terminate.
   // The heaviest dense point of site i's cell: the unit of the capacity bound.
   double largest_mass(std::size_t i) const {
     double m = 0;
@@ -478,19 +588,25 @@ struct Ccvt {
     return m;
   }
 
+  // Evens out what the power diagram left, to within half of each cell's largest dense point:
+  // from a site off its target, a breadth-first search over the neighbouring sites (at most 256 of
+  // them: an unbounded search that finds nothing visits every site) finds the nearest site off
+  // the other way, and capacity moves along each hop of that path: the points cheapest per unit
+  // of capacity whose masses add up closest to what came in (see below). A chain that does not
+  // lower Σ (cap − C)² over its sites is undone, so the rounds terminate.
   void balance() {
     const std::size_t n = sites.size();
     std::vector<std::vector<Index>> adj(n);
     std::vector<Index> parent(n), queue, path, order(n);
-    std::vector<int> depth(n, 0);
-    // Unbounded chains: limiting them to two hops keeps the camera.png (σv = 9) initial energy at
-    // 1.5× the Voronoi energy instead of 4.3×, but leaves capacities off by several points.
-    const int max_depth = 1 << 30;
+    // A search that finds no site off the other way within this many sites gives up (a full
+    // search would visit every site: quadratic); repair() finishes what is left.
+    const std::size_t max_visits = 256;
     std::vector<std::size_t> seen(n, std::size_t(-1));
     std::vector<std::tuple<Index, Index, Index>> moves;  // (point, from, to)
     std::size_t stamp = 0;
     auto largest = [&](std::size_t i) { return largest_mass(i); };
     auto excess = [&](std::size_t i) { return std::abs(cap[i] - C) - 0.5 * largest(i); };
+    std::vector<std::pair<double, Index>> pass;
     for (int round = 0; round < 128; ++round) {
       for (auto& a : adj) a.clear();
       for (const auto& [a, b] : neighbour_pairs()) adj[a].push_back(b), adj[b].push_back(a);
@@ -510,11 +626,10 @@ struct Ccvt {
         queue.assign(1, s0);
         seen[s0] = stamp;
         Index end = Index(-1);
-        depth[s0] = 0;
-        for (std::size_t h = 0; h < queue.size() && end == Index(-1); ++h)
+        for (std::size_t h = 0; h < queue.size() && h < max_visits && end == Index(-1); ++h)
           for (Index nb : adj[queue[h]]) {
-            if (seen[nb] == stamp || depth[queue[h]] >= max_depth) continue;
-            seen[nb] = stamp, parent[nb] = queue[h], depth[nb] = depth[queue[h]] + 1;
+            if (seen[nb] == stamp) continue;
+            seen[nb] = stamp, parent[nb] = queue[h];
             const double dev = cap[nb] - C;
             if (push ? dev < dev0 - m0 : dev > dev0 + m0) {
               end = nb;
@@ -529,28 +644,39 @@ struct Ccvt {
         double before = 0, after = 0;
         for (Index v : path) before += (cap[v] - C) * (cap[v] - C);
         moves.clear();
+        // Each hop passes on the points of its cell that are cheapest per unit of capacity
+        // (the boundary towards the next site) whose masses add up closest to what came in (at
+        // the source: its mean point mass). Passing on the point that came in instead would carry
+        // a heavy wall point from cell to cell, ever farther from its site.
         double target = m0;
         for (std::size_t h = 0; h + 1 < path.size(); ++h) {
           const Index from = path[h], to = path[h + 1];
           if (members[from].size() < 2) break;
-          double best = std::numeric_limits<double>::infinity(), best_miss = best;
-          std::size_t best_l = 0;
+          pass.clear();
           for (std::size_t l = 0; l < members[from].size(); ++l) {
             const Index k = members[from][l];
-            // Masses within a quarter of the incoming one count as matching (then the cheapest
-            // wins, i.e. a point on the boundary towards `to`).
-            const double miss = std::max(0.0, std::abs(d.mass(k) - target) - 0.25 * target);
-            const double cost = d.energy_weight(k) * (d2(k, to) - d2(k, from));
-            if (miss < best_miss || (miss == best_miss && cost < best))
-              best_miss = miss, best = cost, best_l = l;
+            pass.emplace_back(d.energy_weight(k) * (d2(k, to) - d2(k, from)) / d.mass(k), k);
           }
-          const Index k = members[from][best_l];
-          members[from][best_l] = members[from].back();
-          members[from].pop_back();
-          members[to].push_back(k);
-          owner[k] = to, cap[from] -= d.mass(k), cap[to] += d.mass(k);
-          moves.emplace_back(k, from, to);
-          target = d.mass(k);
+          std::sort(pass.begin(), pass.end());
+          double sum = 0, best_gap = std::numeric_limits<double>::infinity();
+          std::size_t take = 1;
+          for (std::size_t t = 0; t + 1 < pass.size(); ++t) {
+            sum += d.mass(pass[t].second);
+            const double gap = std::abs(sum - target);
+            if (gap < best_gap) best_gap = gap, take = t + 1;
+            if (sum > target) break;
+          }
+          double passed = 0;
+          for (std::size_t t = 0; t < take; ++t) {
+            const Index k = pass[t].second;
+            auto& mf = members[from];
+            mf.erase(std::find(mf.begin(), mf.end(), k));
+            members[to].push_back(k);
+            owner[k] = to, cap[from] -= d.mass(k), cap[to] += d.mass(k);
+            moves.emplace_back(k, from, to);
+            passed += d.mass(k);
+          }
+          target = passed;
         }
         for (Index v : path) after += (cap[v] - C) * (cap[v] - C);
         if (after < before) {
@@ -622,16 +748,9 @@ struct Ccvt {
     };
     // A moved point makes its new site a neighbour of the sites around it.
     auto link = [&](Index k) {
-      const int W = d.grid_width(), H = d.grid_height();
-      const int i = int(k % Index(W)), j = int(k / Index(W));
       const Index to = owner[k];
-      auto touch = [&](int x, int y) {
-        if (d.toroidal()) x = (x + W) % W, y = (y + H) % H;
-        if (x < 0 || y < 0 || x >= W || y >= H) return;
-        const Index o = owner[std::size_t(y) * W + x];
-        if (o != to) adj[o].push_back(to), adj[to].push_back(o);
-      };
-      touch(i - 1, j), touch(i + 1, j), touch(i, j - 1), touch(i, j + 1);
+      for (Index q : d.neighbours(k))
+        if (const Index o = owner[q]; o != to) adj[o].push_back(to), adj[to].push_back(o);
     };
     // Moves one point along each hop of `p` (surplus end first); tolerance < 0 passes exactly the
     // first point's mass on.
@@ -759,10 +878,14 @@ struct Ccvt {
     };
     std::vector<Item> u;
     std::vector<double> suffix_max;
+    // The neighbouring pairs of the assignment at the start: a pair that becomes adjacent
+    // during the passes is seen in the next iteration (recomputing them per pass cost more than
+    // the swaps).
+    const auto pairs = neighbour_pairs();
     for (int pass = 0; pass < max_passes; ++pass) {
       std::size_t pass_swaps = 0;
       std::fill(changed_next.begin(), changed_next.end(), 0);
-      for (const auto& [i, j] : neighbour_pairs()) {
+      for (const auto& [i, j] : pairs) {
         if (!changed[i] && !changed[j]) continue;
         u.clear();
         double e_cur = 0;  // Σ over i's points of ew·(d²ᵢ − d²ⱼ): the current split
@@ -831,8 +954,11 @@ void validate_sites(const DiscreteDomain& d, const SampleSet& s, const Relaxatio
     throw InputError("too many sites or dense points for 32-bit indices");
   if (o.iterations < 1)
     throw InputError(fmt::format("iterations must be >= 1, got {}", o.iterations));
-  if (o.max_swap_passes < 1 || o.backtracks < 0 || o.power_iterations < 0)
-    throw InputError("max_swap_passes must be >= 1, backtracks and power_iterations >= 0");
+  if (o.max_swap_passes < 1 || o.backtracks < 0 || o.power_iterations < 0 || o.anderson_depth < 0 ||
+      o.anderson_depth > 64)
+    throw InputError(
+        "max_swap_passes must be >= 1, backtracks and power_iterations >= 0, anderson_depth in [0, "
+        "64]");
   if (!(o.min_separation >= 0 && o.min_separation < 1))
     throw InputError(fmt::format("min_separation must be in [0, 1), got {}", o.min_separation));
   if (!(o.over_relaxation >= 1 && o.over_relaxation < 2))
@@ -913,19 +1039,64 @@ RelaxationResult relax(const DiscreteDomain& d, const SampleSet& initial,
   const double sep = o.min_separation * hexagonal_spacing(d.total_mass(), double(s.size()));
   if (o.method == RelaxationMethod::Lloyd) {
     r.energy_history.push_back(r.energy_before);
+    // Anderson acceleration of the over-relaxed Lloyd map G(s) = s + ω f(s) (f: the sub-pixel
+    // centroid displacement), in unwrapped coordinates U (s = U projected): with the last `depth`
+    // differences ΔF, ΔG of f and G, the next iterate is G(s) − ΔG θ, θ = argmin |f − ΔF θ|.
+    // Accepted only if it lowers E (Eq. 5 of the hard Voronoi cells); otherwise the history is
+    // dropped and the over-relaxed step s + ω f is taken, and should that raise E too, the
+    // safeguarded hard step, which cannot.
+    const std::size_t n = s.size(), depth = std::size_t(o.anderson_depth);
+    std::vector<double> U = s.positions, f_prev, g_prev;
+    std::vector<std::vector<double>> dF, dG;
+    std::vector<double> u(2 * n);
     for (int it = 0; it < o.iterations; ++it) {
-      // The sub-pixel step first; should it raise E (Eq. 5 of the hard Voronoi cells), the
-      // safeguarded hard step instead, which cannot.
       const SampleSet before = s;
-      const Spill spill = make_spill(d, s, owner);
-      centroid_step(d, s, make_cells(owner, s.size()), o.backtracks, o.over_relaxation, sep,
-                    &spill);
+      const Cells cells = make_cells(owner, n);
+      const Pieces pieces = make_pieces(d, s, owner);
+      const std::vector<double> f = lloyd_displacement(d, s, cells, pieces);
+      std::vector<double> g(2 * n);
+      for (std::size_t t = 0; t < 2 * n; ++t) g[t] = U[t] + o.over_relaxation * f[t];
+      if (depth > 0 && !f_prev.empty()) {
+        dF.emplace_back(2 * n), dG.emplace_back(2 * n);
+        for (std::size_t t = 0; t < 2 * n; ++t)
+          dF.back()[t] = f[t] - f_prev[t], dG.back()[t] = g[t] - g_prev[t];
+        if (dF.size() > depth) dF.erase(dF.begin()), dG.erase(dG.begin());
+      }
+      f_prev = f, g_prev = g;
       double e = 0;
-      std::vector<Index> next = voronoi_assign(d, s, owner, &e);
+      std::vector<Index> next;
+      bool accepted = false;
+      if (!dF.empty()) {
+        const std::size_t m = dF.size();
+        Eigen::MatrixXd A(2 * n, m);
+        for (std::size_t c = 0; c < m; ++c)
+          A.col(Eigen::Index(c)) =
+              Eigen::Map<const Eigen::VectorXd>(dF[c].data(), Eigen::Index(2 * n));
+        const Eigen::VectorXd theta = A.colPivHouseholderQr().solve(
+            Eigen::Map<const Eigen::VectorXd>(f.data(), Eigen::Index(2 * n)));
+        for (std::size_t t = 0; t < 2 * n; ++t) {
+          double x = g[t];
+          for (std::size_t c = 0; c < m; ++c) x -= dG[c][t] * theta[Eigen::Index(c)];
+          u[t] = x - U[t];
+        }
+        move_sites(d, s, u, sep);
+        next = voronoi_assign(d, s, owner, &e);
+        accepted = e <= r.energy_history.back();
+        if (!accepted) s = before, dF.clear(), dG.clear();
+      }
+      if (!accepted) {
+        for (std::size_t t = 0; t < 2 * n; ++t) u[t] = o.over_relaxation * f[t];
+        move_sites(d, s, u, sep);
+        next = voronoi_assign(d, s, owner, &e);
+      }
       if (e > r.energy_history.back()) {
         s = before;
-        centroid_step(d, s, make_cells(owner, s.size()), o.backtracks, o.over_relaxation, sep);
+        centroid_step(d, s, cells, o.backtracks, o.over_relaxation, sep);
         next = voronoi_assign(d, s, owner, &e);
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        U[2 * i] += d.delta_x(s.positions[2 * i], before.positions[2 * i]);
+        U[2 * i + 1] += d.delta_y(s.positions[2 * i + 1], before.positions[2 * i + 1]);
       }
       owner = std::move(next);
       r.energy_history.push_back(e);

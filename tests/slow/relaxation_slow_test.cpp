@@ -1,11 +1,12 @@
 // The issue-4 acceptance targets at full size: Lloyd on the 1024² torus, and CCVT on camera.png
 // with σv = 9. The measured figures are printed (docs/EXPERIMENTS.md, "Relaxation (issue 4)").
-// Both still DISABLED. Measured (build-relax4, Release, fourth pass): Lloyd ρ 0.750 → 0.796 with
-// sub-pixel cells and ω = 1.8 (10.6 s; 0.8002 with min_separation = 0.8), target 0.8 not met.
-// CCVT camera 10,000 sites: passes, but only just — ρ 0.750025 → 0.750047 (the separation
-// safeguard pins the close pairs at 0.75 d_max), Voronoi energy 4.32e-5 → 4.19e-5, CCVT energy
-// 1.58e-4 → 6.36e-5, edge share 0.339 → 0.339, 3.9 s; kept disabled since that margin would not
-// survive a change of the dart-throwing start. Run with --gtest_also_run_disabled_tests.
+// Both still DISABLED. Measured (build-relax, Release, fifth pass: exact sub-pixel cells, Anderson
+// acceleration): Lloyd ρ 0.750 → 0.775–0.797 over dart-throwing seeds 1–3 (E 4.35e-5 → 3.96e-5,
+// monotone); target 0.8 not met (300 iterations: 0.807, so it is Lloyd's slow annealing of lattice
+// defects, not the pixel discretisation). CCVT camera 10,000 sites passes only because the
+// separation safeguard holds the closest pairs at 0.75 d_max (ρ 0.750 → 0.750, without it 0.03);
+// Voronoi energy 4.33e-5 → 4.19e-5, CCVT energy 1.8e-4 → 6.5e-5, edge share 0.341 → 0.342, ~6 s.
+// Run with --gtest_also_run_disabled_tests.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -6,6 +6,7 @@
 #include <tbb/global_control.h>
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -108,7 +109,59 @@ TEST(DiscreteDomain, AdaptiveDensityFollowsImportance) {
   EXPECT_DOUBLE_EQ(d.energy_weight(16), d.weight(16) * 0.0625);
 }
 
+TEST(DiscreteDomain, SupersamplesSteepPixelsIntoATilingOfSubRectangles) {
+  const BilateralMetric m{1.0, 9.0};
+  const PlanarDomain p = PlanarDomain::analytic(AnalyticFeature::Circle, false, 64);
+  const DiscreteDomain plain = DiscreteDomain::from_planar(p, {.metric = m});
+  const DiscreteDomain d =
+      DiscreteDomain::from_planar(p, {.metric = m, .max_subdivision = 8, .subpixel_spacing = 2});
+  EXPECT_FALSE(plain.supersampled());
+  ASSERT_TRUE(d.supersampled());
+  EXPECT_GT(d.size(), plain.size());
+  EXPECT_LT(d.size(), 4 * plain.size());  // only the wall is split
+  // The rectangles tile the domain: areas add up, every point lies in its rectangle inside its
+  // pixel, and the lifted area is the same integral by a finer rule.
+  double area = 0;
+  const double h = p.pixel_size();
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    area += d.weight(k);
+    EXPECT_NEAR(d.weight(k), d.extent(k)[0] * d.extent(k)[1], 1e-15);
+    const std::size_t px = d.pixel(k);
+    ASSERT_GE(k, d.first_point(px));
+    ASSERT_LT(k, d.first_point(px + 1));
+    EXPECT_EQ(int(d.position(k)[0] / h), int(px % 64));
+    EXPECT_EQ(int(d.position(k)[1] / h), int(px / 64));
+  }
+  EXPECT_NEAR(area, 1.0, 1e-12);
+  EXPECT_NEAR(d.lifted_area(), plain.lifted_area(), 0.03 * plain.lifted_area());
+  // Neighbours are symmetric and share a stretch of rectangle edge.
+  for (std::size_t k = 0; k < d.size(); ++k)
+    for (std::uint32_t q : d.neighbours(k)) {
+      const auto back = d.neighbours(q);
+      ASSERT_NE(std::find(back.begin(), back.end(), std::uint32_t(k)), back.end());
+      const double gx =
+          std::abs(d.position(k)[0] - d.position(q)[0]) - 0.5 * (d.extent(k)[0] + d.extent(q)[0]);
+      const double gy =
+          std::abs(d.position(k)[1] - d.position(q)[1]) - 0.5 * (d.extent(k)[1] + d.extent(q)[1]);
+      EXPECT_NEAR(std::max(gx, gy), 0.0, 1e-12);  // touching along one axis
+      EXPECT_LT(std::min(gx, gy), -1e-12);        // overlapping along the other
+    }
+  // The sub-points resolve the wall: no two neighbours differ by more than two flat pixels in the
+  // lifted space along the split axis, where one point per pixel leaves far larger gaps.
+  double worst = 0, worst_plain = 0;
+  for (const DiscreteDomain* dd : {&plain, &d})
+    for (std::size_t k = 0; k < dd->size(); ++k)
+      for (std::uint32_t q : dd->neighbours(k)) {
+        const double dv = (dd->feature(k)[0] - dd->feature(q)[0]) * m.inv_sigma_v() / h;
+        (dd == &d ? worst : worst_plain) = std::max(dd == &d ? worst : worst_plain, std::abs(dv));
+      }
+  EXPECT_LT(worst, 0.6 * worst_plain);
+}
+
 TEST(DiscreteDomain, RejectsBadInput) {
+  EXPECT_THROW(DiscreteDomain::from_planar(PlanarDomain::analytic(AnalyticFeature::Step, false, 8),
+                                           {.max_subdivision = 0}),
+               InputError);
   EXPECT_THROW(DiscreteDomain::from_planar(PlanarDomain::unit_square(true)), InputError);
   EXPECT_THROW(DiscreteDomain::grid(1, 8, false), InputError);
   Raster wrong(8, 4, 1, 1.f);
@@ -232,6 +285,42 @@ TEST(RelaxLloyd, UniformTorusConvergesTowardsHexagonal) {
   // Measured: ρ 0.75 → 0.73 here with hard pixel cells, → 0.823 with the sub-pixel cells and
   // ω = 1.8 (the 1024² version, ρ ≥ 0.8, is in tests/slow).
   EXPECT_GE(spatial_rho(r.samples, true), 0.78);
+}
+
+TEST(RelaxLloyd, SubPixelCellsGiveTheExactVoronoiCentroid) {
+  // σv = ∞ on a uniform torus the pieces of the cut pixels are exactly the Voronoi polygons: two
+  // sites at x = 0.25 and 0.6 have the bisectors x = 0.425 and 0.925 (both through pixels of the
+  // 64² grid) and cells [−0.075, 0.425] and [0.425, 0.925], centroids 0.175 and 0.675. Hard pixel
+  // cells would be off by up to a pixel.
+  const DiscreteDomain d =
+      DiscreteDomain::grid(64, 64, true, {.metric = BilateralMetric::spatial()});
+  SampleSet s(2, 0);
+  for (double x : {0.25, 0.6}) {
+    const double p[2] = {x, 0.5};
+    s.push_back(p, {});
+  }
+  const RelaxationResult r = relax(d, s,
+                                   {.method = RelaxationMethod::Lloyd,
+                                    .iterations = 1,
+                                    .over_relaxation = 1.0,
+                                    .anderson_depth = 0,
+                                    .min_separation = 0});
+  EXPECT_NEAR(r.samples.position(0)[0], 0.175, 1e-6);
+  EXPECT_NEAR(r.samples.position(1)[0], 0.675, 1e-6);
+  EXPECT_NEAR(r.samples.position(0)[1], 0.5, 1e-6);
+  EXPECT_LT(r.energy_after, r.energy_before);
+}
+
+TEST(RelaxLloyd, AndersonAccelerationIsMonotoneAndNotSlower) {
+  const DiscreteDomain d =
+      DiscreteDomain::grid(128, 128, true, {.metric = BilateralMetric::spatial()});
+  const SampleSet init = darts(PlanarDomain::unit_square(true), 256, BilateralMetric::spatial());
+  const RelaxationResult plain =
+      relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 30, .anderson_depth = 0});
+  const RelaxationResult fast =
+      relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 30});
+  expect_monotone(fast.energy_history);
+  EXPECT_LE(fast.energy_after, plain.energy_after * (1 + 1e-4));
 }
 
 TEST(RelaxLloyd, HardCellsOnlyWithoutOverRelaxationStillMonotone) {
@@ -381,6 +470,7 @@ TEST(Relax, RejectsBadInput) {
   EXPECT_THROW(relax(d, ok, {.over_relaxation = 2.0}), InputError);
   EXPECT_THROW(relax(d, ok, {.over_relaxation = 0.5}), InputError);
   EXPECT_THROW(relax(d, ok, {.min_separation = 1.0}), InputError);
+  EXPECT_THROW(relax(d, ok, {.anderson_depth = -1}), InputError);
   EXPECT_THROW(relax(d, random_sites(d, 300, 1)), InputError);  // more sites than points
   EXPECT_THROW(parse_relaxation_method("gradient"), InputError);
   EXPECT_EQ(parse_relaxation_method("lloyd"), RelaxationMethod::Lloyd);

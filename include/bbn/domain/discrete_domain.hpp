@@ -28,6 +28,16 @@ struct DiscreteDomainOptions {
   /// throwing, r(x) = r_min / √(importance(x)/max), capped at max_radius_ratio · r_min.
   const Raster* importance = nullptr;
   double max_radius_ratio = 8;
+  /// Supersampling of steep pixels (from_planar only). A pixel whose lifted extent along x,
+  /// h·√(JᵀJ)ₓₓ (the largest over its centre and corners), exceeds `subpixel_spacing` pixels is
+  /// split into ⌈h·√(JᵀJ)ₓₓ / (subpixel_spacing·h)⌉ columns of sub-points (at most
+  /// `max_subdivision`), likewise along y; each sub-point is a rectangle of the pixel with its
+  /// own position, feature, JᵀJ and area. A one-pixel edge is a wall many sample spacings tall in
+  /// the lifted space: one dense point per pixel leaves gaps of several spacings between the
+  /// points on it, so that Voronoi and CCVT cells there are a handful of far-apart points and
+  /// their centroids collapse onto the same rows. 1 = one dense point per pixel.
+  int max_subdivision = 1;
+  double subpixel_spacing = 1.0;
 };
 
 class DiscreteDomain {
@@ -48,9 +58,26 @@ class DiscreteDomain {
   double width() const { return width_; }
   double height() const { return height_; }
   bool adaptive() const { return adaptive_; }
-  /// The pixel grid the dense points lie on (row-major, point index = j·grid_width + i).
+  /// The pixel grid the dense points lie on. Pixels are numbered row-major (j·grid_width + i);
+  /// the dense points of pixel p are first_point(p) … first_point(p + 1) − 1, row-major over its
+  /// subdivision(p) sub-rectangles (one point per pixel, index = pixel, unless supersampled).
   int grid_width() const { return grid_w_; }
   int grid_height() const { return grid_h_; }
+  std::size_t first_point(std::size_t pixel) const {
+    return first_.empty() ? pixel : first_[pixel];
+  }
+  /// The pixel dense point i lies in.
+  std::size_t pixel(std::size_t i) const { return pixel_.empty() ? i : pixel_[i]; }
+  /// True if some pixel has more than one dense point.
+  bool supersampled() const { return !first_.empty(); }
+  /// The dense points sharing an edge of their rectangles with point i (wrapped on the torus).
+  std::span<const std::uint32_t> neighbours(std::size_t i) const {
+    return {adjacency_.data() + adjacency_start_[i], adjacency_start_[i + 1] - adjacency_start_[i]};
+  }
+  /// Side lengths (x, y) of the rectangle dense point i stands for (centred at its position).
+  const double* extent(std::size_t i) const { return &extent_[2 * i]; }
+  /// ∂v/∂p at dense point i, feature_dim()×2 row-major (empty without features).
+  const double* gradient(std::size_t i) const { return gradient_.data() + i * 2 * feature_dim_; }
 
   const double* position(std::size_t i) const { return &position_[2 * i]; }
   const double* feature(std::size_t i) const { return feature_.data() + i * feature_dim_; }
@@ -104,6 +131,7 @@ class DiscreteDomain {
 
  private:
   void finish(const Raster* importance, double max_radius_ratio);
+  void build_adjacency(const std::vector<int>& sx, const std::vector<int>& sy);
 
   BilateralMetric metric_{};
   std::shared_ptr<const PlanarDomain> planar_;  // feature re-read (null: featureless grid)
@@ -111,6 +139,11 @@ class DiscreteDomain {
   double width_ = 1, height_ = 1;
   int grid_w_ = 0, grid_h_ = 0, feature_dim_ = 0;
   std::vector<double> position_, feature_, weight_, jtj_, density_, mass_, energy_weight_;
+  std::vector<double> extent_, gradient_;
+  std::vector<std::size_t> first_;  // per pixel (+1), empty when every pixel has one point
+  std::vector<std::size_t> adjacency_start_;
+  std::vector<std::uint32_t> adjacency_;
+  std::vector<std::uint32_t> pixel_;  // per dense point, its pixel (empty: the identity)
   double total_mass_ = 0, lifted_area_ = 0;
 };
 

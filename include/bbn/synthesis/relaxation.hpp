@@ -34,13 +34,15 @@ struct RelaxationOptions {
   RelaxationMethod method = RelaxationMethod::Ccvt;
   int iterations = 10;        ///< the paper runs 10 CCVT iterations
   int max_swap_passes = 64;   ///< CCVT: passes over the neighbouring site pairs per iteration
-  int power_iterations = 40;  ///< CCVT: weight updates of the initial power diagram (≥ 0)
+  int power_iterations = 20;  ///< CCVT: weight updates of the initial power diagram (≥ 0)
   int backtracks = 3;         ///< centroid moves that raise the energy are halved this often
   /// Lloyd: over-relaxation ω ∈ [1, 2) of the centroid step, s ← s + ω (m − s), on sub-pixel
   /// cells (dense points next to a bisector are shared by fraction); should the iteration raise
   /// E, it is redone with ω = 1 on the hard cells, a move that raises the cell energy halved.
   /// CCVT always steps with ω = 1 on its hard capacity-constrained cells.
   double over_relaxation = 1.8;
+  /// Lloyd: Anderson acceleration of the centroid map over this many past iterations (0: off).
+  int anderson_depth = 6;
   /// Separation safeguard of the centroid step, as a fraction of the hexagonal spacing d_max of
   /// N sites over the lifted area (Σμ): a move that brings a site closer than this to another site
   /// (lifted metric, Eq. 1) is undone, so sites never collapse onto each other, e.g. on steep
