@@ -596,6 +596,7 @@ class Run {
       // At N = 10⁶ the grid is far larger than the caches and the loop waits on memory: fetch the
       // next cell's state and its neighbourhood rows while this cell is processed.
       if (i + 1 < last) prefetch_cell(o[i + 1]);
+      if (!mask_[c]) continue;  // covered since the round began (by a neighbour's sample)
       const float m = unit_mass_ ? 1.f : P_.mass[c];
       // Darts ∝ the live part of the cell: the same process as throwing over the whole cell and
       // rejecting in its covered part, without the wasted darts.
