@@ -278,6 +278,7 @@ StippleResult stipple(const Raster& image, const StippleOptions& o) {
   d.metric = r.bilateral;
   d.importance = &importance;
   d.max_radius_ratio = o.max_radius_ratio;
+  d.rho_target = o.rho_target;
   d.conflict = stipple_conflict(o);
   d.seed = o.seed;
   d.progress = o.progress;

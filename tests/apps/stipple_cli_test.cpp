@@ -46,6 +46,7 @@ TEST(StippleCli, ReportHasTheMeasuresAndPointsCsvRoundTrips) {
   EXPECT_EQ(j["feature"], "rgb");
   EXPECT_EQ(j["dots"], "variable");
   EXPECT_EQ(j["size_rule"], "density");  // the default for variable dots
+  EXPECT_DOUBLE_EQ(j["rho_target"].get<double>(), 0.72);
   EXPECT_GT(j["tone_psnr"].get<double>(), 10.0);
   EXPECT_GT(j["path_length"].get<double>(), 0.0);
   EXPECT_LE(j["path_length"].get<double>(), j["path_length_nearest_neighbour"].get<double>());
@@ -105,7 +106,7 @@ TEST(StippleCli, BadImagesAndOptionsAreRejectedCleanly) {
         "stipple " + dir + "/missing.png" + out, "stipple " + dir + out,
         "stipple " + good + " --metric fancy" + out, "stipple " + good + " --dots huge" + out,
         "stipple " + good + " --feature lab" + out, "stipple " + good + " --gamma -1" + out,
-        "stipple " + good + " -n 0" + out}) {
+        "stipple " + good + " -n 0" + out, "stipple " + good + " --rho-target 0.95" + out}) {
     const auto r = test::run_cli(args);
     EXPECT_NE(r.exit_code, 0) << args;
     EXPECT_NE(r.err.find("bbn: error: "), std::string::npos) << args << ": " << r.err;

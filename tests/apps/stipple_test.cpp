@@ -43,6 +43,25 @@ TEST(Stipple, DensityFollowsDarknessAndToneIsReproduced) {
   EXPECT_NEAR(ink, r.mean_darkness, 0.08);
 }
 
+TEST(Stipple, RhoTargetSetsTheRadiusAndTheLowerDefaultSavesDarts) {
+  const Raster g =
+      io::load_image(std::string(BBN_SOURCE_DIR) + "/data/coins.png", io::ImageChannels::Grey);
+  StippleOptions o;
+  o.dots = 6000;
+  ASSERT_DOUBLE_EQ(o.rho_target, 0.72);
+  const StippleResult low = stipple(g, o);
+  o.rho_target = 0.75;
+  const StippleResult high = stipple(g, o);
+  ASSERT_EQ(low.size(), 6000u);
+  ASSERT_EQ(high.size(), 6000u);
+  ASSERT_EQ(low.sampling.restarts, 0);
+  ASSERT_EQ(high.sampling.restarts, 0);
+  // r = ρ_target · d_max over the same weighted area: the radii are in the ratio of the targets.
+  EXPECT_NEAR(low.sampling.radius / high.sampling.radius, 0.72 / 0.75, 1e-12);
+  // Close to saturation each dot costs many more darts (measured 23 → 10 darts a dot at 50k).
+  EXPECT_LT(double(low.sampling.attempts), 0.8 * double(high.sampling.attempts));
+}
+
 TEST(Stipple, SvgHasOneCircleEachAtTheImageAspect) {
   const Raster g = gradient_with_disk(90, 60);
   StippleOptions o;

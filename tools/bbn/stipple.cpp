@@ -90,6 +90,7 @@ void run(StippleArgs a) {
     j["color"] = o.color;
     j["dots"] = to_string(o.dot_mode);
     j["max_size_ratio"] = o.max_size_ratio;
+    j["rho_target"] = o.rho_target;
     if (o.dot_mode == DotMode::Variable) j["size_rule"] = to_string(o.size_rule);
     add_dot_sizes(j, r);
     j["mean_darkness"] = r.mean_darkness;

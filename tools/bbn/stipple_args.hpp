@@ -14,7 +14,7 @@ namespace bbn::cli {
 struct StippleLook {
   std::string sigma_v = "9", conflict = "mean", dots = "uniform", feature = "grey",
               size_rule = "density";
-  double gamma = 1.0, max_ratio = 8, max_size_ratio = 4, tone_sigma = 0;
+  double gamma = 1.0, max_ratio = 8, max_size_ratio = 4, tone_sigma = 0, rho_target = 0.72;
   bool color = false;
   std::uint64_t seed = 1;
 
@@ -29,6 +29,10 @@ struct StippleLook {
     c.add_option("--max-radius-ratio", max_ratio, "largest / smallest dot spacing")
         ->capture_default_str()
         ->check(CLI::Range(1.0, 64.0));
+    c.add_option("--rho-target", rho_target,
+                 "dart throwing's target ρ: closer to 0.75 packs the dots more evenly, more slowly")
+        ->capture_default_str()
+        ->check(CLI::Range(0.3, 0.8));
     c.add_option("--dots", dots, "dot sizes: uniform | variable (see --size-rule)")
         ->capture_default_str();
     c.add_option("--size-rule", size_rule,
@@ -55,6 +59,7 @@ struct StippleLook {
     o.seed = seed;
     o.conflict = parse_conflict_rule(conflict.c_str());
     o.max_radius_ratio = max_ratio;
+    o.rho_target = rho_target;
     o.dot_mode = parse_dot_mode(dots);
     o.max_size_ratio = max_size_ratio;
     o.size_rule = parse_size_rule(size_rule);

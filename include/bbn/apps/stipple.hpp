@@ -74,6 +74,10 @@ struct StippleOptions {
   double sigma_v = 9;           ///< σv of the bilateral metric (∞: plain adaptive stippling)
   double gamma = 1.0;           ///< tone curve: importance = darkness^gamma
   double max_radius_ratio = 8;  ///< largest / smallest conflict radius r(s)
+  /// Dart throwing's target ρ (the radius derived from N): lower than `bbn sample`'s 0.75 because
+  /// the importance-weighted packing saturates sooner than a uniform one. At 0.75 the last rounds
+  /// took two thirds of the darts for no measured change in tone or edges (docs/BENCHMARKS.md).
+  double rho_target = 0.72;
   ConflictRule conflict = ConflictRule::Mean;     ///< bilateral and adaptive metrics
   StippleFeature feature = StippleFeature::Grey;  ///< rgb needs a 3-channel image
   DotMode dot_mode = DotMode::Uniform;
