@@ -18,9 +18,12 @@ void run(benchmark::State& state, const PlanarDomain& p, std::size_t n, Relaxati
   o.metric = m;
   const SampleSet init = throw_darts(p, o).samples;
   for (auto _ : state) {
-    RelaxationResult r = relax(d, init, {.method = method, .iterations = 10});
-    benchmark::DoNotOptimize(r.energy_after);
-    state.counters["energy_ratio"] = r.energy_after / r.energy_before;
+    const RelaxationResult r = relax(d, init, {.method = method, .iterations = 10});
+    // On a const copy: Debian 12's Google Benchmark (1.7.1, GCC 12) clobbered a non-const double
+    // passed to DoNotOptimize ("+m,r" constraint), and the counter read 0 or garbage.
+    const double after = r.energy_after;
+    benchmark::DoNotOptimize(after);
+    state.counters["energy_ratio"] = r.energy_before > 0 ? after / r.energy_before : 0;
   }
   state.counters["sites"] = double(n);
   state.counters["dense_points"] = double(d.size());
