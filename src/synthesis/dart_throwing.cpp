@@ -450,18 +450,35 @@ class Run {
       const double ddy = (oy + double(e >> 16) * qsy_) - ry;
       return ddx * ddx + ddy * ddy < r2;
     };
+    // Cell-relative geometry: the column's corner offset places its sample, torus or not.
+    return !any_reachable_column(c, sub,
+                                 [&](std::size_t col, double ox, double oy, double, double) {
+                                   return conflicts(cq[col], ox, oy);
+                                 });
+  }
+
+  // Visits the columns sub-cell `sub` of cell c can reach (setup_columns), nearest first, until
+  // fn returns true: fn(column, its corner relative to c's corner (x, y), torus shift (x, y)).
+  template <class Fn>
+  bool any_reachable_column(std::uint32_t c, int sub, Fn&& fn) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
     if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
       for (const Offset& o : linear_[sub])
-        if (conflicts(cq[std::ptrdiff_t(c) + o.cell], o.x, o.y)) return false;
-      return true;
+        if (fn(std::size_t(std::ptrdiff_t(c) + o.cell), o.x, o.y, 0.0, 0.0)) return true;
+      return false;
     }
     for (const auto& [dx, dy] : offsets_[sub]) {
-      const int jx = ix + dx, jy = iy + dy;
-      if (!P_.torus && (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny)) continue;
-      const std::size_t j = std::size_t(Raster::wrap(jy, P_.ny)) * P_.nx + Raster::wrap(jx, P_.nx);
-      if (conflicts(cq[j], dx * P_.cx, dy * P_.cy)) return false;
+      int jx = ix + dx, jy = iy + dy;
+      double sx = 0, sy = 0;
+      if (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        const int wx = Raster::wrap(jx, P_.nx), wy = Raster::wrap(jy, P_.ny);
+        sx = double(jx - wx) / P_.nx * P_.W, sy = double(jy - wy) / P_.ny * P_.H;
+        jx = wx, jy = wy;
+      }
+      if (fn(std::size_t(jy) * P_.nx + jx, dx * P_.cx, dy * P_.cy, sx, sy)) return true;
     }
-    return true;
+    return false;
   }
 
   // Returns false if the domain saturated (no live cell left) before `target` samples.
@@ -758,28 +775,10 @@ class Run {
   // setup_columns), each walked in its window of the principal feature coordinate.
   bool accept_columns(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
                       double shift[2]) const {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double T = P_.r0;
-    auto walk = [&](std::size_t col, double sx, double sy) {
-      return walk_column(col, sx, sy, dart, T, hit, shift);
-    };
-    if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
-      for (const Offset& o : linear_[sub])
-        if (walk(std::size_t(std::ptrdiff_t(c) + o.cell), 0, 0)) return false;
-      return true;
-    }
-    for (const auto& [dx, dy] : offsets_[sub]) {
-      int jx = ix + dx, jy = iy + dy;
-      double sx = 0, sy = 0;
-      if (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny) {
-        if (!P_.torus) continue;
-        const int wx = Raster::wrap(jx, P_.nx), wy = Raster::wrap(jy, P_.ny);
-        sx = double(jx - wx) / P_.nx * P_.W, sy = double(jy - wy) / P_.ny * P_.H;
-        jx = wx, jy = wy;
-      }
-      if (walk(std::size_t(jy) * P_.nx + jx, sx, sy)) return false;
-    }
-    return true;
+    return !any_reachable_column(c, sub,
+                                 [&](std::size_t col, double, double, double sx, double sy) {
+                                   return walk_column(col, sx, sy, dart, P_.r0, hit, shift);
+                                 });
   }
 
   // The exact conflict test against every sample within reach. On a conflict, `hit` is the sample

@@ -144,6 +144,18 @@ void write_report(const std::string& path, const nlohmann::json& j) {
   io::write_atomically(path, j.dump(2) + "\n");
 }
 
+void add_relaxation(nlohmann::json& report, const std::string& method, const std::string& init,
+                    const RelaxationResult& relaxed) {
+  report["relax"] = method;
+  if (!init.empty()) report["init"] = init;
+  report["iterations"] = relaxed.iterations;
+  report["energy_before"] = relaxed.energy_before;
+  report["energy_after"] = relaxed.energy_after;
+  report["energy_history"] = relaxed.energy_history;
+  report["relax_seconds"] = relaxed.seconds;
+  report["swaps"] = relaxed.swaps;
+}
+
 void add_spacing(nlohmann::json& report, const SampleSet& s, const LoadedDomain& d,
                  const BilateralMetric& metric) {
   if (s.size() < 2) return;

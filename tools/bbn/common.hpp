@@ -9,6 +9,7 @@
 #include "bbn/analysis/spacing.hpp"
 #include "bbn/core/progress.hpp"
 #include "bbn/domain/planar_domain.hpp"
+#include "bbn/synthesis/relaxation.hpp"
 
 namespace bbn::cli {
 
@@ -51,6 +52,10 @@ void add_run_keys(nlohmann::json& report, const std::string& command, std::size_
 
 /// Writes a JSON report atomically (pretty-printed).
 void write_report(const std::string& path, const nlohmann::json& j);
+
+/// The relaxation keys of a report (`relax`, `init` if given, iterations, energies, swaps).
+void add_relaxation(nlohmann::json& report, const std::string& method, const std::string& init,
+                    const RelaxationResult& relaxed);
 
 /// Adds ρ (bilateral, over A_M) and ρ spatial (over the domain's area) of a sample set.
 void add_spacing(nlohmann::json& report, const SampleSet& s, const LoadedDomain& d,

@@ -109,16 +109,7 @@ void run(const SampleArgs& a) {
     add_spacing(j, r.samples, d, o.metric);
     if (a.relax.empty())
       j["conflicts"] = count_conflicts(r.samples, o.metric, r.radius, o.conflict, d.periodicity());
-    if (!a.relax.empty()) {
-      j["relax"] = a.relax;
-      if (!a.init.empty()) j["init"] = a.init;
-      j["iterations"] = relaxed.iterations;
-      j["energy_before"] = relaxed.energy_before;
-      j["energy_after"] = relaxed.energy_after;
-      j["energy_history"] = relaxed.energy_history;
-      j["relax_seconds"] = relaxed.seconds;
-      j["swaps"] = relaxed.swaps;
-    }
+    if (!a.relax.empty()) add_relaxation(j, a.relax, a.init, relaxed);
     write_report(a.report, j);
   }
 }

@@ -98,13 +98,7 @@ void run(StippleArgs a) {
     j["attempts"] = r.sampling.attempts;
     j["svg"] = a.svg;
     j["png"] = a.png;
-    if (!a.relax.empty()) {
-      j["relax"] = a.relax;
-      j["iterations"] = relaxed.iterations;
-      j["energy_before"] = relaxed.energy_before;
-      j["energy_after"] = relaxed.energy_after;
-      j["relax_seconds"] = relaxed.seconds;
-    }
+    if (!a.relax.empty()) add_relaxation(j, a.relax, "", relaxed);
     if (a.plotter) {
       j["plotter"] = true;
       j["path_length"] = path.length;
