@@ -112,11 +112,26 @@ ConflictRule stipple_conflict(const StippleOptions& o) {
 
 namespace {
 
+// The radius at which to draw the 1-pixel coverage ramp of a dot of radius `rad` so that the ramp's
+// ink (its coverage summed over the pixels, averaged over sub-pixel positions) is the disk's area
+// π rad², as an exact area-coverage rasteriser of the SVG gives. A ramp drawn at rad itself
+// (coverage clamp(rad − d + ½) at distance d) holds π rad² + π/12 for rad ≥ ½ and π(rad + ½)³/3
+// below: 0.26 px² too much per dot, a third of the ink of a dot of radius ½, which is what dense
+// stipplings draw (50,000 dots on 384×303 px have radii of 0.25–1 px). The excess would be taken
+// out by the global tone match, but unevenly: small dots (dense regions, feature walls) too dark,
+// large ones too light.
+inline double ramp_radius(double rad) {
+  constexpr double kFull = 1.0 / 3.0;  // rad² at which the unclamped ramp radius is ½
+  return rad * rad >= kFull ? std::sqrt(rad * rad - 1.0 / 12.0) : std::cbrt(3.0 * rad * rad) - 0.5;
+}
+
 // Over-compositing of one dot into a 1-channel raster, rows [ylo, yhi) only: v ← v·(1 − cov) +
-// cov·ink, coverage from the signed distance of the pixel centre to the circle (a 1-pixel ramp).
+// cov·ink, coverage from the signed distance of the pixel centre to the circle (a 1-pixel ramp at
+// ramp_radius, so that the dot's ink is its area).
 inline void splat_dot(Raster& img, int c, double cx, double cy, double rad, float ink, int ylo,
                       int yhi) {
   const int w = img.width;
+  const double ramp = ramp_radius(rad) + 0.5;
   const int x0 = std::max(0, int(std::floor(cx - rad - 1))),
             x1 = std::min(w - 1, int(cx + rad + 1));
   const int y0 = std::max(ylo, int(std::floor(cy - rad - 1))),
@@ -126,7 +141,7 @@ inline void splat_dot(Raster& img, int c, double cx, double cy, double rad, floa
     const double dy = y + 0.5 - cy;
     for (int x = x0; x <= x1; ++x) {
       const double dx = x + 0.5 - cx;
-      const double cov = std::clamp(rad - std::sqrt(dx * dx + dy * dy) + 0.5, 0.0, 1.0);
+      const double cov = std::clamp(ramp - std::sqrt(dx * dx + dy * dy), 0.0, 1.0);
       if (cov > 0) {
         float& v = plane[std::size_t(y) * w + x];
         v = float(v * (1.0 - cov) + cov * ink);
@@ -243,11 +258,34 @@ void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o)
     r.dot_radius_px = base;
   };
   set_radii();
+  // The tone match: one scale s of all dot areas (base²) such that the render's mean ink is the
+  // mean darkness. Were dots disjoint, ink ∝ s and one step would do; overlaps make the ink
+  // saturate (in colour most of all, where a dot drawn in its pixel's colour must cover its whole
+  // territory and larger light dots paint over darker ones), and a step assuming ink ∝ s
+  // undershoots render after render (coffee in colour, 20k dots: 6 % short after two). So the
+  // steps are secant steps on log ink against log s, the elasticity measured by the last two
+  // renders (1 at the start, kept in [0.1, 2]), each step at most ×4 in area, until the mean ink
+  // is within 0.2 % of its target (or the last step was tiny, below) or tone_match_iterations
+  // renders are spent.
+  const double log_target = std::log(r.mean_darkness);
+  double log_s = 0, elasticity = 1, prev_log_s = 0, prev_log_ink = 0;
   for (int it = 0; it < o.tone_match_iterations && n; ++it) {
     const double ink = mean_ink(r);
     if (!(ink > 0)) break;
-    base *= std::clamp(std::sqrt(r.mean_darkness / ink), 0.5, 2.0);
+    const double log_ink = std::log(ink);
+    if (it > 0 && log_s != prev_log_s)
+      elasticity = std::clamp((log_ink - prev_log_ink) / (log_s - prev_log_s), 0.1, 2.0);
+    if (std::abs(log_target - log_ink) < 2e-3) break;
+    prev_log_s = log_s, prev_log_ink = log_ink;
+    const double step =
+        std::clamp((log_target - log_ink) / elasticity, -std::log(4.0), std::log(4.0));
+    log_s += step;
+    base *= std::exp(step / 2);  // radius ∝ √area
     set_radii();
+    // A secant step of under 3 % from a measured elasticity leaves an error of second order (on
+    // the grey photos, 0.1 % after a 2.6 % step): no render is spent to confirm it, so grey
+    // images stop after two renders, as the fixed two steps before.
+    if (it > 0 && std::abs(step) < 0.03) break;
   }
 }
 

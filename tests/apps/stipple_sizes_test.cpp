@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 
 #include "bbn/apps/stipple.hpp"
@@ -87,6 +88,30 @@ TEST(StippleSizes, ParallelRenderIsTheSerialComposite) {
   EXPECT_EQ(render_stipple(r).data, render_stipple(r).data);  // deterministic
 }
 
+// The render's coverage ramp is drawn so that a dot's ink (summed over the pixels, averaged over
+// sub-pixel positions) is its area π r², sub-pixel dots included: what the SVG holds, and what
+// the size rules and the tone match assume.
+TEST(StippleSizes, RenderedDotInkIsItsArea) {
+  Raster g(16, 16, 1, 0.5f);
+  StippleResult r;
+  r.width_px = 16, r.height_px = 16;
+  r.domain = PlanarDomain::from_raster(g);
+  const double h = r.domain.pixel_size();
+  for (double rad : {0.15, 0.3, 0.5, 0.58, 0.8, 1.5, 4.0}) {
+    double ink = 0;
+    const int k = 16;  // k × k sub-pixel offsets of the centre
+    for (int j = 0; j < k * k; ++j) {
+      r.sampling.samples = SampleSet(2, 0);
+      r.sampling.samples.positions = {(8 + (j % k + 0.5) / k) * h, (8 + (j / k + 0.5) / k) * h};
+      r.dot_radii = {float(rad)};
+      const Raster img = render_stipple_luma(r);
+      for (float v : img.data) ink += 1.0 - v;
+    }
+    ink /= k * k;
+    EXPECT_NEAR(ink, std::numbers::pi * rad * rad, 0.01 + 0.005 * rad * rad) << rad;
+  }
+}
+
 TEST(StippleSizes, BoxBlurApproximatesAGaussian) {
   const int w = 101, h = 81;
   std::vector<float> img(std::size_t(w) * h, 0.f);
@@ -157,6 +182,25 @@ TEST(StippleSizes, BilateralToneWithinOneDbOfAdaptiveOnAPhoto) {
   EXPECT_GT(bil.edge_fraction, 1.8 * ada.edge_fraction);
   // And far better than the paper's Jacobian rule gave (22.9 dB here).
   EXPECT_GT(bil.tone_psnr, 26.0);
+}
+
+// The same in colour (RGB feature, dots in the image's colour): coffee at 20k dots, where the
+// tone match used to stop 6 % short of the mean darkness (overlapping colour dots saturate) and
+// bilateral was 1.4 dB below adaptive. Both now reach the mean darkness and ~35 dB.
+TEST(StippleSizes, BilateralToneWithinOneDbOfAdaptiveInColour) {
+  const Raster rgb = io::load_image(test::source_path("data/coffee.png"), io::ImageChannels::Rgb);
+  const Raster g = luma(rgb);
+  StippleOptions o{
+      .dots = 20000, .feature = StippleFeature::Rgb, .dot_mode = DotMode::Variable, .color = true};
+  const StippleResult rb = stipple(rgb, o);
+  o.metric = StippleMetric::Adaptive;
+  const StippleResult ra = stipple(rgb, o);
+  const StippleMeasures bil = measure_stipple(rb, g), ada = measure_stipple(ra, g);
+  EXPECT_NEAR(bil.mean_ink, rb.mean_darkness, 0.005 * rb.mean_darkness);
+  EXPECT_NEAR(ada.mean_ink, ra.mean_darkness, 0.005 * ra.mean_darkness);
+  EXPECT_GE(bil.tone_psnr, ada.tone_psnr - 1.0);
+  EXPECT_GT(bil.edge_fraction, 1.8 * ada.edge_fraction);
+  EXPECT_GT(bil.tone_psnr, 32.0);  // 27.1 dB with the old tone match
 }
 
 }  // namespace bbn

@@ -86,9 +86,11 @@ struct StippleOptions {
   /// Fit rule: render-and-correct updates of the radii on hard, then on blurred territories.
   int territory_iterations = 1, blur_fit_iterations = 5;
   bool color = false;  ///< draw each dot in the image's colour at its position
-  /// Rescale the dot radii this many times so that the render's mean ink matches the image's mean
-  /// darkness (overlapping dots would otherwise make the picture too light).
-  int tone_match_iterations = 2;
+  /// At most this many renders to rescale the dot radii so that the render's mean ink matches the
+  /// image's mean darkness (overlapping dots would otherwise make the picture too light); secant
+  /// steps, stopping once within 0.2 % (grey photos: 2 renders; colour ones 5–6, because
+  /// overlapping colour dots saturate).
+  int tone_match_iterations = 6;
   std::uint64_t seed = 1;
   ProgressCallback progress{};
 };
@@ -164,7 +166,9 @@ void approx_gaussian_blur(std::vector<float>& img, int w, int h, double sigma,
 std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order = {});
 
 /// Anti-aliased render of the dots on white, at the image's resolution × scale: grey raster for
-/// black dots, RGB with colours.
+/// black dots, RGB with colours. Each dot is a coverage ramp one pixel wide, drawn at the radius
+/// that makes its ink (averaged over sub-pixel positions) its area π r², sub-pixel dots included,
+/// as in the SVG; overlaps are composited "over" in dot order.
 Raster render_stipple(const StippleResult& r, double scale = 1.0);
 
 /// The render's luma at the image's resolution (a colour render's luma, composited directly): what
