@@ -287,6 +287,7 @@ void keep_separation(const DiscreteDomain& d, SampleSet& s, const std::vector<do
 struct Piece {
   Index point, site;
   float frac, dx, dy;  // area fraction of the point, centroid offset from the point
+  float m2;  // second central moment of the polygon, ∫|u − c|² dA / area (space units²)
 };
 struct Pieces {
   std::vector<char> cut;           // per dense point: its rectangle is cut (see the pieces)
@@ -366,15 +367,20 @@ Pieces make_pieces(const DiscreteDomain& d, const SampleSet& sites, std::span<co
           std::swap(px, qx), std::swap(py, qy);
         }
         if (nvtx < 3) continue;
-        double A = 0, cx = 0, cy = 0;
+        // Area, first and second moments of the polygon (the shoelace sums, all × 2).
+        double A = 0, cx = 0, cy = 0, sxx = 0;
         for (int a = 0; a < nvtx; ++a) {
           const int b = a + 1 == nvtx ? 0 : a + 1;
           const double cr = px[a] * py[b] - px[b] * py[a];
           A += cr, cx += (px[a] + px[b]) * cr, cy += (py[a] + py[b]) * cr;
+          sxx += cr * (px[a] * px[a] + px[a] * px[b] + px[b] * px[b] + py[a] * py[a] +
+                       py[a] * py[b] + py[b] * py[b]);
         }
         if (!(A > 0)) continue;
-        out.push_back(
-            {Index(k), S[t], float(0.5 * A / area), float(cx / (3 * A)), float(cy / (3 * A))});
+        const double mx = cx / (3 * A), my = cy / (3 * A);
+        // ∫|u|² dA / area = sxx / (6 A); minus |c|² about the centroid (never below 0 in floats).
+        const double m2 = std::max(0.0, sxx / (6 * A) - mx * mx - my * my);
+        out.push_back({Index(k), S[t], float(0.5 * A / area), float(mx), float(my), float(m2)});
       }
       if (out.size() == pieces_before) P.cut[k] = 0;  // degenerate cut: the point stays whole
     }
@@ -478,6 +484,149 @@ void centroid_step(const DiscreteDomain& d, SampleSet& sites, const Cells& cells
     }
   });
   keep_separation(d, sites, old_p, old_v, sep);
+}
+
+// ---- Lloyd with σv = ∞: L-BFGS on the CVT energy ----------------------------------------------
+
+// With σv = ∞ the sub-pixel cells are the exact Voronoi polygons of the (piecewise constant)
+// density, and the CVT energy E = Σᵢ ∫_{Vᵢ} ρ |x − sᵢ|²/σp² is C¹ (C² almost everywhere) in the
+// sites, with ∂E/∂sᵢ = 2 mᵢ (sᵢ − cᵢ), mᵢ and cᵢ the mass and centroid of the cell (Liu et al.
+// 2009, "On centroidal Voronoi tessellation — energy smoothness and fast computation": the terms
+// from the moving boundaries cancel). Each dense point stands for its uniform rectangle: a whole
+// one contributes w (|x − s|² + (hx² + hy²)/3), a piece of a cut one w·frac (|c − s|² + m2) (its
+// polygon's area, centroid and second central moment), so E and its gradient are both exact for
+// the same polygons, which a line search needs (the hard pixel energy of Eq. 5 is a step function
+// of the sites at the pixel scale and rejects good steps spuriously). Returns E; fills the
+// gradient g (unwrapped, 2 per site) and the cell masses m (times 1/σp², so that 2 m is the
+// diagonal of the Hessian away from the boundary terms, and −g / 2m is the Lloyd step).
+double cvt_energy(const DiscreteDomain& d, const SampleSet& sites, const Cells& cells,
+                  const Pieces& pieces, std::vector<double>& g, std::vector<double>& m) {
+  const std::size_t n = sites.size();
+  const double ip2 = d.metric().inv_sigma_p() * d.metric().inv_sigma_p();
+  g.assign(2 * n, 0.0), m.assign(n, 0.0);
+  std::vector<double> e(n, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const double* s = &sites.positions[2 * i];
+      double a = 0, bx = 0, by = 0, en = 0;
+      auto add = [&](Index k, double w, double ox, double oy, double m2) {
+        const double* x = d.position(k);
+        const double ex = d.delta_x(x[0], s[0]) + ox, ey = d.delta_y(x[1], s[1]) + oy;
+        a += w, bx += w * ex, by += w * ey, en += w * (ex * ex + ey * ey + m2);
+      };
+      for (Index k : cells.of(i))
+        if (!pieces.cut[k]) {
+          const double* h = d.extent(k);  // full side lengths: (h/2)²/3 per axis
+          add(k, d.energy_weight(k), 0, 0, (h[0] * h[0] + h[1] * h[1]) / 12);
+        }
+      for (const Piece& p : pieces.of(i))
+        add(p.point, d.energy_weight(p.point) * p.frac, p.dx, p.dy, p.m2);
+      g[2 * i] = -2 * ip2 * bx, g[2 * i + 1] = -2 * ip2 * by;
+      m[i] = ip2 * a, e[i] = ip2 * en;
+    }
+  });
+  return std::accumulate(e.begin(), e.end(), 0.0);  // in site order: deterministic
+}
+
+double dot(std::span<const double> a, std::span<const double> b) {
+  double s = 0;
+  for (std::size_t t = 0; t < a.size(); ++t) s += a[t] * b[t];
+  return s;
+}
+
+// Lloyd for σv = ∞: L-BFGS (Liu et al. 2009) on the smooth CVT energy above, preconditioned by
+// the Lloyd step (H₀ = diag(1/2mᵢ): with an empty memory the step is exactly Lloyd's, so the
+// first iteration moves every site to its centroid), with a backtracking Armijo line search on
+// the same energy. Every Voronoi evaluation counts as an iteration, rejected trial points
+// included (their entry in the history repeats the energy kept), so `iterations` stays
+// comparable with plain Lloyd, which makes one evaluation per iteration. A direction that is not
+// one of descent (it cannot be with positive curvature pairs, but the energy is only C¹ where
+// cells appear or vanish) falls back to the Lloyd step and clears the memory.
+void lbfgs_lloyd(const DiscreteDomain& d, SampleSet& s, std::vector<Index>& owner,
+                 const RelaxationOptions& o, RelaxationResult& r) {
+  const std::size_t n = s.size(), N = 2 * n, mem = std::size_t(o.lbfgs_memory);
+  constexpr double c1 = 1e-4;  // Armijo's sufficient decrease
+  std::vector<double> U = s.positions, g, m, gt, mt, p(N), q(N), alpha(mem);
+  Cells cells = make_cells(owner, n);
+  double E = cvt_energy(d, s, cells, make_pieces(d, s, owner), g, m);
+  r.energy_history.push_back(E);
+  std::vector<std::vector<double>> S, Y;  // the last `mem` steps and gradient changes
+  std::vector<double> rho_inv;            // sᵀy of each pair
+  double m_mean = 0;  // an empty cell (no mass, no gradient) is preconditioned as an average one
+  auto H0 = [&](std::size_t t) { return 0.5 / (m[t / 2] > 0 ? m[t / 2] : m_mean); };
+  SampleSet trial = s;
+  while (r.iterations < o.iterations) {
+    // The two-loop recursion: p = −H g.
+    m_mean = std::accumulate(m.begin(), m.end(), 0.0) / double(n);
+    q = g;
+    for (std::size_t c = S.size(); c-- > 0;) {
+      alpha[c] = dot(S[c], q) / rho_inv[c];
+      for (std::size_t t = 0; t < N; ++t) q[t] -= alpha[c] * Y[c][t];
+    }
+    // H₀ = γ D, D the Lloyd preconditioner, γ = sᵀy / yᵀDy of the newest pair (the usual
+    // scaling, Nocedal & Wright Eq. 7.20, in the metric of D).
+    double gamma = 1;
+    if (!S.empty()) {
+      double yDy = 0;
+      for (std::size_t t = 0; t < N; ++t) yDy += Y.back()[t] * H0(t) * Y.back()[t];
+      if (yDy > 0) gamma = rho_inv.back() / yDy;
+    }
+    for (std::size_t t = 0; t < N; ++t) q[t] *= gamma * H0(t);
+    for (std::size_t c = 0; c < S.size(); ++c) {
+      const double beta = dot(Y[c], q) / rho_inv[c];
+      for (std::size_t t = 0; t < N; ++t) q[t] += (alpha[c] - beta) * S[c][t];
+    }
+    for (std::size_t t = 0; t < N; ++t) p[t] = -q[t];
+    double gp = dot(g, p);
+    if (!(gp < 0)) {
+      S.clear(), Y.clear(), rho_inv.clear();
+      for (std::size_t t = 0; t < N; ++t) p[t] = -H0(t) * g[t];
+      gp = dot(g, p);
+      if (!(gp < 0)) break;  // a critical point: every site at its centroid
+    }
+    for (double step = 1;;) {
+      for (std::size_t i = 0; i < n; ++i) {
+        double* x = &trial.positions[2 * i];
+        x[0] = U[2 * i] + step * p[2 * i], x[1] = U[2 * i + 1] + step * p[2 * i + 1];
+        d.project(x);
+        // σv = ∞ ignores the features, but the result carries them (a featured domain with the
+        // spatial metric): re-read, as every other step does.
+        if (trial.feature_dim) d.feature_at(x, &trial.features[i * trial.feature_dim]);
+      }
+      std::vector<Index> next = voronoi_assign(d, trial, owner);
+      Cells next_cells = make_cells(next, n);
+      const double Et = cvt_energy(d, trial, next_cells, make_pieces(d, trial, next), gt, mt);
+      ++r.iterations;
+      report(o.progress, double(r.iterations) / o.iterations);
+      if (Et <= E + c1 * step * gp) {
+        // Accepted. The step actually taken (projection may have clamped it), unwrapped.
+        std::vector<double> sk(N), yk(N);
+        for (std::size_t i = 0; i < n; ++i) {
+          sk[2 * i] = d.delta_x(trial.positions[2 * i], s.positions[2 * i]);
+          sk[2 * i + 1] = d.delta_y(trial.positions[2 * i + 1], s.positions[2 * i + 1]);
+        }
+        for (std::size_t t = 0; t < N; ++t) U[t] += sk[t], yk[t] = gt[t] - g[t];
+        const double sy = dot(sk, yk);
+        // Only pairs of positive curvature keep H positive definite (the energy is not convex).
+        if (mem > 0 && sy > 1e-12 * std::sqrt(dot(sk, sk) * dot(yk, yk))) {
+          S.push_back(std::move(sk)), Y.push_back(std::move(yk)), rho_inv.push_back(sy);
+          if (S.size() > mem)
+            S.erase(S.begin()), Y.erase(Y.begin()), rho_inv.erase(rho_inv.begin());
+        }
+        s = trial, owner = std::move(next), g.swap(gt), m.swap(mt), E = Et;
+        r.energy_history.push_back(E);
+        break;
+      }
+      r.energy_history.push_back(E);  // rejected: the sites stay
+      if (r.iterations >= o.iterations) break;
+      // The minimiser of the quadratic through E, E'(0) = gp and E(step), kept in
+      // [step/10, step/2] (the safeguarded backtracking of Nocedal & Wright, Section 3.5).
+      const double denom = 2 * (Et - E - gp * step);
+      const double t_q = denom > 0 ? -gp * step * step / denom : 0.5 * step;
+      step = std::clamp(t_q, 0.1 * step, 0.5 * step);
+    }
+  }
+  r.energy_after = bilateral_energy(d, s, owner);  // Eq. 5 of the final Voronoi cells
 }
 
 // ---- CCVT (Balzer et al. 2009) on the dense points ------------------------------------------
@@ -865,8 +1014,8 @@ struct Ccvt {
   // per unit of capacity by sitting in i rather than j, ρ(x)·(d²(x, sᵢ) − d²(x, sⱼ)) (ρ = 1/r² is
   // energy weight / capacity weight), and the best split of that order into a prefix for i and a
   // suffix for j replaces the current one if it lowers Eq. 5. A split is admissible when both
-  // capacities stay within half a dense point (the cell's largest) of C or get no farther off (and
-  // never beyond one dense point, which repair() guarantees at the start).
+  // capacities stay within one dense point (the cell's largest) of C, which repair() guarantees at
+  // the start, or get no farther off.
   // With equal masses this is exactly Balzer's "swap while H_i + H_j > 0", all swaps of the pair
   // at once. O(points of the pair · log) per pair.
   void swap_phase(int max_passes) {
@@ -904,19 +1053,21 @@ struct Ccvt {
         suffix_max.assign(m + 1, 0.0);
         for (std::size_t t = m; t-- > 0;) suffix_max[t] = std::max(suffix_max[t + 1], u[t].mass);
         const double T = cap[i] + cap[j], di = std::abs(cap[i] - C), dj = std::abs(cap[j] - C);
-        // A cell within half its largest point stays so; one that is not gets no farther off, and
-        // one within its largest point (all of them, after repair()) stays within its new largest.
-        const double oi = di > 0.5 * largest[0] ? di : 0, oj = dj > 0.5 * largest[1] ? dj : 0;
-        auto bound = [](double o, double dev, double old_largest, double new_largest) {
-          return std::max(0.5 * new_largest, dev > old_largest ? o : std::min(o, new_largest));
-        };
+        // A cell within one of its dense points (its largest, after the split) of C stays so; one
+        // that is not gets no farther off. This is exactly the guarantee repair() establishes and
+        // the issue asks for. (A tighter rule, "within half its largest point", blocked most
+        // exchanges between cells of unequal point masses — any pair whose best split moves a
+        // heavier point one way than the other — and left the swaps stuck at 2.2× the Voronoi
+        // energy with 30 % of the cells in pieces on camera.png: docs/EXPERIMENTS.md.)
+        const double oi = di > largest[0] ? di : 0, oj = dj > largest[1] ? dj : 0;
+        auto bound = [](double o, double new_largest) { return std::max(new_largest, o); };
         double ci = 0, e = 0, prefix_max = 0, best_e = e_cur;
         std::size_t best_t = 0;
         for (std::size_t t = 1; t < m; ++t) {  // i gets u[0, t), j gets u[t, m): neither empty
           ci += u[t - 1].mass, e += u[t - 1].de, prefix_max = std::max(prefix_max, u[t - 1].mass);
           if (!(e < best_e)) continue;
-          if (std::abs(ci - C) > bound(oi, di, largest[0], prefix_max) ||
-              std::abs(T - ci - C) > bound(oj, dj, largest[1], suffix_max[t]))
+          if (std::abs(ci - C) > bound(oi, prefix_max) ||
+              std::abs(T - ci - C) > bound(oj, suffix_max[t]))
             continue;
           best_e = e, best_t = t;
         }
@@ -955,10 +1106,10 @@ void validate_sites(const DiscreteDomain& d, const SampleSet& s, const Relaxatio
   if (o.iterations < 1)
     throw InputError(fmt::format("iterations must be >= 1, got {}", o.iterations));
   if (o.max_swap_passes < 1 || o.backtracks < 0 || o.power_iterations < 0 || o.anderson_depth < 0 ||
-      o.anderson_depth > 64)
+      o.anderson_depth > 64 || o.lbfgs_memory < 0 || o.lbfgs_memory > 64)
     throw InputError(
-        "max_swap_passes must be >= 1, backtracks and power_iterations >= 0, anderson_depth in [0, "
-        "64]");
+        "max_swap_passes must be >= 1, backtracks and power_iterations >= 0, anderson_depth and "
+        "lbfgs_memory in [0, 64]");
   if (!(o.min_separation >= 0 && o.min_separation < 1))
     throw InputError(fmt::format("min_separation must be in [0, 1), got {}", o.min_separation));
   if (!(o.over_relaxation >= 1 && o.over_relaxation < 2))
@@ -1037,7 +1188,9 @@ RelaxationResult relax(const DiscreteDomain& d, const SampleSet& initial,
   }
   std::vector<Index> owner = voronoi_assign(d, s, {}, &r.energy_before);
   const double sep = o.min_separation * hexagonal_spacing(d.total_mass(), double(s.size()));
-  if (o.method == RelaxationMethod::Lloyd) {
+  if (o.method == RelaxationMethod::Lloyd && d.metric().spatial_only() && o.lbfgs_memory > 0) {
+    lbfgs_lloyd(d, s, owner, o, r);
+  } else if (o.method == RelaxationMethod::Lloyd) {
     r.energy_history.push_back(r.energy_before);
     // Anderson acceleration of the over-relaxed Lloyd map G(s) = s + ω f(s) (f: the sub-pixel
     // centroid displacement), in unwrapped coordinates U (s = U projected): with the last `depth`

@@ -1,16 +1,26 @@
 // The issue-4 acceptance targets at full size: Lloyd on the 1024² torus, and CCVT on camera.png
-// with σv = 9. The measured figures are printed (docs/EXPERIMENTS.md, "Relaxation (issue 4)").
-// Both still DISABLED. Measured (build-relax, Release, fifth pass: exact sub-pixel cells, Anderson
-// acceleration): Lloyd ρ 0.750 → 0.775–0.797 over dart-throwing seeds 1–3 (E 4.35e-5 → 3.96e-5,
-// monotone); target 0.8 not met (300 iterations: 0.807, so it is Lloyd's slow annealing of lattice
-// defects, not the pixel discretisation). CCVT camera 10,000 sites passes only because the
-// separation safeguard holds the closest pairs at 0.75 d_max (ρ 0.750 → 0.750, without it 0.03);
-// Voronoi energy 4.33e-5 → 4.19e-5, CCVT energy 1.8e-4 → 6.5e-5, edge share 0.341 → 0.342, ~6 s.
-// Run with --gtest_also_run_disabled_tests.
+// with σv = 9. The measured figures are printed (docs/EXPERIMENTS.md, "Relaxation (issue 4)",
+// sixth pass). All DISABLED; run with
+//   bbn_slow_tests --gtest_also_run_disabled_tests --gtest_filter='RelaxSlow*:*RelaxSlowLloyd*'
+// (37 s for the five tests, Release, 2 shared cores). Measured, sixth pass:
+// * Lloyd, σv = ∞ (L-BFGS on the sub-pixel CVT energy, 100 Voronoi evaluations), dart-throwing
+//   seeds 1 / 2 / 3: ρ 0.750 → 0.779 / 0.798 / 0.808, Eq. 5 energy 4.35e-5 → 3.9500e-5 /
+//   3.9485e-5 / 3.9480e-5 (monotone), ~10 s each. The old centroid map (lbfgs_memory = 0) gives ρ
+//   0.782 / 0.802 / 0.808 at E 3.9605e-5 / 3.9585e-5 / 3.9611e-5. Target 0.8 not met for seeds 1
+//   and 2: seed 1 converged (300 evaluations, E 3.94865e-5) still has ρ 0.782 — the local
+//   minimum's lattice defects set ρ, not the optimiser.
+// * CCVT camera, 10,000 sites: ρ 0.750012 → 0.750027 (passes, but held at the separation
+//   threshold: without the safeguard ρ 0.020, 78 % of the sites closer than d_max/2 on edge
+//   pixels), Voronoi energy 4.331e-5 → 4.149e-5, CCVT energy 1.444e-4 → 4.990e-5, edge share
+//   0.341 → 0.342, ~4 s. Kept DISABLED for that pinned margin.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "bbn/analysis/spacing.hpp"
 #include "bbn/io/image.hpp"
@@ -20,22 +30,48 @@
 namespace bbn {
 namespace {
 
-TEST(RelaxSlow, DISABLED_LloydTorus4096Sites1024GridReachesRho08) {
+// Sites (of N) whose nearest neighbour is closer than f·d_max, and the mean NN distance / d_max.
+struct NnStats {
+  std::size_t below = 0;
+  double mean = 0;
+};
+NnStats nn_stats(const SampleSet& s, const BilateralMetric& m, double area, const Periodicity& per,
+                 double f) {
+  const auto nn = nearest_neighbours(lift_samples(s, m), 2 + s.feature_dim, per);
+  const double dm = spacing(s, m, area, per).d_max;
+  NnStats r;
+  for (double x : nn.distance) r.below += x < f * dm;
+  r.mean = nn.d_mean / dm;
+  return r;
+}
+
+class RelaxSlowLloyd : public ::testing::TestWithParam<std::uint64_t> {};
+
+// The dart-throwing seed is the parameter (1, 2, 3).
+TEST_P(RelaxSlowLloyd, DISABLED_LloydTorus4096Sites1024GridReachesRho08) {
   const BilateralMetric m = BilateralMetric::spatial();
   const DiscreteDomain d = DiscreteDomain::grid(1024, 1024, true, {.metric = m});
   DartThrowingOptions o;
   o.target_count = 4096;
   o.metric = m;
+  o.seed = GetParam();
   const SampleSet init = throw_darts(PlanarDomain::unit_square(true), o).samples;
   const RelaxationResult r = relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 100});
-  const double rho0 = spacing(init, m, 1.0, {true, 1, 1}).rho;
-  const double rho = spacing(r.samples, m, 1.0, {true, 1, 1}).rho;
-  std::printf("lloyd torus: rho %.3f -> %.3f, E %.6e -> %.6e, %.1f s\n", rho0, rho, r.energy_before,
-              r.energy_after, r.seconds);
+  const Periodicity torus{true, 1, 1};
+  const double rho0 = spacing(init, m, 1.0, torus).rho;
+  const double rho = spacing(r.samples, m, 1.0, torus).rho;
+  const NnStats nn = nn_stats(r.samples, m, 1.0, torus, 0.8);
+  std::printf(
+      "lloyd torus seed %d: rho %.4f -> %.4f, E(Eq. 5) %.6e -> %.6e, E(smooth) %.6e -> %.6e, "
+      "sites with NN < 0.8 d_max %zu, mean NN %.3f d_max, %.1f s\n",
+      int(GetParam()), rho0, rho, r.energy_before, r.energy_after, r.energy_history.front(),
+      r.energy_history.back(), nn.below, nn.mean, r.seconds);
+  EXPECT_EQ(r.iterations, 100);  // Voronoi evaluations, line-search trials included
   for (std::size_t k = 1; k < r.energy_history.size(); ++k)
     EXPECT_LE(r.energy_history[k], r.energy_history[k - 1] * (1 + 1e-12));
   EXPECT_GE(rho, 0.8);
 }
+INSTANTIATE_TEST_SUITE_P(DartSeeds, RelaxSlowLloyd, ::testing::Values(1, 2, 3));
 
 // Fraction of the samples on "edge" pixels, where the lifted area element √det(JᵀJ) is at least
 // twice the flat value 1/σp².
@@ -50,43 +86,120 @@ double edge_fraction(const DiscreteDomain& d, const SampleSet& s, const std::vec
   return double(on) / double(s.size());
 }
 
-TEST(RelaxSlow, DISABLED_CcvtCameraSigma9BeatsDartThrowing) {
+// Cells of the final assignment that are not one 4-connected piece, and their dense points outside
+// the largest piece.
+std::pair<std::size_t, std::size_t> fragmented_cells(const DiscreteDomain& d,
+                                                     const std::vector<std::uint32_t>& owner,
+                                                     std::size_t n) {
+  std::vector<char> seen(d.size(), 0);
+  std::vector<std::size_t> stack, largest(n, 0), count(n, 0);
+  for (std::size_t k0 = 0; k0 < d.size(); ++k0) {
+    ++count[owner[k0]];
+    if (seen[k0]) continue;
+    std::size_t size = 0;
+    stack.assign(1, k0), seen[k0] = 1;
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back(), ++size;
+      for (auto q : d.neighbours(k))
+        if (!seen[q] && owner[q] == owner[k]) seen[q] = 1, stack.push_back(q);
+    }
+    largest[owner[k0]] = std::max(largest[owner[k0]], size);
+  }
+  std::size_t cells = 0, stray = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    cells += count[i] != largest[i], stray += count[i] - largest[i];
+  return {cells, stray};
+}
+
+struct CameraRun {
+  DiscreteDomain d;
+  SampleSet init;
+  RelaxationResult r;
+  std::vector<char> edge;
+  double rho0 = 0, rho = 0, edge_area = 0, edge_lifted = 0, f0 = 0, f = 0;
+};
+
+CameraRun camera_ccvt(double min_separation) {
   const BilateralMetric m{1.0, 9.0};
   const PlanarDomain p = PlanarDomain::from_raster(
       io::load_image(BBN_SOURCE_DIR "/data/camera.png", io::ImageChannels::Grey));
-  const DiscreteDomain d = DiscreteDomain::from_planar(p, {.metric = m});
+  CameraRun c{DiscreteDomain::from_planar(p, {.metric = m}), {}, {}, {}};
+  const DiscreteDomain& d = c.d;
   DartThrowingOptions o;
   o.target_count = 10000;
   o.metric = m;
-  const SampleSet init = throw_darts(p, o).samples;
-  const RelaxationResult r = relax(d, init, {.method = RelaxationMethod::Ccvt, .iterations = 10});
+  c.init = throw_darts(p, o).samples;
+  c.r =
+      relax(d, c.init,
+            {.method = RelaxationMethod::Ccvt, .iterations = 10, .min_separation = min_separation});
   const double A = d.lifted_area();
-  const double rho0 = spacing(init, m, A).rho, rho = spacing(r.samples, m, A).rho;
-
-  std::vector<char> edge(d.size());
-  double edge_area = 0, edge_lifted = 0;
+  c.rho0 = spacing(c.init, m, A).rho, c.rho = spacing(c.r.samples, m, A).rho;
+  c.edge.resize(d.size());
   const double flat = m.inv_sigma_p() * m.inv_sigma_p();
   for (std::size_t k = 0; k < d.size(); ++k) {
     const double* J = d.jtj(k);
-    edge[k] = std::sqrt(J[0] * J[2] - J[1] * J[1]) >= 2 * flat;
-    edge_area += edge[k] ? d.weight(k) : 0;
-    edge_lifted += edge[k] ? d.mass(k) : 0;
+    c.edge[k] = std::sqrt(J[0] * J[2] - J[1] * J[1]) >= 2 * flat;
+    c.edge_area += c.edge[k] ? d.weight(k) : 0;
+    c.edge_lifted += c.edge[k] ? d.mass(k) : 0;
   }
-  edge_area /= d.width() * d.height(), edge_lifted /= d.total_mass();
-  const double f0 = edge_fraction(d, init, edge), f = edge_fraction(d, r.samples, edge);
+  c.edge_area /= d.width() * d.height(), c.edge_lifted /= d.total_mass();
+  c.f0 = edge_fraction(d, c.init, c.edge), c.f = edge_fraction(d, c.r.samples, c.edge);
+  const auto [frag, stray] = fragmented_cells(d, c.r.owner, c.r.samples.size());
+  const NnStats close = nn_stats(c.r.samples, m, A, {}, 0.5);
   std::printf(
-      "ccvt camera: rho %.3f -> %.3f, E(Voronoi) %.6e -> %.6e, E(CCVT) %.6e -> %.6e, %.1f s\n"
-      "  edge pixels: %.3f of the area, %.3f of the lifted area; samples on them: %.3f -> %.3f\n",
-      rho0, rho, r.energy_before, r.energy_after, r.energy_history.front(), r.energy_history.back(),
-      r.seconds, edge_area, edge_lifted, f0, f);
-  EXPECT_GE(rho, 0.75);
-  EXPECT_GT(rho, rho0);
-  EXPECT_LT(r.energy_after, r.energy_before);
+      "ccvt camera (min_separation %.2f): rho %.6f -> %.6f, E(Voronoi) %.6e -> %.6e, E(CCVT) "
+      "%.6e -> %.6e, %.1f s\n"
+      "  edge pixels: %.3f of the area, %.3f of the lifted area; samples on them: %.3f -> %.3f\n"
+      "  sites with NN < 0.5 d_max: %zu (mean NN %.3f d_max); fragmented cells %zu (%zu points "
+      "outside their cell's largest piece)\n",
+      min_separation, c.rho0, c.rho, c.r.energy_before, c.r.energy_after,
+      c.r.energy_history.front(), c.r.energy_history.back(), c.r.seconds, c.edge_area,
+      c.edge_lifted, c.f0, c.f, close.below, close.mean, frag, stray);
+  return c;
+}
+
+TEST(RelaxSlow, DISABLED_CcvtCameraSigma9BeatsDartThrowing) {
+  const CameraRun c = camera_ccvt(RelaxationOptions{}.min_separation);
+  for (std::size_t k = 1; k < c.r.energy_history.size(); ++k)
+    EXPECT_LE(c.r.energy_history[k], c.r.energy_history[k - 1] * (1 + 1e-12));
+  EXPECT_GE(c.rho, 0.75);
+  EXPECT_GT(c.rho, c.rho0);
+  EXPECT_LT(c.r.energy_after, c.r.energy_before);
   // Samples still gather along edges: far denser there than the area share, about the lifted
   // share, and not fewer than dart throwing put there.
-  EXPECT_GT(f, 2 * edge_area);
-  EXPECT_GT(f, 0.8 * edge_lifted);
-  EXPECT_GT(f, 0.9 * f0);
+  EXPECT_GT(c.f, 2 * c.edge_area);
+  EXPECT_GT(c.f, 0.8 * c.edge_lifted);
+  EXPECT_GT(c.f, 0.9 * c.f0);
+}
+
+// Diagnosis only (no target): the same run without the separation safeguard, where ρ collapses.
+// Prints which sites come close: their count, and (below) whether they sit on edge pixels and how
+// many dense points their cells have.
+TEST(RelaxSlow, DISABLED_CcvtCameraWithoutSafeguardDiagnosis) {
+  const CameraRun c = camera_ccvt(0.0);
+  const BilateralMetric m{1.0, 9.0};
+  const auto nn = nearest_neighbours(lift_samples(c.r.samples, m), 3);
+  const double dm = spacing(c.r.samples, m, c.d.lifted_area()).d_max;
+  std::vector<std::size_t> points(c.r.samples.size(), 0);
+  for (auto o : c.r.owner) ++points[o];
+  std::size_t close = 0, close_on_edge = 0, close_points = 0, all_points = 0;
+  const double h = c.d.width() / c.d.grid_width();
+  for (std::size_t i = 0; i < c.r.samples.size(); ++i) {
+    all_points += points[i];
+    if (!(nn.distance[i] < 0.5 * dm)) continue;
+    ++close, close_points += points[i];
+    const int x = std::min(int(c.r.samples.position(i)[0] / h), c.d.grid_width() - 1);
+    const int y = std::min(int(c.r.samples.position(i)[1] / h), c.d.grid_height() - 1);
+    close_on_edge += c.edge[std::size_t(y) * c.d.grid_width() + x] != 0;
+  }
+  std::printf(
+      "  close sites (NN < 0.5 d_max): %zu, on edge pixels %zu; dense points per cell: %.1f "
+      "(close sites) vs %.1f (all)\n",
+      close, close_on_edge, close ? double(close_points) / double(close) : 0.0,
+      double(all_points) / double(c.r.samples.size()));
+  for (std::size_t k = 1; k < c.r.energy_history.size(); ++k)
+    EXPECT_LE(c.r.energy_history[k], c.r.energy_history[k - 1] * (1 + 1e-12));
 }
 
 }  // namespace

@@ -280,11 +280,49 @@ TEST(RelaxLloyd, UniformTorusConvergesTowardsHexagonal) {
   EXPECT_EQ(r.iterations, 60);
   ASSERT_EQ(r.energy_history.size(), 61u);
   expect_monotone(r.energy_history);
-  EXPECT_DOUBLE_EQ(r.energy_before, r.energy_history.front());
+  // With σv = ∞ the history is the smooth CVT energy of the sub-pixel cells (each pixel a uniform
+  // rectangle), not Eq. 5 of the pixel centres: the smooth one adds each pixel's own second
+  // moment, h²/6 per unit mass (h = 1/256: 2.5e-6), to about 2G/512 = 3.1e-4 (hexagonal cells,
+  // G = 0.0802): 0.8 % here.
+  EXPECT_NEAR(r.energy_history.front(), r.energy_before, 2e-2 * r.energy_before);
+  EXPECT_GT(r.energy_history.front(), r.energy_before);
   EXPECT_LT(r.energy_after, r.energy_before);
+  EXPECT_LT(r.energy_history.back(), r.energy_history.front());
   // Measured: ρ 0.75 → 0.73 here with hard pixel cells, → 0.823 with the sub-pixel cells and
-  // ω = 1.8 (the 1024² version, ρ ≥ 0.8, is in tests/slow).
+  // ω = 1.8, 0.81 with L-BFGS (the 1024² version, ρ ≥ 0.8, is in tests/slow).
   EXPECT_GE(spatial_rho(r.samples, true), 0.78);
+}
+
+TEST(RelaxLloyd, LbfgsBeatsTheAcceleratedCentroidMapAtEqualEvaluations) {
+  // σv = ∞: L-BFGS on the smooth CVT energy (every Voronoi evaluation, rejected line-search
+  // trials included, counts as an iteration) against the over-relaxed, Anderson-accelerated
+  // Lloyd map, from the same start and with the same number of Voronoi evaluations.
+  const DiscreteDomain d =
+      DiscreteDomain::grid(128, 128, true, {.metric = BilateralMetric::spatial()});
+  const SampleSet init = darts(PlanarDomain::unit_square(true), 256, BilateralMetric::spatial());
+  const RelaxationResult map =
+      relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 40, .lbfgs_memory = 0});
+  const RelaxationResult lbfgs =
+      relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 40});
+  EXPECT_EQ(lbfgs.iterations, 40);
+  ASSERT_EQ(lbfgs.energy_history.size(), 41u);
+  expect_monotone(lbfgs.energy_history);
+  EXPECT_LT(lbfgs.energy_after, map.energy_after);
+}
+
+TEST(RelaxLloyd, LbfgsHonoursTheBoundedDomain) {
+  // On a plain (non-toroidal) square the sites are clamped into the domain; the line search works
+  // on the projected positions, so the energy still never rises and every site stays inside.
+  const DiscreteDomain d =
+      DiscreteDomain::grid(96, 96, false, {.metric = BilateralMetric::spatial()});
+  const SampleSet init = darts(PlanarDomain::unit_square(false), 150, BilateralMetric::spatial());
+  const RelaxationResult r = relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 25});
+  expect_monotone(r.energy_history);
+  EXPECT_LT(r.energy_after, r.energy_before);
+  for (std::size_t i = 0; i < r.samples.size(); ++i) {
+    EXPECT_TRUE(d.contains(r.samples.position(i).data()));
+  }
+  EXPECT_GE(spatial_rho(r.samples, false), 0.7);
 }
 
 TEST(RelaxLloyd, SubPixelCellsGiveTheExactVoronoiCentroid) {
@@ -315,10 +353,14 @@ TEST(RelaxLloyd, AndersonAccelerationIsMonotoneAndNotSlower) {
   const DiscreteDomain d =
       DiscreteDomain::grid(128, 128, true, {.metric = BilateralMetric::spatial()});
   const SampleSet init = darts(PlanarDomain::unit_square(true), 256, BilateralMetric::spatial());
-  const RelaxationResult plain =
-      relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 30, .anderson_depth = 0});
+  // The centroid-map path (lbfgs_memory = 0; with σv < ∞ it is the only one).
+  const RelaxationResult plain = relax(d, init,
+                                       {.method = RelaxationMethod::Lloyd,
+                                        .iterations = 30,
+                                        .anderson_depth = 0,
+                                        .lbfgs_memory = 0});
   const RelaxationResult fast =
-      relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 30});
+      relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 30, .lbfgs_memory = 0});
   expect_monotone(fast.energy_history);
   EXPECT_LE(fast.energy_after, plain.energy_after * (1 + 1e-4));
 }
@@ -328,8 +370,11 @@ TEST(RelaxLloyd, HardCellsOnlyWithoutOverRelaxationStillMonotone) {
       DiscreteDomain::grid(128, 128, true, {.metric = BilateralMetric::spatial()});
   const SampleSet init = darts(PlanarDomain::unit_square(true), 200, BilateralMetric::spatial());
   for (double omega : {1.0, 1.9}) {
-    const RelaxationResult r = relax(
-        d, init, {.method = RelaxationMethod::Lloyd, .iterations = 20, .over_relaxation = omega});
+    const RelaxationResult r = relax(d, init,
+                                     {.method = RelaxationMethod::Lloyd,
+                                      .iterations = 20,
+                                      .over_relaxation = omega,
+                                      .lbfgs_memory = 0});
     expect_monotone(r.energy_history);
     EXPECT_LT(r.energy_after, r.energy_before);
   }
@@ -471,6 +516,8 @@ TEST(Relax, RejectsBadInput) {
   EXPECT_THROW(relax(d, ok, {.over_relaxation = 0.5}), InputError);
   EXPECT_THROW(relax(d, ok, {.min_separation = 1.0}), InputError);
   EXPECT_THROW(relax(d, ok, {.anderson_depth = -1}), InputError);
+  EXPECT_THROW(relax(d, ok, {.lbfgs_memory = -1}), InputError);
+  EXPECT_THROW(relax(d, ok, {.lbfgs_memory = 65}), InputError);
   EXPECT_THROW(relax(d, random_sites(d, 300, 1)), InputError);  // more sites than points
   EXPECT_THROW(parse_relaxation_method("gradient"), InputError);
   EXPECT_EQ(parse_relaxation_method("lloyd"), RelaxationMethod::Lloyd);

@@ -13,6 +13,21 @@
 // * Lloyd alternates the two. CCVT (Balzer et al. 2009) gives every site the same capacity of
 //   lifted area, swaps dense points between neighbouring sites while the energy drops, then runs
 //   the centroid step on the capacity-constrained cells.
+// * Lloyd with σv = ∞ (the spatial metric) is instead L-BFGS on the CVT energy (Liu et al. 2009,
+//   "On centroidal Voronoi tessellation — energy smoothness and fast computation"), unless
+//   lbfgs_memory = 0. The energy is that of the exact sub-pixel Voronoi cells (each dense point
+//   a uniform rectangle, cut along the bisectors): E = Σ over whole points μ(|x − s|² +
+//   (hx² + hy²)/3) + Σ over pieces μ·frac·(|c − s|² + m2) (area, centroid c and second central
+//   moment m2 of each polygon), which is C¹ in the sites with the exact gradient
+//   ∂E/∂sᵢ = 2 mᵢ (sᵢ − cᵢ) (cell mass and centroid). The search direction is preconditioned by
+//   the Lloyd step (with an empty memory it is the Lloyd step: the centroid, exactly), and a
+//   backtracking Armijo line search on the same E accepts it. There `iterations` counts Voronoi
+//   evaluations (a rejected line-search trial is one too), so that K iterations cost what K
+//   Lloyd iterations cost; and `energy_history` holds this smooth E (a rejected trial repeats
+//   the value kept), which is above Eq. 5 of the pixel centres by about each pixel's own second
+//   moment, h²/6 per unit mass. energy_before / energy_after stay Eq. 5 of the Voronoi
+//   tessellation. The separation safeguard is not applied there: with σv = ∞ sites cannot
+//   collapse (the energy itself keeps them apart) and an undone move would break the line search.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -43,11 +58,25 @@ struct RelaxationOptions {
   double over_relaxation = 1.8;
   /// Lloyd: Anderson acceleration of the centroid map over this many past iterations (0: off).
   int anderson_depth = 6;
+  /// Lloyd with σv = ∞: L-BFGS on the smooth CVT energy of the sub-pixel cells with this many
+  /// correction pairs (Liu et al. 2009; see the header comment). 0: the over-relaxed, Anderson-
+  /// accelerated centroid map above instead (always used when σv < ∞, where the re-read feature
+  /// makes the Jacobian centroid an approximation, not the gradient of the energy).
+  int lbfgs_memory = 7;
   /// Separation safeguard of the centroid step, as a fraction of the hexagonal spacing d_max of
   /// N sites over the lifted area (Σμ): a move that brings a site closer than this to another site
-  /// (lifted metric, Eq. 1) is undone, so sites never collapse onto each other, e.g. on steep
-  /// edges whose few dense points jump many sample spacings. 0 disables it. Undoing a move keeps
-  /// the energy guarantee.
+  /// (lifted metric, Eq. 1) is undone, so sites never collapse onto each other. 0 disables it.
+  /// Undoing a move keeps the energy guarantee. Not used by the σv = ∞ L-BFGS Lloyd. Why it is
+  /// needed (camera.png, σv = 9, docs/EXPERIMENTS.md): without it 78 % of the sites that end
+  /// closer than d_max/2 sit on edge pixels, in cells of half the mean number of dense points. A
+  /// one-pixel wall is a cliff many spacings tall in the lifted space, but its dense points lie on
+  /// one or two rows at the cliff's foot and top: Eq. 5 of those points is lowest with the sites
+  /// packed along the rows at the capacity spacing, which is below d_max (the centroid of points
+  /// on a row lies on the row, so no site gets half-way up the cliff). Eq. 5 does not penalise
+  /// this (both energies end lower without the safeguard), so the safeguard is a constraint on
+  /// the minimisation, not a repair of the optimiser. Supersampling the walls
+  /// (DiscreteDomainOptions::max_subdivision) takes the close pairs off the walls, but not out of
+  /// the textured regions, so it does not make the safeguard unnecessary.
   double min_separation = 0.75;
   ProgressCallback progress{};
 };
@@ -56,10 +85,11 @@ struct RelaxationResult {
   SampleSet samples;         ///< the relaxed sites, features re-read from the domain
   double energy_before = 0;  ///< Eq. 5 of the initial sites (their Voronoi tessellation)
   double energy_after = 0;   ///< Eq. 5 of the relaxed sites (their Voronoi tessellation)
-  /// The method's own energy: [0] before the first iteration, [k] after iteration k (Lloyd: of the
-  /// Voronoi cells; CCVT: of the capacity-constrained cells). Never increases.
+  /// The method's own energy: [0] before the first iteration, [k] after iteration k (Lloyd: Eq. 5
+  /// of the Voronoi cells, or with σv = ∞ and L-BFGS the smooth sub-pixel CVT energy, see the top
+  /// of this file; CCVT: Eq. 5 of the capacity-constrained cells). Never increases.
   std::vector<double> energy_history;
-  int iterations = 0;                ///< iterations run
+  int iterations = 0;                ///< iterations run (σv = ∞ Lloyd: Voronoi evaluations)
   std::size_t swaps = 0;             ///< CCVT: dense points swapped in all
   double capacity = 0;               ///< CCVT: target capacity C = Σμ / N
   std::vector<double> capacities;    ///< CCVT: each site's final capacity
