@@ -1,8 +1,7 @@
 // Bilateral dart throwing. See docs/ARCHITECTURE.md ("Dart throwing") for the design; in short:
 //
 // * Everything is measured on the lifted manifold M: positions are divided by σp, features by σv,
-// and
-//   the conflict test is the exact bilateral distance of Eq. 1 (no Jacobian approximation).
+//   and the conflict test is the exact bilateral distance of Eq. 1 (no Jacobian approximation).
 // * Darts are drawn per grid cell, in proportion to the cell's lifted (and importance-weighted)
 //   area ∫ importance·√det(JᵀJ) dp, so that the samples are uniform on M rather than in the domain.
 // * Cells have side r_min/√2 (a cell holds at most one sample when σv = ∞) and are visited in
@@ -13,16 +12,21 @@
 //   walk along a column skips every sample outside the window |Δw| < threshold: the feature part
 //   prunes the search, instead of a positions-only grid that is "too conservative" (paper, §7).
 // * Parallelism: cells are grouped in tiles at least one conflict radius wide; tiles of one parity
-//   colour never interact, so they are processed concurrently, four colours a round. Every random
-//   draw comes from a stream seeded by (seed, round, tile), so the result does not depend on the
-//   number of threads.
+//   colour never interact, so they are processed concurrently, one colour a phase, 4–16 phases a
+//   round, the phases run as a wavefront over bands of tile rows (Run::setup_bands). Every random
+//   draw comes from a stream seeded by (seed, round, phase, tile), and the output is in cell order,
+//   so the result does not depend on the number of threads.
 #include "bbn/synthesis/dart_throwing.hpp"
 
 #include <fmt/format.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/task_group.h>
+
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
+#include <functional>
 
 #include <algorithm>
 #include <array>
@@ -228,7 +232,8 @@ void plan_rnear(Plan& P) {
 // One run at a fixed radius. D is the lifted dimension (2 + feature channels in the metric).
 template <int D>
 class Run {
-  static constexpr int kSub = 4;  // chunks per round in the first rounds (see run())
+  static constexpr int kSub = 4;     // chunks per round in the first rounds (see run())
+  static constexpr int kChunk = 32;  // tiles per work item of a step
   int subs_ = kSub;
   float rate_ = 1.f;  // darts per unit of live area and round
   struct Dart {
@@ -294,16 +299,13 @@ class Run {
       for (int c = 0; c < 4; ++c) bound_[c] += acc[std::size_t(c)];
       live_total_ += acc[4];
     }
-    for (int c = 0; c < 4; ++c)
-      for (int ty = (c >> 1); ty < P.nty; ty += 2)
-        for (int tx = (c & 1); tx < P.ntx; tx += 2)
-          colour_tiles_[c].push_back(std::uint32_t(ty * P.ntx + tx));
     if (D > 2) {
       const double a = 1.0 / std::sqrt(double(D - 2));
       axis_.fill(a);
     }
     if (!P.adaptive) setup_columns();
     if (D == 2 && !P.adaptive) setup_fast();
+    setup_bands();
   }
 
   // σv = ∞ with one radius: a cell holds at most one sample, so the sample's position lives in the
@@ -487,6 +489,7 @@ class Run {
     for (int round = 0;; ++round) {
       if (live_total_ == 0 || round >= 4000) {
         rounds_out = round;
+        finish(count_);
         return false;
       }
       round_start = count_;
@@ -507,13 +510,24 @@ class Run {
         rate_ = per_rate > 0 ? float(std::clamp(1.25 * need / per_rate, 0.25, 16.0)) : 16.f;
       }
       prev_start = count_;
+      // The round's phases: sub-major, the colours in a shuffled order per sub.
+      const int phases = 4 * subs_;
+      std::array<int, 4 * kSub> colour{};
       for (int sub = 0; sub < subs_; ++sub) {
         std::array<int, 4> colours{0, 1, 2, 3};
         SplitMix order_rng =
             SplitMix::stream(P_.seed, 0xC0105ULL, std::uint64_t(round) * kSub + sub);
-
         for (int i = 3; i > 0; --i) std::swap(colours[i], colours[order_rng.below(i + 1)]);
-        for (int ci = 0; ci < 4; ++ci) phase(round, sub, sub * 4 + ci, colours[ci]);
+        for (int ci = 0; ci < 4; ++ci) colour[std::size_t(sub * 4 + ci)] = colours[ci];
+      }
+      reserve_round();
+      round_cells_serial_.clear();
+      for (auto& v : round_cells_) v.clear();
+      if (par_ && bands_ >= 4) {
+        graph_round(round, phases, colour);
+      } else {
+        const int steps = step_count(phases);
+        for (int s = 0; s < steps; ++s) step(round, s, phases, colour);
       }
       report(progress, std::min(1.0, double(count_) / double(target_)));
       if (count_ >= target_) {
@@ -554,44 +568,166 @@ class Run {
   const Buffer<float>& radii() const { return r_; }
 
  private:
-  void reserve_for(int colour) {
-    const std::size_t need = count_ + std::size_t(bound_[colour].load());
+  // Room for `more` samples (σv = ∞ stores none: see insert).
+  void reserve(std::size_t more) {
+    if (fast_) return;
+    const std::size_t need = count_ + more;
     if (q_.size() < need * D) {
       const std::size_t cap = std::max(need, count_ + count_ / 2 + 4096);
       q_.resize(cap * D);
-      if (!fast_) node_.resize(cap);
+      node_.resize(cap);
       if (P_.adaptive) r_.resize(cap);
-      if (par_) key_.resize(cap);
     }
   }
 
-  void phase(int round, int sub, int order_in_round, int colour) {
-    reserve_for(colour);
-    const auto& tiles = colour_tiles_[colour];
+  // The wavefront schedule. Phase p of a round processes the tiles of one colour; a tile reads
+  // and writes only the cells of its own tile and of the 8 tiles around it, so phase p may run in
+  // a band of tile rows as soon as phase p − 1 is done in that band and the two next to it. The
+  // rounds are run as a wavefront over bands: at step s, phase p works in the band b(s, p), a few
+  // bands behind phase p − 1. The result is exactly that of running the phases one after the
+  // other over the whole grid (the schedule is an order of the same dependencies), but a band's
+  // cells stay in the caches for all the phases of a round, instead of every phase sweeping the
+  // whole grid (at N = 10⁶: 16 sweeps of ~30 MB per round). Bands processed at the same step are
+  // at least two bands apart, so their tiles never interact and they run concurrently.
+  //   plane: s = 2p + b, b ∈ [0, nb);
+  //   torus: s = 3p + ((b − p) mod nb): each phase starts one band further along, so that its
+  //     first band's neighbours across the seam are done (needs nb even and ≥ 6);
+  //   otherwise (few tile rows) one band: s = p, each phase over the whole grid.
+  // One thread runs the steps in order; threads run the same dependencies as tasks (graph_round),
+  // or, with fewer than 4 bands, each step's tiles in parallel.
+  void setup_bands() {
+    // Any band height gives the same result. One thread: bands as thin as possible (~2 cell rows),
+    // whose working set stays in the core's own cache. Threads (graph_round): ~8 cell rows, tasks
+    // of ~0.1 ms at N = 10⁶ (thinner ones cost more in scheduling than they gain).
+    const int cell_rows = par_ ? 8 : 2;
+    const int rows = std::max(1, (cell_rows + P_.t - 1) / P_.t);
+    bands_ = std::max(1, P_.nty / rows);
+    if (P_.torus) {
+      bands_ &= ~1;
+      if (bands_ < 6) bands_ = 1;
+    }
+    band_start_.resize(std::size_t(bands_) + 1);
+    for (int b = 0; b <= bands_; ++b)
+      band_start_[std::size_t(b)] = int(std::int64_t(b) * P_.nty / bands_);
+  }
+  int step_count(int phases) const {
+    if (bands_ == 1) return phases;
+    return P_.torus ? 3 * (phases - 1) + bands_ : 2 * (phases - 1) + bands_;
+  }
+  // The band phase p works in at step s, or −1.
+  int band_of(int s, int p) const {
+    if (bands_ == 1) return s == p ? 0 : -1;
+    if (P_.torus) {
+      const int u = s - 3 * p;
+      return u >= 0 && u < bands_ ? (u + p) % bands_ : -1;
+    }
+    const int b = s - 2 * p;
+    return b >= 0 && b < bands_ ? b : -1;
+  }
+  void reserve_round() {
+    std::int64_t need = 0;
+    for (const auto& b : bound_) need += b.load();
+    reserve(std::size_t(need));
+  }
+  void step(int round, int s, int phases, const std::array<int, 4 * kSub>& colour) {
+    work_.clear();
+    for (int p = 0; p < phases; ++p) {
+      const int b = band_of(s, p);
+      if (b < 0) continue;
+      const int c = colour[std::size_t(p)];
+      const int y0 = band_start_[std::size_t(b)], y1 = band_start_[std::size_t(b) + 1];
+      for (int ty = y0 + ((y0 & 1) != (c >> 1)); ty < y1; ty += 2)
+        for (int tx = c & 1; tx < P_.ntx; tx += 2 * kChunk)
+          work_.push_back(std::uint64_t(p) << 48 | std::uint64_t(ty) << 24 | std::uint64_t(tx));
+    }
+    // One work item: up to kChunk tiles of phase p's colour in one tile row. (σv = ∞ counts its
+    // samples in `placed`; otherwise insert() takes their indices.)
+    auto one = [&](std::uint64_t w, std::size_t& placed) {
+      const int p = int(w >> 48), ty = int(w >> 24 & 0xFFFFFF), tx0 = int(w & 0xFFFFFF);
+      std::size_t thrown = 0;
+      for (int tx = tx0; tx < std::min(P_.ntx, tx0 + 2 * kChunk); tx += 2) {
+        const auto k = std::uint32_t(ty * P_.ntx + tx);
+        if (live_[k]) thrown += tile(round, p / 4, p, k, placed);  // most are dead in late rounds
+      }
+      return thrown;
+    };
     if (!par_) {
-      std::size_t att = 0;
-      for (std::uint32_t k : tiles) att += tile(round, sub, order_in_round, k);
-      atomic_count_.store(count_);
+      std::size_t att = 0, placed = 0;
+      for (std::uint64_t w : work_) att += one(w, placed);
+      count_ += placed;
       attempts_ += att;
-    } else {
-      std::atomic<std::size_t> att{0};
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 16), [&](const auto& rg) {
-        std::size_t a = 0;
-        for (std::size_t i = rg.begin(); i != rg.end(); ++i)
-          a += tile(round, sub, order_in_round, tiles[i]);
-        att += a;
-      });
-      attempts_ += att.load();
+      return;
     }
-    if (par_) {
-      count_ = atomic_count_.load();
-      live_total_ -= live_atomic_removed_.exchange(0);
+    std::atomic<std::size_t> att{0}, placed{0};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, work_.size(), 1), [&](const auto& rg) {
+      std::size_t a = 0, pl = 0;
+      for (std::size_t i = rg.begin(); i != rg.end(); ++i) a += one(work_[i], pl);
+      att += a, placed += pl;
+    });
+    attempts_ += att.load();
+    count_ = fast_ ? count_ + placed.load() : atomic_count_.load();
+    live_total_ -= live_atomic_removed_.exchange(0);
+  }
+
+  // With threads, the same dependencies drive the tasks directly instead of a step schedule: band
+  // b of phase p is spawned as soon as phase p − 1 is done in bands b − 1, b, b + 1 (cyclically on
+  // the torus). Two bands in flight at once are then either of the same phase (same colour: their
+  // tiles never interact) or two bands apart, so every pair of interacting (phase, band) items
+  // keeps the order of the phase-by-phase run and the result is the same as one thread's. No
+  // barrier between steps: a thread that is slowed down (a shared vCPU) holds up only the bands
+  // that depend on it, and a finished band's successors run on the same thread while its cells
+  // are still in that core's cache.
+  void graph_round(int round, int phases, const std::array<int, 4 * kSub>& colour) {
+    const int nb = bands_;
+    auto neighbours = [&](int b, int* out) {  // the distinct bands b − 1, b, b + 1
+      int n = 0;
+      for (int d = -1; d <= 1; ++d) {
+        int j = b + d;
+        if (j < 0 || j >= nb) {
+          if (!P_.torus) continue;
+          j = (j + nb) % nb;
+        }
+        if (std::find(out, out + n, j) == out + n) out[n++] = j;
+      }
+      return n;
+    };
+    std::vector<std::atomic<int>> pending(std::size_t(phases) * nb);
+    for (int b = 0; b < nb; ++b) {
+      int nbs[3];
+      const int n = neighbours(b, nbs);
+      for (int p = 1; p < phases; ++p) pending[std::size_t(p) * nb + b].store(n);
     }
+    std::atomic<std::size_t> att{0}, placed{0};
+    tbb::task_group tg;
+    std::function<void(int, int)> run_band = [&](int p, int b) {
+      const int c = colour[std::size_t(p)];
+      const int y0 = band_start_[std::size_t(b)], y1 = band_start_[std::size_t(b) + 1];
+      std::size_t a = 0, pl = 0;
+      for (int ty = y0 + ((y0 & 1) != (c >> 1)); ty < y1; ty += 2)
+        for (int tx = c & 1; tx < P_.ntx; tx += 2) {
+          const auto k = std::uint32_t(ty * P_.ntx + tx);
+          if (live_[k]) a += tile(round, p / 4, p, k, pl);
+        }
+      att += a, placed += pl;
+      if (p + 1 == phases) return;
+      int nbs[3];
+      const int n = neighbours(b, nbs);
+      for (int i = 0; i < n; ++i)
+        if (pending[std::size_t(p + 1) * nb + nbs[i]].fetch_sub(1) == 1) {
+          const int next = nbs[i];
+          tg.run([&run_band, p, next] { run_band(p + 1, next); });
+        }
+    };
+    for (int b = 0; b < nb; ++b) tg.run([&run_band, b] { run_band(0, b); });
+    tg.wait();
+    attempts_ += att.load();
+    count_ = fast_ ? count_ + placed.load() : atomic_count_.load();
+    live_total_ -= live_atomic_removed_.exchange(0);
   }
 
   // Processes chunk `sub` of the tile's live cells (shuffled at the round's first chunk, compacted
   // after its last); returns the darts thrown.
-  std::size_t tile(int round, int sub, int order_in_round, std::uint32_t k) {
+  std::size_t tile(int round, int sub, int order_in_round, std::uint32_t k, std::size_t& placed) {
     int n = live_[k];
     if (n == 0) return 0;
     std::uint32_t* o = order_.data() + std::size_t(k) * P_.t * P_.t;
@@ -606,8 +742,6 @@ class Run {
     SplitMix rng = SplitMix::stream(P_.seed, k, std::uint64_t(round) * 16 + order_in_round);
     if (sub == 0)
       for (int i = n - 1; i > 0; --i) std::swap(o[i], o[rng.below(i + 1)]);
-    std::uint32_t seq = 0;
-    Batch batch;
     for (int i = first; i < last; ++i) {
       const std::uint32_t c = o[i];
       // At N = 10⁶ the grid is far larger than the caches and the loop waits on memory: fetch the
@@ -637,7 +771,7 @@ class Run {
                            : accept_columns(c, sub, dart, hit, hit_shift);
         }
         if (ok) {
-          insert(c, dart, round, order_in_round, k, seq++, fast_ && par_ ? &batch : nullptr);
+          insert(c, dart, placed);
           fails_[c] = 0;
           if constexpr (D == 2) mask_[c] = 0;  // σv = ∞: a sample covers its cell
         } else {
@@ -653,7 +787,6 @@ class Run {
         }
       }
     }
-    flush(batch);
     if (sub == subs_ - 1) compact(k, o, n);
     return thrown;
   }
@@ -918,57 +1051,23 @@ class Run {
     }
   }
 
-  // σv = ∞ with threads: nothing reads a sample's output slot during the run (the test reads the
-  // cell offsets), so a tile's new samples are appended in one batch, with one atomic increment
-  // instead of one per sample and without threads interleaving their writes in q_.
-  struct Pending {
-    double q[2];
-    std::uint64_t key;
-  };
-  static constexpr int kBatch = 32;
-  struct Batch {
-    std::array<Pending, kBatch> at;
-    int n = 0;
-  };
-  void flush(Batch& b) {
-    if (b.n == 0) return;
-    const std::size_t idx = atomic_count_.fetch_add(std::size_t(b.n));
-    for (int i = 0; i < b.n; ++i) {
-      std::memcpy(&q_[(idx + i) * D], b.at[i].q, sizeof(double) * 2);
-      key_[idx + i] = b.at[i].key;
-    }
-    b.n = 0;
-  }
-
-  void insert(std::uint32_t c, const Dart& dart, int round, int order_in_round, std::uint32_t tile,
-              std::uint32_t seq, Batch* batch = nullptr) {
-    if (batch) {  // σv = ∞, parallel: see Batch
-      if (batch->n == kBatch) flush(*batch);
-      Pending& p = batch->at[batch->n++];
-      p.q[0] = dart.q[0], p.q[1] = dart.q[1];
-      p.key = (std::uint64_t(round) << 52) | (std::uint64_t(order_in_round) << 48) |
-              (std::uint64_t(tile) << 22) | std::uint64_t(seq & 0x3fffff);
+  // σv = ∞: a cell holds at most one sample and its 16-bit offsets are the sample (see
+  // accept_uniform), so nothing else is stored while darts are thrown: `placed` counts it, and the
+  // round's new cells are listed for the final round's trimming (finish).
+  void insert(std::uint32_t c, const Dart& dart, std::size_t& placed) {
+    if (fast_) {
       const int ix = int(c % P_.nx), iy = int(c / P_.nx);
       cellq_[c] = pack_offset(dart.q[0] - ix * P_.cx, dart.q[1] - iy * P_.cy);
       cover_neighbours(c, dart.q);
+      (par_ ? round_cells_.local() : round_cells_serial_).push_back(c);
+      ++placed;
       return;
     }
     const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
     if (P_.adaptive) cull_around(c, dart);
     std::memcpy(&q_[idx * D], dart.q, sizeof(double) * D);
-    if (!fast_) node_[idx].w = float(dart.w);
+    node_[idx].w = float(dart.w);
     if (P_.adaptive) r_[idx] = dart.r;
-    if (par_) {
-      // (round, colour, tile, seq): the order a serial run commits in.
-      key_[idx] = (std::uint64_t(round) << 52) | (std::uint64_t(order_in_round) << 48) |
-                  (std::uint64_t(tile) << 22) | std::uint64_t(seq & 0x3fffff);
-    }
-    if (fast_) {
-      const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-      cellq_[c] = pack_offset(dart.q[0] - ix * P_.cx, dart.q[1] - iy * P_.cy);
-      cover_neighbours(c, dart.q);
-      return;
-    }
     std::int32_t* link = &head_[c];
     while (*link >= 0 && node_[std::size_t(*link)].w <= node_[idx].w)
       link = &node_[std::size_t(*link)].next;
@@ -976,39 +1075,87 @@ class Run {
     *link = std::int32_t(idx);
   }
 
-  // Deterministic order (the serial one), then exactly `target` samples: the excess of the last
-  // round is removed uniformly at random (removal never creates a conflict).
+  // The output, in cell order (row-major; within a cell, its list order), which does not depend
+  // on the schedule or the number of threads; then exactly `target` samples: the excess of the
+  // last round is removed uniformly at random (removal never creates a conflict), chosen among
+  // that round's samples listed in cell order.
   void finish(std::size_t round_start) {
-    if (!par_ && count_ == target_) return;  // already in the serial order, exactly N
-    std::vector<std::size_t> idx(count_);
-    if (par_) {  // (key, index) pairs sort without the indirection's cache misses
-      std::vector<std::pair<std::uint64_t, std::uint32_t>> kv(count_);
-      tbb::parallel_for(std::size_t(0), count_, [&](std::size_t i) {
-        kv[i] = {key_[i], std::uint32_t(i)};
-      });
-      tbb::parallel_sort(kv.begin(), kv.end());
-      tbb::parallel_for(std::size_t(0), count_, [&](std::size_t i) { idx[i] = kv[i].second; });
-    } else {
-      std::iota(idx.begin(), idx.end(), 0);
-    }
+    const std::size_t cells = std::size_t(P_.nx) * P_.ny;
+    // Blocks of rows, for the parallel passes.
+    const int rows = std::max(1, int(65536 / std::max(1, P_.nx)));
+    const int blocks = (P_.ny + rows - 1) / rows;
+    auto cell_range = [&](int blk) {
+      const std::size_t c0 = std::size_t(blk) * rows * P_.nx;
+      return std::pair{c0, std::min(cells, c0 + std::size_t(rows) * P_.nx)};
+    };
+    std::vector<char> dropped(fast_ ? 0 : count_, 0);
     if (count_ > target_) {
+      std::vector<std::uint32_t> last;  // σv = ∞: the round's cells; otherwise its sample indices
+      if (fast_) {
+        last = std::move(round_cells_serial_);
+        for (auto& v : round_cells_) last.insert(last.end(), v.begin(), v.end());
+        tbb::parallel_sort(last.begin(), last.end());
+      } else {
+        std::vector<std::vector<std::uint32_t>> per{std::size_t(blocks)};
+        tbb::parallel_for(0, blocks, [&](int blk) {
+          const auto [c0, c1] = cell_range(blk);
+          for (std::size_t c = c0; c < c1; ++c)
+            for (std::int32_t e = head_[c]; e >= 0; e = node_[std::size_t(e)].next)
+              if (std::size_t(e) >= round_start) per[std::size_t(blk)].push_back(std::uint32_t(e));
+        });
+        for (const auto& v : per) last.insert(last.end(), v.begin(), v.end());
+      }
       Rng rng = Rng::stream(P_.seed, 0x7121ULL, count_);
-      std::vector<std::size_t> last(idx.begin() + round_start, idx.end());
       std::shuffle(last.begin(), last.end(), rng);
-      last.resize(last.size() - (count_ - target_));
-      std::sort(last.begin(), last.end(),
-                [&](std::size_t a, std::size_t b) { return par_ ? key_[a] < key_[b] : a < b; });
-      idx.resize(round_start);
-      idx.insert(idx.end(), last.begin(), last.end());
+      for (std::size_t i = 0; i < count_ - target_; ++i) {
+        if (fast_)
+          cellq_[last[i]] = kEmptyCell;
+        else
+          dropped[last[i]] = 1;
+      }
     }
-    Buffer<double> q(idx.size() * D);
-    Buffer<float> r(P_.adaptive ? idx.size() : 0);
-    tbb::parallel_for(std::size_t(0), idx.size(), [&](std::size_t i) {
-      std::memcpy(&q[i * D], &q_[idx[i] * D], sizeof(double) * D);
-      if (P_.adaptive) r[i] = r_[idx[i]];
+    // Two passes over the blocks: count, then write at the block's prefix offset.
+    std::vector<std::size_t> at(std::size_t(blocks) + 1, 0);
+    auto each = [&](int blk, auto&& fn) {
+      const auto [c0, c1] = cell_range(blk);
+      for (std::size_t c = c0; c < c1; ++c) {
+        if (fast_) {
+          if (cellq_[c] != kEmptyCell) fn(c, std::int32_t(-1));
+        } else {
+          for (std::int32_t e = head_[c]; e >= 0; e = node_[std::size_t(e)].next)
+            if (!dropped[std::size_t(e)]) fn(c, e);
+        }
+      }
+    };
+    tbb::parallel_for(0, blocks, [&](int blk) {
+      std::size_t n = 0;
+      each(blk, [&](std::size_t, std::int32_t) { ++n; });
+      at[std::size_t(blk) + 1] = n;
+    });
+    for (int b = 0; b < blocks; ++b) at[std::size_t(b) + 1] += at[std::size_t(b)];
+    const std::size_t n = at[std::size_t(blocks)];
+    Buffer<double> q(n * D);
+    Buffer<float> r(P_.adaptive ? n : 0);
+    const double Wmax = std::nextafter(P_.W, 0.0), Hmax = std::nextafter(P_.H, 0.0);
+    tbb::parallel_for(0, blocks, [&](int blk) {
+      std::size_t i = at[std::size_t(blk)];
+      each(blk, [&](std::size_t c, std::int32_t e) {
+        if (fast_) {
+          // The stored offsets, within the test's guard of the dart (see setup_fast), kept
+          // inside the domain.
+          const std::uint32_t v = cellq_[c];
+          const double x = double(c % P_.nx) * P_.cx + double(v & 0xFFFFu) * qsx_;
+          const double y = double(c / P_.nx) * P_.cy + double(v >> 16) * qsy_;
+          q[i * D] = std::min(x, Wmax), q[i * D + 1] = std::min(y, Hmax);
+        } else {
+          std::memcpy(&q[i * D], &q_[std::size_t(e) * D], sizeof(double) * D);
+          if (P_.adaptive) r[i] = r_[std::size_t(e)];
+        }
+        ++i;
+      });
     });
     q_ = std::move(q), r_ = std::move(r);
-    count_ = idx.size();
+    count_ = n;
   }
 
   const Plan& P_;
@@ -1023,10 +1170,13 @@ class Run {
   Buffer<double> q_;
   Buffer<float> r_;
   std::array<std::atomic<std::int64_t>, 4> bound_{};  // darts a colour can still throw per round
-  Buffer<std::uint64_t> key_;
+  tbb::enumerable_thread_specific<std::vector<std::uint32_t>> round_cells_;
+  std::vector<std::uint32_t> round_cells_serial_;
   std::vector<std::uint16_t> fails_, mask_;
   std::vector<std::uint32_t> order_, live_;
-  std::array<std::vector<std::uint32_t>, 4> colour_tiles_;
+  int bands_ = 1;
+  std::vector<int> band_start_;
+  std::vector<std::uint64_t> work_;  // a step's (phase, tile row)
   std::array<double, 4> axis_{};
   bool fast_ = false;
   bool unit_mass_ = false;  // every cell has mass 1 (σv = ∞ on the torus): no need to read it

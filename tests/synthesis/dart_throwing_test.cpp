@@ -119,6 +119,29 @@ TEST(DartThrowing, SameSeedSameOutputAnyThreadCount) {
   EXPECT_NE(a.samples.positions, other.samples.positions);
 }
 
+// Large enough that the phases run as a wavefront over many bands (one thread: bands of one tile
+// row; threads: of four), on the torus (rotating start across the seam) and on the square; σv = ∞
+// keeps only the 16-bit cell offsets, which are the output: they must stay inside the domain and
+// keep every pair r apart.
+TEST(DartThrowing, WavefrontGivesTheSameSamplesOnAnyThreadCount) {
+  for (bool torus : {true, false}) {
+    const PlanarDomain d = PlanarDomain::unit_square(torus);
+    const auto a = throw_on(d, 50000, kInf, 7);
+    DartThrowingResult c;
+    tbb::task_arena one(1);
+    one.execute([&] { c = throw_on(d, 50000, kInf, 7); });
+    EXPECT_EQ(a.samples.positions, c.samples.positions) << torus;
+    ASSERT_EQ(a.samples.size(), 50000u);
+    for (double x : a.samples.positions) {
+      EXPECT_GE(x, 0.0);
+      EXPECT_LT(x, 1.0);
+    }
+    EXPECT_EQ(count_conflicts(a.samples, BilateralMetric::spatial(), a.radius, ConflictRule::Mean,
+                              {torus, 1, 1}),
+              0u);
+  }
+}
+
 TEST(DartThrowing, RejectsBadParameters) {
   const PlanarDomain d = PlanarDomain::unit_square(false);
   EXPECT_THROW(throw_on(d, 0, 9.0), InputError);
