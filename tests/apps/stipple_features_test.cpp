@@ -119,7 +119,7 @@ TEST(StippleMetrics, BilateralPutsMoreDotsOnEdgesThanAdaptive) {
 
 TEST(StippleDots, VariableDotsReproduceToneBetterThanUniformOnStrongEdges) {
   const Raster g = edge_image(200, 160);
-  StippleOptions o{.dots = 4000};
+  StippleOptions o{.dots = 4000, .dot_mode = DotMode::Uniform};
   const StippleMeasures uni = measure_stipple(stipple(g, o), g);
   o.dot_mode = DotMode::Variable;
   for (SizeRule rule : {SizeRule::Jacobian, SizeRule::Density, SizeRule::Fit}) {

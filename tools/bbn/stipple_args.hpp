@@ -12,7 +12,7 @@
 namespace bbn::cli {
 
 struct StippleLook {
-  std::string sigma_v = "9", conflict = "mean", dots = "uniform", feature = "grey",
+  std::string sigma_v = "9", conflict = "mean", dots = "variable", feature = "grey",
               size_rule = "density";
   double gamma = 1.0, max_ratio = 8, max_size_ratio = 4, tone_sigma = 0, rho_target = 0.72;
   bool color = false;
@@ -33,7 +33,8 @@ struct StippleLook {
                  "dart throwing's target ρ: closer to 0.75 packs the dots more evenly, more slowly")
         ->capture_default_str()
         ->check(CLI::Range(0.3, 0.8));
-    c.add_option("--dots", dots, "dot sizes: uniform | variable (see --size-rule)")
+    c.add_option("--dots", dots,
+                 "dot sizes: variable (default: per-dot ink, see --size-rule) | uniform (one size)")
         ->capture_default_str();
     c.add_option("--size-rule", size_rule,
                  "variable dots: density (π r² = darkness × the dot's Voronoi area) | fit "

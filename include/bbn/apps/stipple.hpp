@@ -80,7 +80,10 @@ struct StippleOptions {
   double rho_target = 0.72;
   ConflictRule conflict = ConflictRule::Mean;     ///< bilateral and adaptive metrics
   StippleFeature feature = StippleFeature::Grey;  ///< rgb needs a 3-channel image
-  DotMode dot_mode = DotMode::Uniform;
+  /// Variable by default: bilateral sampling puts more dots on feature walls than darkness asks
+  /// for, and only per-dot sizes give that ink back (uniform dots: 7.5 dB worse tone on camera.png
+  /// at 20k, docs/EXPERIMENTS.md). Uniform dots stay one flag away (e.g. for a pen of one width).
+  DotMode dot_mode = DotMode::Variable;
   double max_size_ratio = 4;               ///< variable dots: largest / smallest dot radius
   SizeRule size_rule = SizeRule::Density;  ///< variable dots: jacobian | density | fit
   /// Fit rule: render-and-correct updates of the radii on hard, then on blurred territories.
