@@ -20,13 +20,11 @@
 
 #include <fmt/format.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/task_group.h>
-
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
-#include <functional>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <array>
@@ -35,6 +33,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <tuple>
@@ -273,7 +272,7 @@ class Run {
     const int t = P.t;
     order_.resize(std::size_t(P.ntx) * P.nty * t * t);
     live_.assign(std::size_t(P.ntx) * P.nty, 0);
-    std::vector<std::array<std::int64_t, 5>> rows(std::size_t(P.nty));  // per colour, live
+    std::vector<std::array<std::int64_t, 2>> rows(std::size_t(P.nty));  // dart bound, live cells
     tbb::parallel_for(0, P.nty, [&](int ty) {
       auto& acc = rows[std::size_t(ty)];
       acc.fill(0);
@@ -288,16 +287,16 @@ class Run {
             const std::size_t c = std::size_t(iy) * P.nx + ix;
             if (mask_[c]) {
               o[n++] = std::uint32_t(c);
-              acc[std::size_t(colour_of(std::uint32_t(k)))] += dart_bound(std::uint32_t(c));
+              acc[0] += dart_bound(std::uint32_t(c));
             }
           }
         live_[k] = std::uint32_t(n);
-        acc[4] += n;
+        acc[1] += n;
       }
     });
     for (const auto& acc : rows) {
-      for (int c = 0; c < 4; ++c) bound_[c] += acc[std::size_t(c)];
-      live_total_ += acc[4];
+      bound_ += acc[0];
+      live_total_ += acc[1];
     }
     if (D > 2) {
       const double a = 1.0 / std::sqrt(double(D - 2));
@@ -539,10 +538,6 @@ class Run {
     return true;
   }
 
-  int colour_of(std::uint32_t tile) const {
-    const int tx = int(tile % std::uint32_t(P_.ntx)), ty = int(tile / std::uint32_t(P_.ntx));
-    return (tx & 1) | ((ty & 1) << 1);
-  }
   std::int64_t dart_bound(std::uint32_t c) const { return std::int64_t(P_.mass[c]) + 1; }
   // Bit counts and the j-th set bit of a 16-bit mask from byte tables (the build targets baseline
   // x86-64, without popcnt or pdep).
@@ -624,11 +619,7 @@ class Run {
     const int b = s - 2 * p;
     return b >= 0 && b < bands_ ? b : -1;
   }
-  void reserve_round() {
-    std::int64_t need = 0;
-    for (const auto& b : bound_) need += b.load();
-    reserve(std::size_t(need));
-  }
+  void reserve_round() { reserve(std::size_t(bound_.load())); }
   void step(int round, int s, int phases, const std::array<int, 4 * kSub>& colour) {
     work_.clear();
     for (int p = 0; p < phases; ++p) {
@@ -640,16 +631,10 @@ class Run {
         for (int tx = c & 1; tx < P_.ntx; tx += 2 * kChunk)
           work_.push_back(std::uint64_t(p) << 48 | std::uint64_t(ty) << 24 | std::uint64_t(tx));
     }
-    // One work item: up to kChunk tiles of phase p's colour in one tile row. (σv = ∞ counts its
-    // samples in `placed`; otherwise insert() takes their indices.)
+    // One work item: up to kChunk tiles of phase p's colour in one tile row.
     auto one = [&](std::uint64_t w, std::size_t& placed) {
       const int p = int(w >> 48), ty = int(w >> 24 & 0xFFFFFF), tx0 = int(w & 0xFFFFFF);
-      std::size_t thrown = 0;
-      for (int tx = tx0; tx < std::min(P_.ntx, tx0 + 2 * kChunk); tx += 2) {
-        const auto k = std::uint32_t(ty * P_.ntx + tx);
-        if (live_[k]) thrown += tile(round, p / 4, p, k, placed);  // most are dead in late rounds
-      }
-      return thrown;
+      return row_tiles(round, p, ty, tx0, std::min(P_.ntx, tx0 + 2 * kChunk), placed);
     };
     if (!par_) {
       std::size_t att = 0, placed = 0;
@@ -664,8 +649,24 @@ class Run {
       for (std::size_t i = rg.begin(); i != rg.end(); ++i) a += one(work_[i], pl);
       att += a, placed += pl;
     });
-    attempts_ += att.load();
-    count_ = fast_ ? count_ + placed.load() : atomic_count_.load();
+    settle(att.load(), placed.load());
+  }
+
+  // The tiles of phase p's colour in tile row ty, columns [tx0, tx1) (tx0 of that colour's
+  // parity): the darts thrown. σv = ∞ counts its samples in `placed`; otherwise insert() takes
+  // their indices.
+  std::size_t row_tiles(int round, int p, int ty, int tx0, int tx1, std::size_t& placed) {
+    std::size_t thrown = 0;
+    for (int tx = tx0; tx < tx1; tx += 2) {
+      const auto k = std::uint32_t(ty * P_.ntx + tx);
+      if (live_[k]) thrown += tile(round, p / 4, p, k, placed);  // most are dead in late rounds
+    }
+    return thrown;
+  }
+  // After the threads' part of a round: the darts and samples they counted, the cells they retired.
+  void settle(std::size_t thrown, std::size_t placed) {
+    attempts_ += thrown;
+    count_ = fast_ ? count_ + placed : atomic_count_.load();
     live_total_ -= live_atomic_removed_.exchange(0);
   }
 
@@ -704,10 +705,7 @@ class Run {
       const int y0 = band_start_[std::size_t(b)], y1 = band_start_[std::size_t(b) + 1];
       std::size_t a = 0, pl = 0;
       for (int ty = y0 + ((y0 & 1) != (c >> 1)); ty < y1; ty += 2)
-        for (int tx = c & 1; tx < P_.ntx; tx += 2) {
-          const auto k = std::uint32_t(ty * P_.ntx + tx);
-          if (live_[k]) a += tile(round, p / 4, p, k, pl);
-        }
+        a += row_tiles(round, p, ty, c & 1, P_.ntx, pl);
       att += a, placed += pl;
       if (p + 1 == phases) return;
       int nbs[3];
@@ -720,9 +718,7 @@ class Run {
     };
     for (int b = 0; b < nb; ++b) tg.run([&run_band, b] { run_band(0, b); });
     tg.wait();
-    attempts_ += att.load();
-    count_ = fast_ ? count_ + placed.load() : atomic_count_.load();
-    live_total_ -= live_atomic_removed_.exchange(0);
+    settle(att.load(), placed.load());
   }
 
   // Processes chunk `sub` of the tile's live cells (shuffled at the round's first chunk, compacted
@@ -816,7 +812,7 @@ class Run {
         freed += dart_bound(o[i]);
     }
     if (kept != n) {
-      bound_[colour_of(k)] -= freed;
+      bound_ -= freed;
       live_[k] = kept;
       live_total_delta(n - kept);
     }
@@ -1169,14 +1165,14 @@ class Run {
   Buffer<Node> node_;
   Buffer<double> q_;
   Buffer<float> r_;
-  std::array<std::atomic<std::int64_t>, 4> bound_{};  // darts a colour can still throw per round
+  std::atomic<std::int64_t> bound_{0};  // darts the live cells can still throw in a round
   tbb::enumerable_thread_specific<std::vector<std::uint32_t>> round_cells_;
   std::vector<std::uint32_t> round_cells_serial_;
   std::vector<std::uint16_t> fails_, mask_;
   std::vector<std::uint32_t> order_, live_;
   int bands_ = 1;
   std::vector<int> band_start_;
-  std::vector<std::uint64_t> work_;  // a step's (phase, tile row)
+  std::vector<std::uint64_t> work_;  // a step's items: (phase, tile row, first tile column)
   std::array<double, 4> axis_{};
   bool fast_ = false;
   bool unit_mass_ = false;  // every cell has mass 1 (σv = ∞ on the torus): no need to read it
