@@ -9,8 +9,8 @@
 #include <filesystem>
 
 #include "bbn/apps/stipple.hpp"
-#include "bbn/io/file.hpp"
 #include "bbn/io/image.hpp"
+#include "bbn/io/output.hpp"
 
 namespace {
 
@@ -47,7 +47,7 @@ void EndToEnd(benchmark::State& state) {
     o.dots = n;
     o.dot_mode = variable ? bbn::DotMode::Variable : bbn::DotMode::Uniform;
     const bbn::StippleResult r = bbn::stipple(grey, o);
-    bbn::io::write_atomically(out + ".svg", bbn::stipple_svg(r));
+    bbn::io::write_output(out + ".svg", bbn::io::Format::Svg, bbn::stipple_svg(r));
     bbn::io::write_png(out + ".png", bbn::render_stipple(r));
     benchmark::DoNotOptimize(r.size());
   }

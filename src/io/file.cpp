@@ -1,52 +1,51 @@
 #include "bbn/io/file.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
+#include <sys/stat.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "bbn/core/error.hpp"
 
 namespace bbn::io {
 
-void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path tmp =
-      target.parent_path() / fmt::format(".{}.tmp{}", target.filename().string(), ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
-    try {
-      write(out);
-    } catch (...) {
-      out.close();
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw;
-    }
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(fmt::format("cannot write '{}' (disk full?)", path));
+std::string read_input(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT)
+      throw InputError(fmt::format("cannot open {} '{}': no such file", what, path));
+    throw InputError(fmt::format("cannot open {} '{}': {}", what, path, std::strerror(errno)));
+  }
+  if (S_ISDIR(st.st_mode))
+    throw InputError(
+        fmt::format("'{}' is a folder, not {} {}", path, what[0] == 'i' ? "an" : "a", what));
+  if (S_ISREG(st.st_mode) && std::uint64_t(st.st_size) > max_bytes)
+    throw InputError(fmt::format("{} '{}' is {:.1f} GB: larger than the {:.1f} GB bbn reads", what,
+                                 path, double(st.st_size) / 1e9, double(max_bytes) / 1e9));
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw InputError(fmt::format("cannot open {} '{}': {}", what, path, std::strerror(errno)));
+  std::string bytes;
+  if (S_ISREG(st.st_mode)) {
+    bytes.resize(std::size_t(st.st_size));
+    in.read(bytes.data(), std::streamsize(bytes.size()));
+    bytes.resize(std::size_t(in.gcount()));
+  } else {  // a pipe or a device: read to the end, within the limit
+    char buf[1 << 16];
+    while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+      bytes.append(buf, std::size_t(in.gcount()));
+      if (bytes.size() > max_bytes)
+        throw InputError(fmt::format("{} '{}' is larger than the {:.1f} GB bbn reads", what, path,
+                                     double(max_bytes) / 1e9));
     }
   }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(fmt::format("cannot write '{}': {}", path, ec.message()));
-  }
-}
-
-void write_atomically(const std::string& path, const std::string& bytes) {
-  write_atomically(path,
-                   [&](std::ostream& o) { o.write(bytes.data(), std::streamsize(bytes.size())); });
+  if (in.bad())
+    throw InputError(fmt::format("cannot read {} '{}': {}", what, path, std::strerror(errno)));
+  return bytes;
 }
 
 std::string stem_path(const std::string& path) {

@@ -2,12 +2,13 @@
 
 #include <fmt/format.h>
 
-#include <cerrno>
+#include <climits>
 #include <cstring>
-#include <filesystem>
+#include <opencv2/imgproc.hpp>
 
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
+#include "bbn/io/output.hpp"
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_FAILURE_USERMSG
@@ -22,27 +23,127 @@
 
 namespace bbn::io {
 
-Raster load_image(const std::string& path, ImageChannels channels) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(path, ec))
-    throw InputError(fmt::format("cannot open image '{}': no such file", path));
-  if (fs::is_directory(path, ec))
-    throw InputError(fmt::format("'{}' is a directory, not an image", path));
-  int w = 0, h = 0, n = 0;
-  const int want = channels == ImageChannels::Grey ? 1 : 3;
-  unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, want);
-  if (!px) throw InputError(fmt::format("cannot read image '{}': {}", path, stbi_failure_reason()));
-  if (w < 2 || h < 2) {
-    stbi_image_free(px);
+namespace {
+
+// The format the first bytes name (stb tries every decoder in turn and reports the last one's
+// complaint, so a truncated JPEG would say "Not a PNG"; the magic number tells what was meant).
+const char* sniff_format(std::string_view b) {
+  auto starts = [&](std::string_view m) { return b.substr(0, m.size()) == m; };
+  if (starts("\x89PNG\r\n\x1a\n")) return "PNG";
+  if (starts("\xff\xd8\xff")) return "JPEG";
+  if (starts("GIF87a") || starts("GIF89a")) return "GIF";
+  if (starts("BM")) return "BMP";
+  if (starts("P5") || starts("P6")) return "PGM/PPM";
+  if (starts("P1") || starts("P2") || starts("P3") || starts("P4")) return "plain PBM/PGM/PPM";
+  if (starts("8BPS")) return "PSD";
+  if (starts("#?RADIANCE") || starts("#?RGBE")) return "HDR";
+  return nullptr;  // TGA has no magic number
+}
+
+constexpr std::uint64_t kDecodeCeiling = std::uint64_t(1) << 30;  // even with downscale
+
+// 8-bit luma exactly as stb computes it, so that an opaque image gives the same grey either way.
+unsigned char luma8(int r, int g, int b) {
+  return static_cast<unsigned char>(((r * 77) + (g * 150) + (29 * b)) >> 8);
+}
+
+Raster downscale_to(const Raster& src, std::uint64_t max_pixels) {
+  const double s = std::sqrt(double(max_pixels) / double(src.pixels()));
+  int w = std::max(2, int(std::floor(src.width * s)));
+  int h = std::max(2, int(std::floor(src.height * s)));
+  while (std::uint64_t(w) * std::uint64_t(h) > max_pixels && w > 2 && h > 2) --w, --h;
+  Raster out(w, h, src.channels);
+  for (int c = 0; c < src.channels; ++c) {
+    const cv::Mat in(src.height, src.width, CV_32F, const_cast<float*>(src.plane(c)));
+    cv::Mat o(h, w, CV_32F, out.plane(c));
+    cv::resize(in, o, o.size(), 0, 0, cv::INTER_AREA);  // area average: no aliasing
+  }
+  return out;
+}
+
+}  // namespace
+
+Raster decode_image(std::string_view bytes, const std::string& name, ImageChannels channels,
+                    const ImageLimits& limits) {
+  if (bytes.empty()) throw InputError(fmt::format("image '{}' is empty (0 bytes)", name));
+  if (bytes.size() > std::size_t(INT_MAX))
+    throw InputError(fmt::format("image '{}' is larger than 2 GB", name));
+  const char* format = sniff_format(bytes);
+  const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
+  const int len = int(bytes.size());
+  int w = 0, h = 0, comp = 0;
+  if (!stbi_info_from_memory(data, len, &w, &h, &comp)) {
+    if (!format)
+      throw InputError(fmt::format(
+          "cannot read image '{}': not a format bbn reads (PNG, JPEG, BMP, GIF, TGA, PGM/PPM)",
+          name));
+    // stb refuses a PNG over 2³⁰ samples as "corrupt"; its IHDR says how large it claims to be.
+    std::uint64_t pw = 0, ph = 0;
+    if (std::strcmp(format, "PNG") == 0 && bytes.size() >= 24 && bytes.substr(12, 4) == "IHDR") {
+      auto be32 = [&](std::size_t at) {
+        std::uint64_t v = 0;
+        for (std::size_t k = 0; k < 4; ++k) v = v << 8 | static_cast<unsigned char>(bytes[at + k]);
+        return v;
+      };
+      pw = be32(16), ph = be32(20);
+    }
+    if (pw * ph > limits.max_pixels)
+      throw InputError(fmt::format(
+          "image '{}' is {}×{} = {:.0f} megapixels, over the limit of {:.1f}: far too large to "
+          "decode (--downscale decodes at most {:.0f} megapixels)",
+          name, pw, ph, double(pw * ph) / 1e6, double(limits.max_pixels) / 1e6,
+          double(kDecodeCeiling) / 1e6));
+    throw InputError(fmt::format("cannot read image '{}': truncated or corrupt {} ({})", name,
+                                 format, stbi_failure_reason()));
+  }
+  if (w < 2 || h < 2)
     throw InputError(
-        fmt::format("image '{}' is {}×{} pixels: at least 2×2 are needed", path, w, h));
+        fmt::format("image '{}' is {}×{} pixels: at least 2×2 are needed", name, w, h));
+  const std::uint64_t pixels = std::uint64_t(w) * std::uint64_t(h);
+  if (pixels > limits.max_pixels && (!limits.downscale || pixels > kDecodeCeiling))
+    throw InputError(
+        limits.downscale
+            ? fmt::format("image '{}' is {}×{} = {:.0f} megapixels: too large to decode even to "
+                          "downscale it (at most {:.0f} megapixels)",
+                          name, w, h, double(pixels) / 1e6, double(kDecodeCeiling) / 1e6)
+            : fmt::format("image '{}' is {}×{} = {:.1f} megapixels, over the limit of {:.1f}: "
+                          "pass --downscale to fit it into the limit, or raise --max-pixels",
+                          name, w, h, double(pixels) / 1e6, double(limits.max_pixels) / 1e6));
+  const bool alpha = comp == 2 || comp == 4;
+  const int want = channels == ImageChannels::Grey ? 1 : 3;
+  const int request = alpha ? 4 : want;
+  int w2 = 0, h2 = 0, n = 0;
+  stbi_uc* px = stbi_load_from_memory(data, len, &w2, &h2, &n, request);
+  if (!px)
+    throw InputError(fmt::format("cannot read image '{}': truncated or corrupt {} ({})", name,
+                                 format ? format : "image", stbi_failure_reason()));
+  if (w2 != w || h2 != h) {
+    stbi_image_free(px);
+    throw InputError(fmt::format("cannot read image '{}': its header and data disagree", name));
   }
   Raster r(w, h, want);
-  for (int c = 0; c < want; ++c)
-    for (std::size_t i = 0; i < r.pixels(); ++i) r.plane(c)[i] = px[i * want + c] / 255.f;
+  const std::size_t count = r.pixels();
+  for (std::size_t i = 0; i < count; ++i) {
+    const stbi_uc* p = px + i * std::size_t(request);
+    if (alpha) {  // composite onto white paper
+      int c[3];
+      const int a = p[3];
+      for (int k = 0; k < 3; ++k) c[k] = (p[k] * a + 255 * (255 - a) + 127) / 255;
+      if (want == 1)
+        r.plane(0)[i] = luma8(c[0], c[1], c[2]) / 255.f;
+      else
+        for (int k = 0; k < 3; ++k) r.plane(k)[i] = float(c[k]) / 255.f;
+    } else {
+      for (int k = 0; k < want; ++k) r.plane(k)[i] = p[k] / 255.f;
+    }
+  }
   stbi_image_free(px);
+  if (pixels > limits.max_pixels) return downscale_to(r, limits.max_pixels);
   return r;
+}
+
+Raster load_image(const std::string& path, ImageChannels channels, const ImageLimits& limits) {
+  return decode_image(read_input(path, "image", std::uint64_t(INT_MAX)), path, channels, limits);
 }
 
 namespace {
@@ -72,7 +173,7 @@ std::string encode_png(const Raster& image) {
 }
 
 void write_png(const std::string& path, const Raster& image) {
-  write_atomically(path, encode_png(image));
+  write_output(path, Format::Png, encode_png(image));
 }
 
 }  // namespace bbn::io

@@ -59,6 +59,36 @@ TEST(PointsCsv, BadFilesAreRejectedWithTheirLine) {
   EXPECT_NE(message(write("none.csv", "x,y\n")).find("no samples"), std::string::npos);
 }
 
+TEST(PointsCsv, AByteOrderMarkAndCrLfAreRead) {
+  // Spreadsheets save UTF-8 CSV with a byte-order mark and CRLF line ends.
+  const SampleSet s =
+      io::parse_points("\xef\xbb\xbfx,y,v0\r\n0.25,0.5,1\r\n0.75,0.5,0\r\n", "bom.csv");
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s.feature_dim, 1);
+  EXPECT_DOUBLE_EQ(s.positions[2], 0.75);
+}
+
+TEST(PointsCsv, BadHeadersAreShownAsTheyAre) {
+  auto message = [](const std::string& text) {
+    try {
+      io::parse_points(text, "t.csv");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // A header with an invisible byte is printed with it escaped, so the user can see it.
+  EXPECT_NE(message("\x01x,y\n1,2\n").find("\\x01x,y"), std::string::npos);
+  EXPECT_NE(message("x,y,x\n1,2,3\n").find("twice"), std::string::npos);
+  EXPECT_NE(message("x,y,v99\n1,2,3\n").find("at most"), std::string::npos);
+  EXPECT_NE(message("x,y,radius\n1,2,-3\n").find("not positive"), std::string::npos);
+  EXPECT_NE(message("x,y\n1,1e999\n").find("line 2"), std::string::npos);
+  EXPECT_NE(message("x,y\n1,inf\n").find("line 2"), std::string::npos);
+  EXPECT_NE(message(std::string("x,y\n1,\0\n", 8)).find("line 2"), std::string::npos);
+  EXPECT_NE(message("  \r\n").find("empty"), std::string::npos);
+  EXPECT_EQ(message("x,y\n\n1,2\n   \n"), "no error");
+}
+
 TEST(Image, LoadsPngAndRejectsCorruptFiles) {
   const Raster cam = io::load_image(test::source_path("data/camera.png"), io::ImageChannels::Grey);
   EXPECT_EQ(cam.width, 512);

@@ -13,6 +13,7 @@
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
 #include "bbn/io/image.hpp"
+#include "bbn/io/output.hpp"
 #include "bbn/io/plot.hpp"
 #include "bbn/io/points_csv.hpp"
 #include "common.hpp"
@@ -36,18 +37,66 @@ nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
-void write_radial_csv(const std::string& path, const std::string& axis, const RadialProfile& r,
-                      std::size_t first) {
-  io::write_atomically(path, [&](std::ostream& os) {
-    os << axis << ",mean,anisotropy_db\n";
-    for (std::size_t k = first; k < r.radius.size(); ++k) {
-      auto num = [](double v) {
-        return std::isfinite(v) ? fmt::format("{:.9g}", v) : std::string("nan");
-      };
-      os << fmt::format("{:.9g}", r.radius[k]) << ',' << num(r.mean[k]) << ','
-         << num(r.anisotropy_db[k]) << '\n';
+std::string radial_csv(const std::string& axis, const RadialProfile& r, std::size_t first) {
+  auto num = [](double v) {
+    return std::isfinite(v) ? fmt::format("{:.9g}", v) : std::string("nan");
+  };
+  std::string out = axis + ",mean,anisotropy_db\n";
+  for (std::size_t k = first; k < r.radius.size(); ++k)
+    out += fmt::format("{:.9g},{},{}\n", r.radius[k], num(r.mean[k]), num(r.anisotropy_db[k]));
+  return out;
+}
+
+// The files a run writes, named before the work starts.
+struct AnalyzeOutputs {
+  bool spectrum = false, dda = false;
+  std::string radial_spectrum, radial_dda;  // CSV paths ("" = none)
+  std::string plots_spectrum, plots_dda;    // stems of the _mean / _anisotropy PNGs ("" = none)
+};
+
+AnalyzeOutputs plan_outputs(const AnalyzeArgs& a, const CLI::App& c, io::OutputSet& out) {
+  AnalyzeOutputs o;
+  o.dda = !a.dda_png.empty();
+  o.spectrum =
+      !a.spectrum_png.empty() || (!o.dda && (!a.radial_csv.empty() || !a.overview_png.empty()));
+  no_effect_unless(c, "--frequencies", o.spectrum,
+                   "without a spectrum (--spectrum, or --radial/--overview without --dda)");
+  no_effect_unless(c, "--spectrum-method", o.spectrum,
+                   "without a spectrum (--spectrum, or --radial/--overview without --dda)");
+  for (const char* opt : {"--dda-variant", "--dda-range", "--dda-resolution"})
+    no_effect_unless(c, opt, o.dda, "without --dda");
+  parse_spectrum_method(a.spectrum_method);
+  if (a.dda_variant != "auto") parse_dda_variant(a.dda_variant);
+  if (a.frequencies < 0)
+    throw InputError(
+        fmt::format("--frequencies must be 0 (from N) or more, got {}", a.frequencies));
+  for (const auto& p : a.inputs) out.add_input(p);
+  out.add_input(a.domain.image_path());
+  if (!a.spectrum_png.empty()) out.plan(a.spectrum_png, io::Format::Png, "--spectrum");
+  if (o.dda) out.plan(a.dda_png, io::Format::Png, "--dda");
+  if (!a.radial_csv.empty()) {
+    const bool to_stdout = a.radial_csv == "-";
+    if (to_stdout && o.spectrum && o.dda)
+      throw InputError(
+          "--radial -: with both --spectrum and --dda there are two radial tables; name a file");
+    const std::string stem = to_stdout ? std::string() : io::stem_path(a.radial_csv);
+    // The spectrum's table is --radial itself; the DDA's is --radial too, or STEM_dda.csv when
+    // there is a spectrum as well. Plots beside them (not with "-").
+    if (o.spectrum) o.radial_spectrum = a.radial_csv, o.plots_spectrum = stem;
+    if (o.dda) {
+      o.radial_dda = o.spectrum ? stem + "_dda.csv" : a.radial_csv;
+      o.plots_dda = to_stdout ? std::string() : o.spectrum ? stem + "_dda" : stem;
     }
-  });
+    for (const auto* csv : {&o.radial_spectrum, &o.radial_dda})
+      if (!csv->empty()) out.plan(*csv, io::Format::Csv, "--radial");
+    for (const auto* st : {&o.plots_spectrum, &o.plots_dda})
+      if (!st->empty())
+        for (const char* suffix : {"_mean.png", "_anisotropy.png"})
+          out.plan(*st + suffix, io::Format::Png, "--radial");
+  }
+  if (!a.overview_png.empty()) out.plan(a.overview_png, io::Format::Png, "--overview");
+  if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
+  return o;
 }
 
 // The radial mean and anisotropy as two line plots.
@@ -109,11 +158,15 @@ Raster fit(const Raster& img, int size) {  // nearest-neighbour resize to `size`
   return out;
 }
 
-void run(const AnalyzeArgs& a) {
+void run(const AnalyzeArgs& a, const CLI::App& c) {
+  a.domain.check(c);
+  const BilateralMetric metric{1.0, parse_sigma_v(a.sigma_v)};
+  io::OutputSet out;
+  const AnalyzeOutputs plan = plan_outputs(a, c, out);
+  if (validate_only()) return;
   const auto limit = limit_threads(a.threads);
   const auto t0 = std::chrono::steady_clock::now();
   const LoadedDomain d = load_domain(a.domain);
-  const BilateralMetric metric{1.0, parse_sigma_v(a.sigma_v)};
   nlohmann::json files = nlohmann::json::array();
   std::vector<SampleSet> sets;
   std::size_t total = 0;
@@ -123,8 +176,16 @@ void run(const AnalyzeArgs& a) {
     if (s.position_dim != 2)
       throw InputError(fmt::format("'{}': only 2-D points are supported", path));
     if (s.feature_dim != 0 && s.feature_dim != d.domain.feature_dim() && !metric.spatial_only())
-      throw InputError(fmt::format("'{}' has {} feature columns, the domain {}", path,
-                                   s.feature_dim, d.domain.feature_dim()));
+      throw InputError(fmt::format(
+          "'{}' has {} feature column{} but the domain ({}{}) has {}: {}", path, s.feature_dim,
+          s.feature_dim == 1 ? "" : "s", d.kind, d.feature == "none" ? "" : ", " + d.feature,
+          d.domain.feature_dim(),
+          s.feature_dim == 3 && d.kind == "image"   ? "for colour samples pass --feature rgb"
+          : s.feature_dim == 1 && d.kind == "image" ? "for grey samples pass --feature grey"
+          : d.kind != "image"
+              ? "name the domain they were sampled on (--domain image:PATH [--feature rgb], "
+                "--feature step|ramp|circle), or --sigma-v inf for spatial measures only"
+              : "or pass --sigma-v inf for spatial measures only"));
     nlohmann::json j;
     j["file"] = path;
     j["n"] = s.size();
@@ -145,10 +206,7 @@ void run(const AnalyzeArgs& a) {
     j["rho_mean_nn"] = nn / double(files.size());
   }
 
-  const bool want_dda = !a.dda_png.empty();
-  const bool want_spectrum =
-      !a.spectrum_png.empty() || (!want_dda && (!a.radial_csv.empty() || !a.overview_png.empty()));
-  const std::string stem = a.radial_csv.empty() ? std::string() : io::stem_path(a.radial_csv);
+  const bool want_dda = plan.dda, want_spectrum = plan.spectrum;
   const int M = int(sets.size());
   std::optional<PowerSpectrum> spec;
   std::optional<RadialProfile> spec_radial;
@@ -163,13 +221,15 @@ void run(const AnalyzeArgs& a) {
     j["spectrum_method"] = to_string(spec->method);
     j["radial_peak_frequency"] = finite_or_null(radial_peak(*spec_radial, 1));
     j["anisotropy_db_mean"] = finite_or_null(mean_anisotropy_db(*spec_radial, 1));
-    if (!a.spectrum_png.empty()) io::write_png(a.spectrum_png, spectrum_picture(*spec));
-    if (!a.radial_csv.empty()) {
-      write_radial_csv(a.radial_csv, "frequency", *spec_radial, 1);
+    if (!a.spectrum_png.empty())
+      out.put(a.spectrum_png, io::Format::Png, io::encode_png(spectrum_picture(*spec)));
+    if (!plan.radial_spectrum.empty())
+      out.put(plan.radial_spectrum, io::Format::Csv, radial_csv("frequency", *spec_radial, 1));
+    if (!plan.plots_spectrum.empty()) {
       auto [m, an] = radial_plots(*spec_radial, 1, "frequency", "power spectrum",
                                   -10 * std::log10(double(M)), 480, 320);
-      io::write_png(stem + "_mean.png", m);
-      io::write_png(stem + "_anisotropy.png", an);
+      out.put(plan.plots_spectrum + "_mean.png", io::Format::Png, io::encode_png(m));
+      out.put(plan.plots_spectrum + "_anisotropy.png", io::Format::Png, io::encode_png(an));
     }
   }
   std::optional<DdaResult> dd;
@@ -197,13 +257,13 @@ void run(const AnalyzeArgs& a) {
     j["dda_pairs"] = dd->pairs;
     j["dda_radial_peak_distance"] = finite_or_null(radial_peak(*dda_radial, 0.25));
     j["dda_anisotropy_db_mean"] = finite_or_null(mean_anisotropy_db(*dda_radial, 0.5));
-    io::write_png(a.dda_png, dda_picture(*dd));
-    if (!a.radial_csv.empty()) {
-      const std::string base = want_spectrum ? stem + "_dda" : stem;
-      write_radial_csv(want_spectrum ? base + ".csv" : a.radial_csv, "distance", *dda_radial, 0);
+    out.put(a.dda_png, io::Format::Png, io::encode_png(dda_picture(*dd)));
+    if (!plan.radial_dda.empty())
+      out.put(plan.radial_dda, io::Format::Csv, radial_csv("distance", *dda_radial, 0));
+    if (!plan.plots_dda.empty()) {
       auto [m, an] = radial_plots(*dda_radial, 0, "distance (spacings)", "DDA", 0, 480, 320);
-      io::write_png(base + "_mean.png", m);
-      io::write_png(base + "_anisotropy.png", an);
+      out.put(plan.plots_dda + "_mean.png", io::Format::Png, io::encode_png(m));
+      out.put(plan.plots_dda + "_anisotropy.png", io::Format::Png, io::encode_png(an));
     }
   }
   if (!a.overview_png.empty()) {
@@ -247,7 +307,7 @@ void run(const AnalyzeArgs& a) {
     if (dd)
       add_row(dda_picture(*dd), *dda_radial, 0, "distance (spacings)", "DDA", 0,
               fmt::format("DDA {} (+-{:g} spacings)", to_string(dd->variant), a.dda_range));
-    io::write_png(a.overview_png, io::stacked(rows));
+    out.put(a.overview_png, io::Format::Png, io::encode_png(io::stacked(rows)));
   }
 
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -255,7 +315,9 @@ void run(const AnalyzeArgs& a) {
   add_run_keys(j, "analyze", total, secs, metric, nullptr, thread_count());
   j["domain"] = d.kind;
   j["feature"] = d.feature;
-  if (!a.report.empty()) write_report(a.report, j);
+  if (!a.report.empty()) out.put(a.report, io::Format::Json, report_bytes(j));
+  out.commit();
+  if (out.uses_stdout()) return;
   std::printf("rho %.4f  rho_spatial %.4f  rho_mean_nn %.4f  (%zu points)\n",
               j["rho"].get<double>(), j["rho_spatial"].get<double>(),
               j["rho_mean_nn"].get<double>(), total);
@@ -291,7 +353,9 @@ void register_analyze(CLI::App& app) {
   c->add_option("--spectrum", a->spectrum_png,
                 "power spectrum picture (PNG, sqrt scale, DC marked)");
   c->add_option("--dda", a->dda_png, "DDA picture (PNG, linear 0..2, zero difference marked)");
-  c->add_option("--radial", a->radial_csv, "radial mean and anisotropy (CSV, plus PNG plots)");
+  c->add_option("--radial", a->radial_csv,
+                "radial mean and anisotropy (CSV, plus PNG plots; '-': the CSV on standard "
+                "output, no plots)");
   c->add_option("--overview", a->overview_png,
                 "one-page overview (PNG): points, spectrum/DDA, plots");
   c->add_option("--frequencies", a->frequencies, "spectrum size F (even; 0 = from N)")
@@ -305,9 +369,9 @@ void register_analyze(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--dda-resolution", a->dda_resolution, "DDA bins per side (odd)")
       ->capture_default_str();
-  c->add_option("--report", a->report, "JSON report to write");
-  c->add_option("--threads", a->threads, "threads (0 = all cores)")->capture_default_str();
-  c->callback([a] { run(*a); });
+  c->add_option("--report", a->report, "JSON report to write ('-': standard output)");
+  c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace bbn::cli

@@ -6,16 +6,41 @@
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
 #include "bbn/core/error.hpp"
-#include "bbn/io/file.hpp"
 #include "bbn/io/image.hpp"
 
 namespace bbn::cli {
+
+namespace {
+bool g_validate_only = false;
+}
+bool validate_only() {
+  return g_validate_only;
+}
+void set_validate_only(bool on) {
+  g_validate_only = on;
+}
+
+void ImageLimitArgs::add_to(CLI::App& app) {
+  app.add_option("--max-pixels", max_pixels,
+                 "largest image decoded, in pixels (width × height); checked from the file's "
+                 "header before any pixel memory is allocated")
+      ->capture_default_str()
+      ->check(CLI::Range(4.0, 1e12));
+  app.add_flag("--downscale", downscale,
+               "fit an image larger than --max-pixels into it (area average) instead of refusing "
+               "it; positions stay in the same normalised coordinates");
+}
+
+io::ImageLimits ImageLimitArgs::limits() const {
+  return {std::uint64_t(max_pixels), downscale};
+}
 
 void DomainArgs::add_to(CLI::App& app, bool domain_required) {
   auto* o = app.add_option("--domain", domain,
@@ -28,6 +53,34 @@ void DomainArgs::add_to(CLI::App& app, bool domain_required) {
   app.add_option("--resolution", resolution,
                  "raster resolution of an analytic feature field (pixels per side)")
       ->check(CLI::Range(8, 16384));
+  image.add_to(app);
+}
+
+std::string DomainArgs::image_path() const {
+  return domain.rfind("image:", 0) == 0 ? domain.substr(6) : std::string();
+}
+
+void DomainArgs::check(const CLI::App& app, bool dense_grid) const {
+  const bool is_image = domain.rfind("image:", 0) == 0;
+  if (domain != "square" && domain != "torus" && !is_image)
+    throw InputError(fmt::format("unknown domain '{}': use square, torus or image:PATH", domain));
+  if (is_image) {
+    if (domain.size() == 6) throw InputError("--domain image:PATH needs a path after 'image:'");
+    if (!feature.empty() && feature != "grey" && feature != "gray" && feature != "rgb")
+      throw InputError(
+          fmt::format("--feature {} does not apply to an image: use grey or rgb", feature));
+  } else if (feature == "grey" || feature == "gray" || feature == "rgb") {
+    throw InputError(
+        fmt::format("--feature {} needs an image domain (--domain image:PATH)", feature));
+  } else if (!feature.empty() && feature != "none") {
+    parse_analytic_feature(feature);  // throws for an unknown name
+  }
+  const bool analytic = !is_image && !feature.empty() && feature != "none";
+  no_effect_unless(app, "--resolution", analytic || (dense_grid && !is_image),
+                   "here: it sets the raster of an analytic --feature step|ramp|circle (or the "
+                   "dense grid of --relax on a plain square or torus)");
+  no_effect_unless(app, "--max-pixels", is_image, "without an image domain (--domain image:PATH)");
+  no_effect_unless(app, "--downscale", is_image, "without an image domain (--domain image:PATH)");
 }
 
 LoadedDomain load_domain(const DomainArgs& a) {
@@ -55,7 +108,8 @@ LoadedDomain load_domain(const DomainArgs& a) {
       throw InputError(
           fmt::format("--feature {} does not apply to an image: use grey or rgb", d.feature));
     const Raster img = io::load_image(
-        d.path, d.feature == "rgb" ? io::ImageChannels::Rgb : io::ImageChannels::Grey);
+        d.path, d.feature == "rgb" ? io::ImageChannels::Rgb : io::ImageChannels::Grey,
+        a.image.limits());
     d.domain = PlanarDomain::from_raster(img, false);
   } else {
     throw InputError(fmt::format("unknown domain '{}': use square, torus or image:PATH", a.domain));
@@ -74,7 +128,51 @@ double parse_sigma_v(const std::string& s) {
   }
   if (used != s.size() || !(v > 0) || !std::isfinite(v))
     throw InputError(fmt::format("--sigma-v must be a positive number or 'inf', got '{}'", s));
+  if (v < kMinSigmaV)
+    throw InputError(fmt::format(
+        "--sigma-v {} is below {}: the lifted features v/σv would be over 10⁴ times the "
+        "domain's size (the paper uses 2 to 15; 'inf' is plain blue noise)",
+        s, kMinSigmaV));
   return v;
+}
+
+std::uint64_t parse_seed(const std::string& s) {
+  std::uint64_t v = 0;
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || s[0] == '-' || s[0] == '+' || ec != std::errc() || ptr != s.data() + s.size())
+    throw InputError(fmt::format(
+        "--seed must be a whole number from 0 to 18446744073709551615 (2^64 - 1), got '{}'", s));
+  return v;
+}
+
+void no_effect_unless(const CLI::App& app, const std::string& option, bool has_effect,
+                      const std::string& why) {
+  if (!has_effect && app.count(option) > 0)
+    throw InputError(fmt::format("{} has no effect {}", option, why));
+}
+
+double estimated_bytes(double n) {
+  // Measured peaks (peak_memory_mib): bbn sample on camera.png, 10⁶ samples 249 MiB and 4·10⁶
+  // 936 MiB, i.e. about 240 B a sample; stippling's renders and measures add to it. 320 B a
+  // sample and 64 MiB of base stay above every measured run.
+  return 64.0 * (1 << 20) + 320.0 * n;
+}
+
+void SampleLimitArgs::add_to(CLI::App& app) {
+  app.add_option("--max-samples", max_samples,
+                 "largest sample count accepted (about 320 bytes of memory a sample); raise it "
+                 "on a machine with the memory")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e12));
+}
+
+void SampleLimitArgs::check(long long n, const std::string& what) const {
+  if (double(n) > max_samples)
+    throw InputError(fmt::format(
+        "{} {} would need about {:.1f} GB of memory, over the limit of --max-samples {:.0f} "
+        "(about {:.1f} GB): raise --max-samples if the machine has the memory",
+        what, n, estimated_bytes(double(n)) / 1e9, max_samples,
+        estimated_bytes(max_samples) / 1e9));
 }
 
 std::string sigma_to_string(double s) {
@@ -140,8 +238,14 @@ void add_run_keys(nlohmann::json& j, const std::string& command, std::size_t n, 
   j["threads"] = threads;
 }
 
-void write_report(const std::string& path, const nlohmann::json& j) {
-  io::write_atomically(path, j.dump(2) + "\n");
+std::string report_bytes(const nlohmann::json& j) {
+  return j.dump(2) + "\n";
+}
+
+void print_written(const io::OutputSet& out, const std::vector<std::string>& paths) {
+  if (out.uses_stdout()) return;
+  for (const auto& p : paths)
+    if (!p.empty()) std::printf("%s\n", p.c_str());
 }
 
 void add_relaxation(nlohmann::json& report, const std::string& method, const std::string& init,

@@ -9,16 +9,38 @@
 #include "bbn/analysis/spacing.hpp"
 #include "bbn/core/progress.hpp"
 #include "bbn/domain/planar_domain.hpp"
+#include "bbn/io/image.hpp"
+#include "bbn/io/output.hpp"
 #include "bbn/synthesis/relaxation.hpp"
 
 namespace bbn::cli {
+
+/// True while the command line is only being checked (run_command_line's validate_only, or
+/// --dry-run): the subcommands check their options and outputs' names, then return before reading,
+/// computing or writing anything.
+bool validate_only();
+void set_validate_only(bool on);
+
+/// --max-pixels and --downscale, for every command that reads an image.
+struct ImageLimitArgs {
+  double max_pixels = 100e6;
+  bool downscale = false;
+  void add_to(CLI::App& app);
+  io::ImageLimits limits() const;
+};
 
 /// --domain square|torus|image:PATH with --feature step|ramp|circle|grey|rgb.
 struct DomainArgs {
   std::string domain = "square";
   std::string feature;  // empty: none (square/torus) or grey (image)
   int resolution = 1024;
+  ImageLimitArgs image;
   void add_to(CLI::App& app, bool domain_required);
+  /// Checks the combination without reading anything (an image path is only named).
+  /// `dense_grid`: the command relaxes on a --resolution grid when the domain has no raster.
+  void check(const CLI::App& app, bool dense_grid = false) const;
+  /// The image the domain reads, or "" (for OutputSet::add_input).
+  std::string image_path() const;
 };
 struct LoadedDomain {
   PlanarDomain domain;
@@ -29,14 +51,36 @@ struct LoadedDomain {
 };
 LoadedDomain load_domain(const DomainArgs& a);
 
-/// "inf", "infinity" or a positive number.
+/// "inf", "infinity" or a positive number (at least kMinSigmaV).
 double parse_sigma_v(const std::string& s);
+inline constexpr double kMinSigmaV = 1e-4;
+
+/// --seed: a whole number from 0 to 2⁶⁴ − 1, nothing else.
+std::uint64_t parse_seed(const std::string& s);
+
+/// An option given on the command line that has no effect in this combination is an error that
+/// says why: "--iterations has no effect without --relax lloyd|ccvt".
+void no_effect_unless(const CLI::App& app, const std::string& option, bool has_effect,
+                      const std::string& why);
+
+/// --max-samples: refuses a sample count whose memory would exceed it, naming the estimate.
+struct SampleLimitArgs {
+  double max_samples = 20e6;
+  void add_to(CLI::App& app);
+  void check(long long n, const std::string& what) const;
+};
+/// Estimated peak memory of a run with n samples (bytes), from measured runs (docs/RELIABILITY.md).
+double estimated_bytes(double n);
 std::string sigma_to_string(double s);
 nlohmann::json sigma_json(double s);
 
-/// --threads K (0 = all cores): limits TBB for the lifetime of the returned object.
+/// --threads K (0 = all cores; more than the machine has run as many as it has, and the report's
+/// `threads` says how many ran): limits TBB for the lifetime of the returned object.
 std::unique_ptr<tbb::global_control> limit_threads(int threads);
 int thread_count();
+inline constexpr const char* kThreadsHelp =
+    "threads (0 = all cores; more than the machine's cores run as many as it has: the report's "
+    "threads says how many ran; the output is the same whatever the count)";
 
 /// A progress bar on stderr when it is a terminal; nothing otherwise.
 ProgressCallback progress_bar(const std::string& label);
@@ -50,8 +94,12 @@ double peak_memory_mib();
 void add_run_keys(nlohmann::json& report, const std::string& command, std::size_t n, double seconds,
                   const BilateralMetric& metric, const nlohmann::json& seed, int threads);
 
-/// Writes a JSON report atomically (pretty-printed).
-void write_report(const std::string& path, const nlohmann::json& j);
+/// A JSON report's bytes (pretty-printed), for OutputSet::put.
+std::string report_bytes(const nlohmann::json& j);
+
+/// Prints the paths a run wrote on standard output, one a line, unless one of its outputs is
+/// standard output itself.
+void print_written(const io::OutputSet& out, const std::vector<std::string>& paths);
 
 /// The relaxation keys of a report (`relax`, `init` if given, iterations, energies, swaps).
 void add_relaxation(nlohmann::json& report, const std::string& method, const std::string& init,

@@ -10,6 +10,7 @@
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
 #include "bbn/io/image.hpp"
+#include "bbn/io/output.hpp"
 #include "bbn/io/plot.hpp"
 #include "common.hpp"
 #include "stipple_args.hpp"
@@ -66,11 +67,16 @@ void paste(Raster& sheet, const Raster& img, int x0, int y0) {
         sheet.at(x0 + x, y0 + y, c) = img.at(x, y, img.channels == 3 ? c : 0);
 }
 
-void run(CompareArgs a) {
-  if (a.n <= 0) throw InputError(fmt::format("-n must be a positive dot count, got {}", a.n));
-  if (a.sheet.empty()) a.sheet = io::stem_path(a.image) + ".compare.png";
-  const auto limit = limit_threads(a.threads);
+void run(CompareArgs a, const CLI::App& c) {
   const std::vector<StippleMetric> metrics = parse_metric_list(a.metrics);
+  a.look.check(c, metrics, a.n);
+  if (a.sheet.empty()) a.sheet = io::stem_path(a.image) + ".compare.png";
+  io::OutputSet out;
+  out.add_input(a.image);
+  out.plan(a.sheet, io::Format::Png, "-o");
+  if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
+  if (validate_only()) return;
+  const auto limit = limit_threads(a.threads);
   const Raster image = a.look.load(a.image);
   const Raster grey = luma(image);
   const double scale = std::min(1.0, double(a.panel) / std::max(image.width, image.height));
@@ -90,7 +96,7 @@ void run(CompareArgs a) {
   j["width"] = image.width;
   j["height"] = image.height;
   j["n"] = a.n;
-  j["seed"] = a.look.seed;
+  j["seed"] = parse_seed(a.look.seed);
   j["sigma_v"] = sigma_json(parse_sigma_v(a.look.sigma_v));
   j["dots"] = a.look.dots;
   if (parse_dot_mode(a.look.dots) == DotMode::Variable) j["size_rule"] = a.look.size_rule;
@@ -139,13 +145,14 @@ void run(CompareArgs a) {
       io::draw_text(sheet, x0, y0 + ph + 2 * font + int(l) * line, cells[k].caption[l], io::kBlack,
                     font);
   }
-  io::write_png(a.sheet, sheet);
-  std::printf("%s\n", a.sheet.c_str());
+  out.put(a.sheet, io::Format::Png, io::encode_png(sheet));
   if (!a.report.empty()) {
     j["sheet"] = a.sheet;
     j["peak_memory_mib"] = peak_memory_mib();
-    write_report(a.report, j);
+    out.put(a.report, io::Format::Json, report_bytes(j));
   }
+  out.commit();
+  print_written(out, {a.sheet});
 }
 }  // namespace
 
@@ -164,8 +171,10 @@ void register_compare(CLI::App& app) {
   c->add_option("image", a->image, "input image (PNG, JPEG, BMP, TGA, PGM/PPM)")->required();
   c->add_option("-n,--count", a->n, "number of dots (the same for every metric)")
       ->capture_default_str();
-  c->add_option("-o,--output", a->sheet, "sheet PNG to write (default: IMAGE.compare.png)");
-  c->add_option("--report", a->report, "JSON report to write (the measures of every run)");
+  c->add_option("-o,--output", a->sheet,
+                "sheet PNG to write (default: IMAGE.compare.png; '-': standard output)");
+  c->add_option("--report", a->report,
+                "JSON report to write (the measures of every run; '-': standard output)");
   c->add_option("--metrics", a->metrics, "comma-separated metrics to compare")
       ->capture_default_str();
   c->add_option("--panel", a->panel, "longest side of each panel in pixels (≤ the image's)")
@@ -175,8 +184,8 @@ void register_compare(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 16));
   a->look.add_to(*c);
-  c->add_option("--threads", a->threads, "threads (0 = all cores)")->capture_default_str();
-  c->callback([a] { run(*a); });
+  c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace bbn::cli

@@ -15,7 +15,7 @@ struct SampleArgs {
   DomainArgs domain;
   long long n = 0;
   std::string sigma_v = "9";
-  std::uint64_t seed = 1;
+  std::string seed = "1";
   std::string output, report, conflict = "mean", importance;
   double radius = 0, rho_target = 0.75, max_ratio = 8;
   int threads = 0;
@@ -23,16 +23,56 @@ struct SampleArgs {
   double relocate_below = RelaxationOptions{}.relocate_below;  // --relocate-below
   double relocate_first = RelaxationOptions{}.relocate_first;  // --relocate-first
   int iterations = 10;
+  SampleLimitArgs limits;
 };
 
-void run(const SampleArgs& a) {
-  if (a.n <= 0) throw InputError(fmt::format("-n must be a positive sample count, got {}", a.n));
+// Everything that can be said about the command line before reading a file.
+void check(const SampleArgs& a, const CLI::App& c, io::OutputSet& out) {
+  a.domain.check(c, !a.relax.empty());
+  const bool init = !a.init.empty(), relax = !a.relax.empty();
+  if (init) {
+    if (!relax) throw InputError("--init needs --relax lloyd|ccvt (it relaxes the given points)");
+    if (c.count("-n"))
+      throw InputError("-n has no effect with --init: the points file sets the count");
+  } else {
+    if (!c.count("-n")) throw InputError("-n is required (or --init points.csv with --relax)");
+    if (a.n <= 0) throw InputError(fmt::format("-n must be a positive sample count, got {}", a.n));
+    a.limits.check(a.n, "-n");
+  }
+  if (relax) parse_relaxation_method(a.relax);
+  parse_sigma_v(a.sigma_v);
+  parse_seed(a.seed);
+  parse_conflict_rule(a.conflict.c_str());
+  const bool adaptive = !a.importance.empty();
+  const bool lloyd = a.relax == "lloyd";
+  no_effect_unless(c, "--iterations", relax, "without --relax lloyd|ccvt");
+  no_effect_unless(c, "--relocate-below", lloyd, "without --relax lloyd");
+  no_effect_unless(c, "--relocate-first", lloyd, "without --relax lloyd");
+  no_effect_unless(c, "--conflict", adaptive,
+                   "without --importance: with one radius every rule is the same");
+  no_effect_unless(c, "--max-radius-ratio", adaptive, "without --importance");
+  no_effect_unless(c, "--seed", !init, "with --init: relaxation draws no random numbers");
+  no_effect_unless(c, "--radius", !init, "with --init: no darts are thrown");
+  no_effect_unless(c, "--rho-target", !init && !c.count("--radius"),
+                   init ? "with --init: no darts are thrown" : "with --radius (it sets r itself)");
+  out.add_input(a.domain.image_path());
+  if (adaptive && a.importance != "darkness" && a.importance != "brightness")
+    out.add_input(a.importance);
+  out.add_input(a.init);
+  out.plan(a.output, io::Format::Csv, "-o");
+  if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
+}
+
+void run(const SampleArgs& a, const CLI::App& c) {
+  io::OutputSet out;
+  check(a, c, out);
+  if (validate_only()) return;
   const auto limit = limit_threads(a.threads);
   const LoadedDomain d = load_domain(a.domain);
   DartThrowingOptions o;
-  o.target_count = std::size_t(a.n);
+  o.target_count = std::size_t(std::max(0LL, a.n));
   o.metric = BilateralMetric{1.0, parse_sigma_v(a.sigma_v)};
-  o.seed = a.seed;
+  o.seed = parse_seed(a.seed);
   o.radius = a.radius;
   o.rho_target = a.rho_target;
   o.conflict = parse_conflict_rule(a.conflict.c_str());
@@ -45,10 +85,10 @@ void run(const SampleArgs& a) {
     if (a.importance == "darkness" || a.importance == "brightness") {
       if (d.kind != "image")
         throw InputError("--importance darkness|brightness needs an image domain");
-      importance = io::load_image(d.path, io::ImageChannels::Grey);
+      importance = io::load_image(d.path, io::ImageChannels::Grey, a.domain.image.limits());
       for (float& v : importance.data) v = a.importance == "darkness" ? 1.f - v : v;
     } else {
-      importance = io::load_image(a.importance, io::ImageChannels::Grey);
+      importance = io::load_image(a.importance, io::ImageChannels::Grey, a.domain.image.limits());
       if (importance.width != d.domain.raster_width() ||
           importance.height != d.domain.raster_height())
         throw InputError(fmt::format("importance image '{}' is {}×{}, the domain's grid {}×{}",
@@ -57,7 +97,6 @@ void run(const SampleArgs& a) {
     }
     o.importance = &importance;
   }
-  if (!a.init.empty() && a.relax.empty()) throw InputError("--init needs --relax lloyd|ccvt");
   DartThrowingResult r;
   if (a.init.empty()) {
     o.progress = progress_bar("sampling");
@@ -65,6 +104,8 @@ void run(const SampleArgs& a) {
     end_progress();
   } else {
     r.samples = io::read_points(a.init);
+    if (r.samples.position_dim != 2)
+      throw InputError(fmt::format("'{}': only 2-D points can be relaxed", a.init));
   }
   // Bilateral relaxation (Section 4.2) of the dart throwing, or of the given --init points.
   RelaxationResult relaxed;
@@ -92,30 +133,34 @@ void run(const SampleArgs& a) {
   if (r.restarts > 0)
     std::fprintf(stderr, "bbn: note: the domain saturated; radius reduced %d time(s) to %g\n",
                  r.restarts, r.radius);
-  io::write_points(a.output, r.samples);
+  out.put(a.output, io::Format::Csv, io::format_points(r.samples));
   if (!a.report.empty()) {
     nlohmann::json j;
-    add_run_keys(j, "sample", r.samples.size(), r.seconds, o.metric, a.seed, r.threads);
+    add_run_keys(j, "sample", r.samples.size(), r.seconds, o.metric,
+                 a.init.empty() ? nlohmann::json(o.seed) : nlohmann::json(), r.threads);
     j["domain"] = d.kind;
     if (!d.path.empty()) j["image"] = d.path;
     j["feature"] = d.feature;
-    j["n_requested"] = a.n;
-    j["radius"] = r.radius;
-    j["conflict"] = to_string(o.conflict);
-    j["adaptive"] = o.importance != nullptr;
-    j["lifted_area"] = r.lifted_area;
-    j["weighted_area"] = r.weighted_area;
-    j["attempts"] = r.attempts;
-    j["rounds"] = r.rounds;
-    j["restarts"] = r.restarts;
-    j["saturated"] = r.saturated;
+    if (a.init.empty()) {
+      j["n_requested"] = a.n;
+      j["radius"] = r.radius;
+      j["conflict"] = to_string(o.conflict);
+      j["adaptive"] = o.importance != nullptr;
+      j["lifted_area"] = r.lifted_area;
+      j["weighted_area"] = r.weighted_area;
+      j["attempts"] = r.attempts;
+      j["rounds"] = r.rounds;
+      j["restarts"] = r.restarts;
+      j["saturated"] = r.saturated;
+    }
     j["peak_memory_mib"] = peak_memory_mib();
     add_spacing(j, r.samples, d, o.metric);
     if (a.relax.empty())
       j["conflicts"] = count_conflicts(r.samples, o.metric, r.radius, o.conflict, d.periodicity());
     if (!a.relax.empty()) add_relaxation(j, a.relax, a.init, relaxed);
-    write_report(a.report, j);
+    out.put(a.report, io::Format::Json, report_bytes(j));
   }
+  out.commit();
 }
 }  // namespace
 
@@ -132,13 +177,14 @@ void register_sample(CLI::App& app) {
       "Output: points.csv with columns x,y,v0[,v1,v2][,radius] in normalised coordinates\n"
       "(unit area, origin top-left, y down).");
   a->domain.add_to(*c, true);
-  c->add_option("-n,--count", a->n, "number of samples N")->required();
+  c->add_option("-n,--count", a->n, "number of samples N (required unless --init)");
   c->add_option("--sigma-v", a->sigma_v, "feature weight σv (a positive number, or inf)")
       ->capture_default_str();
-  c->add_option("--seed", a->seed, "random seed (same seed and input: same output)")
+  c->add_option("--seed", a->seed,
+                "random seed, 0 to 2^64 - 1 (same seed and input: same output, byte for byte)")
       ->capture_default_str();
-  c->add_option("-o,--output", a->output, "points.csv to write")->required();
-  c->add_option("--report", a->report, "JSON report to write");
+  c->add_option("-o,--output", a->output, "points.csv to write ('-': standard output)")->required();
+  c->add_option("--report", a->report, "JSON report to write ('-': standard output)");
   c->add_option("--radius", a->radius, "conflict radius r in lifted units (default: from N)");
   c->add_option("--rho-target", a->rho_target, "ρ the radius derived from N aims at")
       ->capture_default_str()
@@ -171,8 +217,9 @@ void register_sample(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.95));
   c->add_option("--init", a->init,
                 "relax these points.csv instead of dart throwing (needs --relax)");
-  c->add_option("--threads", a->threads, "threads (0 = all cores)")->capture_default_str();
-  c->callback([a] { run(*a); });
+  a->limits.add_to(*c);
+  c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace bbn::cli

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "bbn/apps/stipple.hpp"
 #include "bbn/core/error.hpp"
@@ -18,7 +19,7 @@ namespace bbn::cli {
 
 namespace {
 struct StippleArgs {
-  std::string image, svg, png, points, report, metric = "bilateral";
+  std::string image, output, svg, png, points, report, metric = "bilateral";
   long long n = 20000;
   double scale = 1.0;
   int threads = 0;
@@ -28,14 +29,78 @@ struct StippleArgs {
   int iterations = 10;
 };
 
-void run(StippleArgs a) {
-  if (a.n <= 0) throw InputError(fmt::format("-n must be a positive dot count, got {}", a.n));
-  const auto limit = limit_threads(a.threads);
+bool is_special_file(const std::string& path) {  // an existing device, FIFO or socket
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  return !ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st) &&
+         !std::filesystem::is_directory(st);
+}
+
+// -o names the SVG or the PNG by its extension; the other one goes beside it (plot.svg →
+// plot.png) unless --svg / --png name it. Without -o both go beside the image
+// (IMAGE.stipple.svg / .png). "-o -" writes the SVG to standard output and no PNG unless --png.
+void resolve_outputs(StippleArgs& a) {
+  if (!a.output.empty()) {
+    io::Format f = io::Format::Svg;
+    const bool named = io::format_of_extension(a.output, f);
+    const bool plain = a.output == "-" || is_special_file(a.output) ||
+                       std::filesystem::path(a.output).extension().empty();
+    if (!named && !plain)
+      throw InputError(fmt::format(
+          "-o '{}': bbn stipple writes SVG or PNG; give -o a name ending in .svg or .png",
+          a.output));
+    if (named && f != io::Format::Svg && f != io::Format::Png)
+      throw InputError(fmt::format(
+          "-o '{}': bbn stipple writes SVG or PNG; give -o a name ending in .svg or .png",
+          a.output));
+    const bool png = named && f == io::Format::Png;
+    std::string& slot = png ? a.png : a.svg;
+    if (!slot.empty())
+      throw InputError(fmt::format("-o '{}' names the {} already; use {} for the other output",
+                                   a.output, png ? "PNG" : "SVG", png ? "--svg" : "--png"));
+    slot = a.output;
+    if (!plain) {
+      std::string& other = png ? a.svg : a.png;
+      if (other.empty()) other = io::stem_path(a.output) + (png ? ".svg" : ".png");
+    }
+    return;
+  }
   const std::string stem = io::stem_path(a.image);
   if (a.svg.empty()) a.svg = stem + ".stipple.svg";
   if (a.png.empty()) a.png = stem + ".stipple.png";
+}
+
+void check(StippleArgs& a, const CLI::App& c, io::OutputSet& out) {
+  a.look.check(c, {parse_stipple_metric(a.metric)}, a.n);
+  if (!a.relax.empty()) parse_relaxation_method(a.relax);
+  no_effect_unless(c, "--iterations", !a.relax.empty(), "without --relax lloyd|ccvt");
+  no_effect_unless(c, "--tone-sigma", !a.report.empty(),
+                   "without --report (it sets the blur of the tone measures)");
+  resolve_outputs(a);
+  no_effect_unless(c, "--scale", !a.png.empty(), "when no PNG is written (-o - without --png)");
+  if (!(a.scale > 0 && a.scale <= 16))
+    throw InputError(fmt::format("--scale must be in (0, 16], got {}", a.scale));
+  out.add_input(a.image);
+  if (!a.svg.empty()) out.plan(a.svg, io::Format::Svg, a.output == a.svg ? "-o" : "--svg");
+  if (!a.png.empty()) out.plan(a.png, io::Format::Png, a.output == a.png ? "-o" : "--png");
+  if (!a.points.empty()) out.plan(a.points, io::Format::Csv, "--points");
+  if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
+}
+
+void run(StippleArgs a, const CLI::App& c) {
+  io::OutputSet out;
+  check(a, c, out);
+  if (validate_only()) return;
+  const auto limit = limit_threads(a.threads);
   StippleOptions o = a.look.options(std::size_t(a.n), parse_stipple_metric(a.metric));
   const Raster image = a.look.load(a.image);
+  if (!a.png.empty()) {
+    const double px = double(image.width) * image.height * a.scale * a.scale;
+    if (px > a.look.image.max_pixels)
+      throw InputError(fmt::format(
+          "the PNG at --scale {} would have {:.0f} megapixels, over --max-pixels ({:.0f})", a.scale,
+          px / 1e6, a.look.image.max_pixels / 1e6));
+  }
   o.progress = progress_bar("stippling");
   StippleResult r = stipple(image, o);
   end_progress();
@@ -56,9 +121,8 @@ void run(StippleArgs a) {
   }
   PlotterPath path;
   if (a.plotter) path = plotter_path(r);
-  const Raster png = render_stipple(r, a.scale);  // validates --scale before anything is written
-  io::write_atomically(a.svg, stipple_svg(r, path.order));
-  io::write_png(a.png, png);
+  if (!a.svg.empty()) out.put(a.svg, io::Format::Svg, stipple_svg(r, path.order));
+  if (!a.png.empty()) out.put(a.png, io::Format::Png, io::encode_png(render_stipple(r, a.scale)));
   if (!a.points.empty()) {
     // Extra columns: the drawn dot's radius (pixels) and colour (RGB in [0, 1]; black without
     // --color).
@@ -71,9 +135,8 @@ void run(StippleArgs a) {
       for (int c = 0; c < 3; ++c)
         extra[1 + c].values[i] = r.dot_colors.empty() ? 0.0 : r.dot_colors[3 * i + c];
     }
-    io::write_points(a.points, r.sampling.samples, extra);
+    out.put(a.points, io::Format::Csv, io::format_points(r.sampling.samples, extra));
   }
-  std::printf("%s\n%s\n", a.svg.c_str(), a.png.c_str());
   if (!a.report.empty()) {
     const double secs = r.sampling.seconds;
     nlohmann::json j;
@@ -96,8 +159,8 @@ void run(StippleArgs a) {
     j["mean_darkness"] = r.mean_darkness;
     j["radius"] = r.sampling.radius;
     j["attempts"] = r.sampling.attempts;
-    j["svg"] = a.svg;
-    j["png"] = a.png;
+    j["svg"] = a.svg.empty() ? nlohmann::json() : nlohmann::json(a.svg);
+    j["png"] = a.png.empty() ? nlohmann::json() : nlohmann::json(a.png);
     if (!a.relax.empty()) add_relaxation(j, a.relax, "", relaxed);
     if (a.plotter) {
       j["plotter"] = true;
@@ -109,8 +172,10 @@ void run(StippleArgs a) {
     LoadedDomain d{r.domain, "image", to_string(o.feature), a.image};
     add_spacing(j, r.sampling.samples, d, r.bilateral);
     j["peak_memory_mib"] = peak_memory_mib();
-    write_report(a.report, j);
+    out.put(a.report, io::Format::Json, report_bytes(j));
   }
+  out.commit();
+  print_written(out, {a.svg, a.png});
 }
 }  // namespace
 
@@ -121,6 +186,7 @@ void register_stipple(CLI::App& app) {
       "Examples:\n"
       "  bbn stipple photo.jpg                      writes photo.stipple.svg and "
       "photo.stipple.png\n"
+      "  bbn stipple photo.jpg -o art.svg           writes art.svg and art.png\n"
       "  bbn stipple data/camera.png -n 40000 --metric adaptive -o plain.svg --png plain.png\n"
       "  bbn stipple data/coffee.png -n 30000 --feature rgb --color --dots variable --report "
       "r.json\n"
@@ -134,26 +200,32 @@ void register_stipple(CLI::App& app) {
       "tone_psnr,\n"
       "tone_ssim, tone_mae (render and input blurred by the same Gaussian, tone_sigma_px),\n"
       "edge_fraction (dots within one dot spacing of a Canny edge), overlap_fraction, ρ and,\n"
-      "with --plotter, path_length (pixels).");
+      "with --plotter, path_length (pixels). Grey+alpha and RGBA images are composited onto white\n"
+      "paper first (transparent parts stay empty).");
   c->add_option("image", a->image, "input image (PNG, JPEG, BMP, TGA, PGM/PPM)")->required();
   c->add_option("-n,--count", a->n, "number of dots")->capture_default_str();
   c->add_option("--metric", a->metric,
                 "bilateral | adaptive (σv = inf) | mean-conflict | min-conflict")
       ->capture_default_str();
   a->look.add_to(*c);
-  c->add_option("-o,--output", a->svg, "SVG to write (default: IMAGE.stipple.svg)");
-  c->add_option("--png", a->png, "PNG render to write (default: IMAGE.stipple.png)");
+  c->add_option("-o,--output", a->output,
+                "SVG or PNG to write, by its extension; the other goes beside it with the other "
+                "extension (default: IMAGE.stipple.svg and IMAGE.stipple.png; '-': the SVG on "
+                "standard output, and no PNG without --png)");
+  c->add_option("--svg", a->svg, "SVG to write (overrides the name -o implies)");
+  c->add_option("--png", a->png, "PNG render to write (overrides the name -o implies)");
   c->add_option("--scale", a->scale, "PNG size relative to the image")->capture_default_str();
   c->add_option("--points", a->points,
                 "also write the dots as points.csv (with radius and colour)");
-  c->add_option("--report", a->report, "JSON report to write (with the quality measures)");
+  c->add_option("--report", a->report,
+                "JSON report to write (with the quality measures; '-': standard output)");
   c->add_flag("--plotter", a->plotter, "order the SVG's dots along a short pen path (NN + 2-opt)");
   c->add_option("--relax", a->relax, "then relax the dots: ccvt|lloyd (Section 4.2)");
   c->add_option("--iterations", a->iterations, "relaxation iterations")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  c->add_option("--threads", a->threads, "threads (0 = all cores)")->capture_default_str();
-  c->callback([a] { run(*a); });
+  c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace bbn::cli

@@ -1,8 +1,12 @@
 #pragma once
 // Options shared by `bbn stipple` and `bbn compare`: the tone curve, dot sizes, colour and the
 // measures' JSON form.
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "bbn/apps/stipple.hpp"
 #include "bbn/core/error.hpp"
@@ -16,12 +20,14 @@ struct StippleLook {
               size_rule = "density";
   double gamma = 1.0, max_ratio = 8, max_size_ratio = 4, tone_sigma = 0, rho_target = 0.72;
   bool color = false;
-  std::uint64_t seed = 1;
+  std::string seed = "1";
+  ImageLimitArgs image;
+  SampleLimitArgs limits;
 
   void add_to(CLI::App& c) {
     c.add_option("--sigma-v", sigma_v, "feature weight σv of the bilateral metric (inf: adaptive)")
         ->capture_default_str();
-    c.add_option("--seed", seed, "random seed")->capture_default_str();
+    c.add_option("--seed", seed, "random seed, 0 to 2^64 - 1")->capture_default_str();
     c.add_option("--gamma", gamma, "tone curve: dot density ∝ (1 − grey)^gamma")
         ->capture_default_str();
     c.add_option("--conflict", conflict, "conflict rule of bilateral/adaptive: mean|min|max")
@@ -46,6 +52,8 @@ struct StippleLook {
     c.add_option("--feature", feature, "bilateral feature: grey | rgb (density follows grey)")
         ->capture_default_str();
     c.add_flag("--color,--colour", color, "draw each dot in the image's colour at its position");
+    image.add_to(c);
+    limits.add_to(c);
     c.add_option("--tone-sigma", tone_sigma,
                  "σ (pixels) of the Gaussian blur of the tone measures (0: the mean dot spacing)")
         ->capture_default_str()
@@ -57,7 +65,7 @@ struct StippleLook {
     o.metric = metric;
     o.sigma_v = parse_sigma_v(sigma_v);
     o.gamma = gamma;
-    o.seed = seed;
+    o.seed = parse_seed(seed);
     o.conflict = parse_conflict_rule(conflict.c_str());
     o.max_radius_ratio = max_ratio;
     o.rho_target = rho_target;
@@ -68,10 +76,33 @@ struct StippleLook {
     o.color = color;
     return o;
   }
-  /// The image as the options need it: RGB for --feature rgb or --color, grey otherwise.
+  /// The image as the options need it: RGB for --feature rgb or --color, grey otherwise;
+  /// transparent pixels composited onto white paper.
   Raster load(const std::string& path) const {
     const bool rgb = color || parse_stipple_feature(feature) == StippleFeature::Rgb;
-    return io::load_image(path, rgb ? io::ImageChannels::Rgb : io::ImageChannels::Grey);
+    return io::load_image(path, rgb ? io::ImageChannels::Rgb : io::ImageChannels::Grey,
+                          image.limits());
+  }
+  /// Checks values and combinations before anything is read. `metrics` are the metrics the
+  /// command will run (one for stipple, the list for compare).
+  void check(const CLI::App& c, const std::vector<StippleMetric>& metrics, long long n) const {
+    if (n <= 0) throw InputError(fmt::format("-n must be a positive dot count, got {}", n));
+    limits.check(n, "-n");
+    (void)options(std::size_t(n), metrics.front());  // parses every value
+    auto uses = [&](auto pred) { return std::any_of(metrics.begin(), metrics.end(), pred); };
+    const bool bilateral = uses([](StippleMetric m) { return m == StippleMetric::Bilateral; });
+    const bool own_rule = uses([](StippleMetric m) {
+      return m == StippleMetric::Bilateral || m == StippleMetric::Adaptive;
+    });
+    no_effect_unless(c, "--sigma-v", bilateral,
+                     "without --metric bilateral (adaptive, mean- and min-conflict are σv = inf)");
+    no_effect_unless(c, "--feature", bilateral,
+                     "without --metric bilateral (the others compare positions only)");
+    no_effect_unless(c, "--conflict", own_rule,
+                     "with --metric mean-conflict or min-conflict (the metric names the rule)");
+    const bool variable = parse_dot_mode(dots) == DotMode::Variable;
+    no_effect_unless(c, "--size-rule", variable, "with --dots uniform");
+    no_effect_unless(c, "--max-size-ratio", variable, "with --dots uniform");
   }
   StippleMeasureOptions measure_options() const {
     StippleMeasureOptions m;

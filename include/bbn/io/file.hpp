@@ -1,16 +1,14 @@
 #pragma once
-// Writing outputs safely: to a temporary file beside the target, then renamed, so that a failed
-// run never leaves a half-written result.
-#include <functional>
-#include <iosfwd>
+// Reading input files, and path helpers. Writing goes through the output layer (output.hpp).
+#include <cstdint>
 #include <string>
 
 namespace bbn::io {
 
-/// Calls write(stream) on a temporary file and renames it to `path` when it succeeded. Throws
-/// InputError (naming the path) if the file cannot be created or written.
-void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
-void write_atomically(const std::string& path, const std::string& bytes);
+/// Reads a whole input file (`what` names it in messages: "image", "points file"). Throws
+/// InputError for a missing file, a folder, an unreadable file or one larger than `max_bytes`.
+std::string read_input(const std::string& path, const std::string& what,
+                       std::uint64_t max_bytes = std::uint64_t(1) << 32);
 
 /// The path without its extension ("a/b.png" → "a/b").
 std::string stem_path(const std::string& path);

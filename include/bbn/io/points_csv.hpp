@@ -3,6 +3,7 @@
 // features (v0[,v1,...]), then optional extra columns (radius; stippling adds dot colour).
 // Positions are in the domain's normalised coordinates (see PlanarDomain).
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "bbn/core/sample_set.hpp"
@@ -14,13 +15,21 @@ struct ExtraColumn {
   std::vector<double> values;  ///< one per sample
 };
 
-/// Writes (atomically) with shortest round-trip formatting: the same samples give the same bytes.
+/// Writes (through the output layer, as one output) with shortest round-trip formatting: the same
+/// samples give the same bytes.
 void write_points(const std::string& path, const SampleSet& s,
                   const std::vector<ExtraColumn>& extra = {});
 std::string format_points(const SampleSet& s, const std::vector<ExtraColumn>& extra = {});
 
-/// Reads x,y[,z], v0..vK and radius columns (others are ignored). Throws InputError naming the file
-/// and line for a missing file, a bad header, a non-numeric or non-finite value, or no samples.
+/// Reads x,y[,z], v0..vK and radius columns (others are ignored; a UTF-8 byte-order mark is
+/// skipped). Throws InputError naming the file and line for a missing file, a bad header, a
+/// non-numeric or non-finite value, a negative radius, or no samples.
 SampleSet read_points(const std::string& path);
+
+/// The same for text held in memory (`name` is used in messages).
+SampleSet parse_points(std::string_view text, const std::string& name);
+
+/// The most feature columns a points file may have.
+inline constexpr int kMaxFeatureColumns = 16;
 
 }  // namespace bbn::io

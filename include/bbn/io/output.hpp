@@ -1,0 +1,75 @@
+#pragma once
+// The one output layer. Every file bbn writes goes through an OutputSet, so that a run either
+// writes all of its outputs or leaves every previous file as it was:
+//   - targets are checked before the work starts (plan): the extension matches the format, the
+//     target is not a folder, not one of the run's inputs, not named twice, and its folder exists;
+//   - the bytes are computed first (put), then commit() writes each regular target to a temporary
+//     file in the target's folder and renames them all into place only when every one is ready;
+//   - on a failure, or SIGINT / SIGTERM (exit 130 / 143), the temporaries are removed;
+//   - a target that exists and is not a regular file (a device such as /dev/null, a FIFO, a
+//     socket) is written through in place, never replaced; a symlink is followed to its target
+//     (which is replaced, the link kept); "-" is standard output.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bbn::io {
+
+enum class Format { Csv, Svg, Png, Json };
+
+/// "CSV", "SVG", … and the extension that goes with each (".csv", …).
+std::string to_string(Format f);
+std::string extension(Format f);
+
+/// The format a path's extension names, if it names one bbn writes (case-insensitive).
+bool format_of_extension(const std::string& path, Format& out);
+
+class OutputSet {
+ public:
+  /// A file the run reads: no output may be written over it.
+  void add_input(const std::string& path);
+
+  /// Checks a target now, before the work: see the file comment. `option` names the flag in
+  /// messages ("-o", "--png"). "-" is standard output (one per run; binary formats only when
+  /// standard output is not a terminal). Throws InputError.
+  void plan(const std::string& path, Format format, const std::string& option);
+
+  /// Adds the bytes of a target (planned now if it was not).
+  void put(const std::string& path, Format format, std::string bytes,
+           const std::string& option = "output");
+
+  /// Writes every target that was put (see the file comment). Throws InputError naming the target
+  /// if one cannot be written; then no regular target has changed.
+  void commit();
+
+  /// True when a planned target is standard output (so the command prints nothing else there).
+  bool uses_stdout() const { return stdout_planned_; }
+
+ private:
+  struct Target {
+    std::string path;      // as given
+    std::string resolved;  // symlinks followed; empty for standard output
+    Format format = Format::Csv;
+    std::string option;
+    bool through = false;  // an existing special file: written in place
+    bool is_stdout = false;
+    std::string bytes;
+    bool ready = false;
+  };
+  Target& find_or_plan(const std::string& path, Format format, const std::string& option);
+
+  std::vector<std::string> inputs_;                                 // resolved
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> input_ids_;  // (device, inode)
+  std::vector<Target> targets_;
+  bool stdout_planned_ = false;
+};
+
+/// One output on its own: plan, put and commit.
+void write_output(const std::string& path, Format format, std::string bytes);
+
+/// Installs the SIGINT / SIGTERM handlers that remove the temporaries of a commit in progress and
+/// exit with 130 / 143 (during the final renames the signal waits until they are done), and
+/// ignores SIGPIPE (a closed pipe is reported as a write error instead).
+void install_interrupt_handlers();
+
+}  // namespace bbn::io

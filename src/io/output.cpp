@@ -1,0 +1,322 @@
+#include "bbn/io/output.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <climits>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "bbn/core/error.hpp"
+
+namespace bbn::io {
+
+namespace fs = std::filesystem;
+
+std::string to_string(Format f) {
+  switch (f) {
+    case Format::Csv:
+      return "CSV";
+    case Format::Svg:
+      return "SVG";
+    case Format::Png:
+      return "PNG";
+    case Format::Json:
+      return "JSON";
+  }
+  return "?";
+}
+
+std::string extension(Format f) {
+  std::string e = to_string(f);
+  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return "." + e;
+}
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+// ---- the temporaries of a commit in progress, for the signal handler ------------------------
+// Plain arrays and sig_atomic_t only: the handler may use nothing else (async-signal safety).
+constexpr int kMaxTemps = 64;
+char g_temps[kMaxTemps][PATH_MAX];
+volatile std::sig_atomic_t g_temp_count = 0;
+volatile std::sig_atomic_t g_renaming = 0;  // the final renames: a signal waits for them
+volatile std::sig_atomic_t g_pending = 0;   // a signal that arrived during the renames
+bool g_stderr_tty = false;
+
+void write_stderr(const char* s) {
+  const ssize_t r = ::write(STDERR_FILENO, s, std::strlen(s));
+  (void)r;
+}
+
+void remove_temps() {
+  for (int i = 0; i < g_temp_count; ++i)
+    if (g_temps[i][0]) ::unlink(g_temps[i]);
+}
+
+extern "C" void on_interrupt(int sig) {
+  if (g_renaming) {
+    g_pending = sig;
+    return;
+  }
+  remove_temps();
+  if (g_stderr_tty) write_stderr("\r\033[K");
+  write_stderr(sig == SIGINT ? "bbn: interrupted (SIGINT): no output was written\n"
+                             : "bbn: terminated (SIGTERM): no output was written\n");
+  ::_exit(128 + sig);
+}
+
+void clear_temps() {
+  g_temp_count = 0;
+}
+
+struct FileId {
+  bool exists = false;
+  mode_t mode = 0;
+  std::uint64_t dev = 0, ino = 0;
+};
+FileId stat_id(const std::string& p) {
+  struct stat st {};
+  FileId id;
+  if (::stat(p.c_str(), &st) == 0) {
+    id.exists = true;
+    id.mode = st.st_mode;
+    id.dev = std::uint64_t(st.st_dev), id.ino = std::uint64_t(st.st_ino);
+  }
+  return id;
+}
+
+// Follows a chain of symlinks to the path that would be written (which may not exist yet).
+std::string resolve_links(const std::string& path) {
+  fs::path p(path);
+  for (int hop = 0; hop < 40; ++hop) {
+    struct stat st {};
+    if (::lstat(p.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return p.lexically_normal().string();
+    char buf[PATH_MAX];
+    const ssize_t n = ::readlink(p.c_str(), buf, sizeof buf - 1);
+    if (n < 0) break;
+    const fs::path t(std::string(buf, std::size_t(n)));
+    p = t.is_absolute() ? t : p.parent_path() / t;
+  }
+  throw InputError(fmt::format("cannot write '{}': too many levels of symbolic links", path));
+}
+
+std::string comparable(const std::string& resolved) {
+  std::error_code ec;
+  const fs::path c = fs::weakly_canonical(resolved, ec);
+  return ec ? resolved : c.string();
+}
+
+bool write_all(int fd, const std::string& bytes) {
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += n, left -= std::size_t(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool format_of_extension(const std::string& path, Format& out) {
+  const std::string e = lower_extension(path);
+  for (Format f : {Format::Csv, Format::Svg, Format::Png, Format::Json})
+    if (e == extension(f)) {
+      out = f;
+      return true;
+    }
+  return false;
+}
+
+void OutputSet::add_input(const std::string& path) {
+  if (path.empty() || path == "-") return;
+  const std::string r = resolve_links(path);
+  inputs_.push_back(comparable(r));
+  const FileId id = stat_id(r);
+  if (id.exists) input_ids_.emplace_back(id.dev, id.ino);
+}
+
+void OutputSet::plan(const std::string& path, Format format, const std::string& option) {
+  find_or_plan(path, format, option);
+}
+
+OutputSet::Target& OutputSet::find_or_plan(const std::string& path, Format format,
+                                           const std::string& option) {
+  for (Target& t : targets_)
+    if (t.path == path && t.format == format) return t;
+  if (path.empty()) throw InputError(fmt::format("{} needs a file name", option));
+  Target t;
+  t.path = path, t.format = format, t.option = option;
+  if (path == "-") {
+    if (stdout_planned_)
+      throw InputError(
+          fmt::format("{} -: only one output can go to standard output ('-') in one run", option));
+    if (format == Format::Png && ::isatty(STDOUT_FILENO))
+      throw InputError(
+          fmt::format("{} -: refusing to write a PNG to a terminal; redirect "
+                      "standard output or name a file",
+                      option));
+    t.is_stdout = true;
+    stdout_planned_ = true;
+    targets_.push_back(std::move(t));
+    return targets_.back();
+  }
+  t.resolved = resolve_links(path);
+  const FileId id = stat_id(t.resolved);
+  if (id.exists && S_ISDIR(id.mode))
+    throw InputError(fmt::format("{} '{}' is a folder: give a file name", option, path));
+  t.through = id.exists && !S_ISREG(id.mode);
+  if (!t.through) {
+    Format named{};
+    if (!fs::path(path).extension().empty() &&
+        (!format_of_extension(path, named) || named != format))
+      throw InputError(fmt::format("{} '{}': this output is {}; give it a name ending in {}",
+                                   option, path, to_string(format), extension(format)));
+    const fs::path parent = fs::path(t.resolved).parent_path();
+    const std::string dir = parent.empty() ? "." : parent.string();
+    const FileId d = stat_id(dir);
+    if (!d.exists)
+      throw InputError(fmt::format("cannot write '{}': the folder '{}' does not exist", path, dir));
+    if (!S_ISDIR(d.mode))
+      throw InputError(fmt::format("cannot write '{}': '{}' is not a folder", path, dir));
+    if (::access(dir.c_str(), W_OK | X_OK) != 0)
+      throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    const std::string c = comparable(t.resolved);
+    const bool is_input =
+        std::find(inputs_.begin(), inputs_.end(), c) != inputs_.end() ||
+        (id.exists && std::find(input_ids_.begin(), input_ids_.end(),
+                                std::make_pair(id.dev, id.ino)) != input_ids_.end());
+    if (is_input)
+      throw InputError(fmt::format(
+          "{} '{}' is one of this run's inputs: refusing to overwrite it; choose another name",
+          option, path));
+    for (const Target& o : targets_)
+      if (!o.is_stdout && !o.through && comparable(o.resolved) == c)
+        throw InputError(
+            fmt::format("'{}' is named by both {} and {}: give each output its own file", path,
+                        o.option, option));
+  }
+  targets_.push_back(std::move(t));
+  return targets_.back();
+}
+
+void OutputSet::put(const std::string& path, Format format, std::string bytes,
+                    const std::string& option) {
+  Target& t = find_or_plan(path, format, option);
+  t.bytes = std::move(bytes);
+  t.ready = true;
+}
+
+void OutputSet::commit() {
+  std::vector<std::pair<std::string, const Target*>> temps;  // (temporary, target)
+  auto fail = [&](const std::string& path, int err) {
+    remove_temps();
+    clear_temps();
+    throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(err)));
+  };
+  // 1. Every regular target to a temporary file in its folder.
+  clear_temps();
+  int serial = 0;
+  for (const Target& t : targets_) {
+    if (!t.ready || t.through || t.is_stdout) continue;
+    if (g_temp_count >= kMaxTemps) fail(t.path, EMFILE);
+    const fs::path target(t.resolved);
+    const FileId old = stat_id(t.resolved);
+    int fd = -1;
+    std::string tmp;
+    for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
+      tmp = (target.parent_path() /
+             fmt::format(".{}.bbn-{}-{}.tmp", target.filename().string(), ::getpid(), serial++))
+                .string();
+      if (tmp.size() >= PATH_MAX) fail(t.path, ENAMETOOLONG);
+      // Registered before it exists, so that a signal between open() and here cannot leak it.
+      std::memcpy(g_temps[g_temp_count], tmp.c_str(), tmp.size() + 1);
+      g_temp_count = g_temp_count + 1;
+      fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      if (fd < 0) {
+        const int err = errno;
+        g_temp_count = g_temp_count - 1;
+        if (err != EEXIST) fail(t.path, err);
+      }
+    }
+    if (fd < 0) fail(t.path, EEXIST);
+    temps.emplace_back(tmp, &t);
+    if (old.exists) (void)::fchmod(fd, old.mode & 07777);  // a replaced file keeps its mode
+    const bool ok = write_all(fd, t.bytes);
+    const int err = errno;
+    if (::close(fd) != 0 || !ok) fail(t.path, ok ? errno : err);
+  }
+  // 2. Special files and standard output, written through (they cannot be replaced atomically).
+  for (const Target& t : targets_) {
+    if (!t.ready || !(t.through || t.is_stdout)) continue;
+    if (t.is_stdout) {
+      std::fflush(stdout);
+      if (!write_all(STDOUT_FILENO, t.bytes)) fail("-", errno);
+      continue;
+    }
+    const int fd = ::open(t.resolved.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) fail(t.path, errno);
+    const bool ok = write_all(fd, t.bytes);
+    const int err = errno;
+    ::close(fd);
+    if (!ok) fail(t.path, err);
+  }
+  // 3. All renames together; a signal now waits until they are done.
+  g_renaming = 1;
+  for (std::size_t k = 0; k < temps.size(); ++k) {
+    if (::rename(temps[k].first.c_str(), temps[k].second->resolved.c_str()) != 0) {
+      const int err = errno;
+      for (std::size_t j = k; j < temps.size(); ++j) ::unlink(temps[j].first.c_str());
+      clear_temps();
+      g_renaming = 0;
+      throw InputError(fmt::format("cannot write '{}': {}{}", temps[k].second->path,
+                                   std::strerror(err),
+                                   k > 0 ? " (the outputs before it were written)" : ""));
+    }
+  }
+  clear_temps();
+  g_renaming = 0;
+  if (g_pending) {
+    const int sig = g_pending;
+    write_stderr(sig == SIGINT ? "bbn: interrupted (SIGINT) after the outputs were written\n"
+                               : "bbn: terminated (SIGTERM) after the outputs were written\n");
+    ::_exit(128 + sig);
+  }
+  for (Target& t : targets_) t.ready = false, t.bytes.clear();
+}
+
+void write_output(const std::string& path, Format format, std::string bytes) {
+  OutputSet o;
+  o.put(path, format, std::move(bytes));
+  o.commit();
+}
+
+void install_interrupt_handlers() {
+  g_stderr_tty = ::isatty(STDERR_FILENO);
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+}  // namespace bbn::io
