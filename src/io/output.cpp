@@ -269,7 +269,12 @@ void OutputSet::commit() {
     if (!t.ready || !(t.through || t.is_stdout)) continue;
     if (t.is_stdout) {
       std::fflush(stdout);
-      if (!write_all(STDOUT_FILENO, t.bytes)) fail("-", errno);
+      if (!write_all(STDOUT_FILENO, t.bytes)) {
+        if (errno != EPIPE) fail("-", errno);
+        remove_temps();
+        clear_temps();
+        throw OutputClosed("standard output was closed before everything was written");
+      }
       continue;
     }
     const int fd = ::open(t.resolved.c_str(), O_WRONLY | O_CLOEXEC);

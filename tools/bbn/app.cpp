@@ -91,6 +91,8 @@ int run_command_line(int argc, const char* const* argv, bool validate) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints help/version on success codes, the one line otherwise
     return code == 0 ? 0 : 2;
+  } catch (const bbn::OutputClosed&) {
+    return 141;  // like a program killed by SIGPIPE, and as quiet
   } catch (const bbn::Error& e) {
     end_progress();
     std::fprintf(stderr, "bbn: error: %s\n", e.what());

@@ -18,4 +18,11 @@ class InputError : public Error {
   using Error::Error;
 };
 
+/// Standard output was closed by its reader before everything was written (`bbn ... -o - | head`):
+/// the CLI exits quietly with 141, as a program killed by SIGPIPE would.
+class OutputClosed : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace bbn
