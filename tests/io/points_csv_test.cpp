@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "bbn/core/error.hpp"
@@ -107,6 +108,28 @@ TEST(Image, LoadsPngAndRejectsCorruptFiles) {
   const Raster back = io::load_image(dir + "/g.png", io::ImageChannels::Rgb);
   EXPECT_FLOAT_EQ(back.at(2, 1, 0), 1.f);
   EXPECT_FLOAT_EQ(back.at(2, 1, 1), 0.f);
+}
+
+}  // namespace bbn
+
+namespace bbn {
+
+TEST(PointsCsv, FilesTooLargeOrNotFilesAreRefusedBeforeReading) {
+  const std::string dir = test::temp_dir("csv-size");
+  auto message = [](const std::string& path) {
+    try {
+      io::read_points(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // A sparse 5 GB file: refused from its size, without reading (or allocating) 5 GB.
+  { std::ofstream(dir + "/huge.csv") << "x,y\n"; }
+  std::filesystem::resize_file(dir + "/huge.csv", 5'000'000'000ull);
+  EXPECT_NE(message(dir + "/huge.csv").find("larger than"), std::string::npos);
+  EXPECT_NE(message(dir).find("is a folder"), std::string::npos);
+  EXPECT_NE(message(dir + "/huge.csv/p.csv").find("Not a directory"), std::string::npos);
 }
 
 }  // namespace bbn
