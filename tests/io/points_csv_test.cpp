@@ -11,6 +11,18 @@
 
 namespace bbn {
 
+namespace {
+// The message read_points throws for a file ("no error" when it reads it).
+std::string message(const std::string& path) {
+  try {
+    io::read_points(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
 TEST(PointsCsv, RoundTripIsExact) {
   SampleSet s(2, 3);
   s.push_back(std::vector<double>{0.1, 1.0 / 3}, std::vector<double>{0.2, 0.25, 1e-17});
@@ -41,14 +53,6 @@ TEST(PointsCsv, BadFilesAreRejectedWithTheirLine) {
   auto write = [&](const std::string& name, const std::string& text) {
     std::ofstream(dir + "/" + name) << text;
     return dir + "/" + name;
-  };
-  auto message = [](const std::string& path) {
-    try {
-      io::read_points(path);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
   };
   EXPECT_NE(message(dir + "/missing.csv").find("cannot open"), std::string::npos);
   EXPECT_NE(message(write("empty.csv", "")).find("empty"), std::string::npos);
@@ -116,14 +120,6 @@ namespace bbn {
 
 TEST(PointsCsv, FilesTooLargeOrNotFilesAreRefusedBeforeReading) {
   const std::string dir = test::temp_dir("csv-size");
-  auto message = [](const std::string& path) {
-    try {
-      io::read_points(path);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   // A sparse 5 GB file: refused from its size, without reading (or allocating) 5 GB.
   { std::ofstream(dir + "/huge.csv") << "x,y\n"; }
   std::filesystem::resize_file(dir + "/huge.csv", 5'000'000'000ull);
