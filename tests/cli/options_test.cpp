@@ -21,6 +21,7 @@ void expect_refused(const std::string& args, const std::string& needle) {
   EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
 }
 const std::string kOut = " -o " + test::temp_dir("opt-out") + "/p.csv";
+const std::string kSvg = test::temp_dir("opt-svg") + "/s.svg";
 }  // namespace
 
 TEST(Options, ThoseWithoutEffectAreRefusedWithTheReason) {
@@ -29,7 +30,7 @@ TEST(Options, ThoseWithoutEffectAreRefusedWithTheReason) {
                  "--iterations has no effect without --relax");
   expect_refused("sample --domain image:" + cam + " -n 100 --conflict min" + kOut,
                  "--conflict has no effect without --importance");
-  expect_refused("stipple " + cam + " -n 100 --sigma-v 3 --metric adaptive -o /dev/null",
+  expect_refused("stipple " + cam + " -n 100 --sigma-v 3 --metric adaptive -o " + kSvg,
                  "--sigma-v has no effect without --metric bilateral");
   expect_refused("sample --domain square -n 100 --init x.csv --relax lloyd" + kOut,
                  "-n has no effect with --init");
@@ -39,11 +40,11 @@ TEST(Options, ThoseWithoutEffectAreRefusedWithTheReason) {
                  "--resolution has no effect");
   expect_refused("sample --domain square -n 100 --radius 0.01 --rho-target 0.7" + kOut,
                  "--rho-target has no effect with --radius");
-  expect_refused("stipple " + cam + " -n 100 --dots uniform --size-rule fit -o /dev/null",
+  expect_refused("stipple " + cam + " -n 100 --dots uniform --size-rule fit -o " + kSvg,
                  "--size-rule has no effect with --dots uniform");
-  expect_refused("stipple " + cam + " -n 100 --metric min-conflict --conflict max -o /dev/null",
+  expect_refused("stipple " + cam + " -n 100 --metric min-conflict --conflict max -o " + kSvg,
                  "--conflict has no effect with --metric mean-conflict or min-conflict");
-  expect_refused("compare " + cam + " -n 100 --metrics adaptive --sigma-v 5 -o /dev/null",
+  expect_refused("compare " + cam + " -n 100 --metrics adaptive --sigma-v 5 -o " + kSvg,
                  "--sigma-v has no effect");
   expect_refused("analyze x.csv --dda-range 3", "--dda-range has no effect without --dda");
   expect_refused("analyze x.csv --frequencies 64 --dda d.png", "--frequencies has no effect");
@@ -126,7 +127,7 @@ TEST(Options, SampleCountsBeyondTheMemoryLimitAreRefusedUpFront) {
   const auto t0 = std::chrono::steady_clock::now();
   expect_refused("sample --domain torus -n 5000000000" + kOut, "--max-samples");
   expect_refused("sample --domain torus -n 5000000000" + kOut, "GB of memory");
-  expect_refused("stipple " + test::source_path("data/camera.png") + " -n 900000000 -o /dev/null",
+  expect_refused("stipple " + test::source_path("data/camera.png") + " -n 900000000 -o " + kSvg,
                  "--max-samples");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
 }

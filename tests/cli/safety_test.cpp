@@ -42,10 +42,11 @@ TEST(Safety, ADeviceTargetIsWrittenThroughNotReplaced) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(node ? fs::is_character_file(dev) : fs::is_fifo(dev));
   EXPECT_EQ(listing(dir), std::vector<std::string>{"null"});
-  // /dev/null itself, the way users write it.
-  ASSERT_EQ(
-      test::run_cli("sample --domain square -n 200 -o /dev/null --report /dev/null").exit_code, 0);
-  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  // Both outputs of a run on the same device (users write -o /dev/null --report /dev/null). The
+  // system's own /dev/null is never a test target: a regression would replace it.
+  ASSERT_EQ(test::run_cli("sample --domain square -n 200 -o " + dev + " --report " + dev).exit_code,
+            0);
+  EXPECT_TRUE(node ? fs::is_character_file(dev) : fs::is_fifo(dev));
 }
 
 TEST(Safety, AnInputIsNeverAnOutput) {

@@ -100,12 +100,13 @@ TEST(OutputSet, SpecialFilesAreWrittenThroughNotReplaced) {
   for (int i = 0; i < 100 && test::read_file(got).empty(); ++i) ::usleep(20000);
   EXPECT_EQ(test::read_file(got), "through the pipe\n");
   EXPECT_TRUE(fs::is_fifo(fifo));
-  // A character device (a null device node of our own, where we may make one; else /dev/null).
-  std::string dev = dir + "/null";
-  if (::mknod(dev.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) dev = "/dev/null";
+  // A character device: a null device node of our own (never the system's /dev/null, which a
+  // regression would replace); skipped where device nodes cannot be made.
+  const std::string dev = dir + "/null";
+  if (::mknod(dev.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) return;
   io::write_output(dev, io::Format::Png, "bytes");  // no extension check on a device either
   EXPECT_TRUE(fs::is_character_file(dev));
-  EXPECT_EQ(entries(dir), dev == "/dev/null" ? 2u : 3u);
+  EXPECT_EQ(entries(dir), 3u);
 }
 
 TEST(OutputSet, SymlinksAreFollowedAndKept) {
