@@ -168,7 +168,9 @@ void register_compare(CLI::App& app) {
       "Each panel: tone PSNR / SSIM / MAE (render and input blurred by the same Gaussian), EDGE =\n"
       "fraction of dots within one dot spacing of a Canny edge, OUTLINE = fraction of edge pixels\n"
       "with a dot that close, OVERLAP = fraction of dots touching another.");
-  c->add_option("image", a->image, "input image (PNG, JPEG, BMP, TGA, PGM/PPM)")->required();
+  c->add_option("image", a->image,
+                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper)")
+      ->required();
   c->add_option("-n,--count", a->n, "number of dots (the same for every metric)")
       ->capture_default_str();
   c->add_option("-o,--output", a->sheet,

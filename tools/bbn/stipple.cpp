@@ -202,7 +202,9 @@ void register_stipple(CLI::App& app) {
       "edge_fraction (dots within one dot spacing of a Canny edge), overlap_fraction, ρ and,\n"
       "with --plotter, path_length (pixels). Grey+alpha and RGBA images are composited onto white\n"
       "paper first (transparent parts stay empty).");
-  c->add_option("image", a->image, "input image (PNG, JPEG, BMP, TGA, PGM/PPM)")->required();
+  c->add_option("image", a->image,
+                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper)")
+      ->required();
   c->add_option("-n,--count", a->n, "number of dots")->capture_default_str();
   c->add_option("--metric", a->metric,
                 "bilateral | adaptive (σv = inf) | mean-conflict | min-conflict")
