@@ -2,17 +2,18 @@
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 #include <nanoflann.hpp>
 
 #include <Eigen/LU>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <vector>
 
 #include "bbn/core/error.hpp"
+#include "ordered_chunks.hpp"
 
 namespace bbn {
 
@@ -128,80 +129,72 @@ Prepared prepare(const SampleSet& s, const PlanarDomain& dom, const DdaOptions& 
   return p;
 }
 
-// Calls fn(chi_x, chi_y, weight) for every ordered pair i ≠ j with |χ|∞ ≤ window, in parallel;
-// fn receives a per-thread state. Neighbours come from a uniform cell grid that wraps on a torus
-// and visits every cell at most once, so a window larger than the domain still counts each pair
-// once (with its minimal-image difference).
-template <class State, class Fn>
-void for_each_difference(const Prepared& p, const PlanarDomain& dom, const DdaOptions& o,
-                         tbb::combinable<State>& states, Fn&& fn) {
-  const SampleSet& s = *p.s;
-  const double W = dom.width(), H = dom.height(), A = W * H;
-  const bool torus = dom.toroidal();
-  const double cell_target = std::max(p.search / 2.0, std::sqrt(A / double(p.n)));
-  const int nx = std::clamp(int(W / cell_target), 1, 2048),
-            ny = std::clamp(int(H / cell_target), 1, 2048);
-  const double cw = W / nx, ch = H / ny;
-  auto cell_of = [&](double x, double y) {
-    const int cx = std::clamp(int(std::floor(x / cw)), 0, nx - 1);
-    const int cy = std::clamp(int(std::floor(y / ch)), 0, ny - 1);
-    return std::pair{cx, cy};
-  };
-  // CSR cell lists.
-  std::vector<std::size_t> start(std::size_t(nx) * ny + 1, 0), order(p.n);
-  for (std::size_t i = 0; i < p.n; ++i) {
-    const auto [cx, cy] = cell_of(s.positions[2 * i], s.positions[2 * i + 1]);
-    ++start[std::size_t(cy) * nx + cx + 1];
+// The ordered pairs i ≠ j with |χ|∞ ≤ window. Neighbours come from a uniform cell grid that wraps
+// on a torus and visits every cell at most once, so a window larger than the domain still counts
+// each pair once (with its minimal-image difference).
+class DifferenceGrid {
+ public:
+  DifferenceGrid(const Prepared& p, const PlanarDomain& dom, const DdaOptions& o)
+      : p_(p), dom_(dom), o_(o), s_(*p.s) {
+    W_ = dom.width(), H_ = dom.height(), A_ = W_ * H_;
+    torus_ = dom.toroidal();
+    const double cell_target = std::max(p.search / 2.0, std::sqrt(A_ / double(p.n)));
+    nx_ = std::clamp(int(W_ / cell_target), 1, 2048);
+    ny_ = std::clamp(int(H_ / cell_target), 1, 2048);
+    cw_ = W_ / nx_, ch_ = H_ / ny_;
+    // CSR cell lists.
+    start_.assign(std::size_t(nx_) * ny_ + 1, 0), order_.resize(p.n);
+    for (std::size_t i = 0; i < p.n; ++i) ++start_[cell_index(i) + 1];
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < p.n; ++i) order_[fill[cell_index(i)]++] = i;
+    rx_ = int(std::ceil(p.search / cw_)), ry_ = int(std::ceil(p.search / ch_));
+    all_x_ = torus_ && 2 * rx_ + 1 >= nx_, all_y_ = torus_ && 2 * ry_ + 1 >= ny_;
   }
-  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-  {
-    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < p.n; ++i) {
-      const auto [cx, cy] = cell_of(s.positions[2 * i], s.positions[2 * i + 1]);
-      order[fill[std::size_t(cy) * nx + cx]++] = i;
-    }
-  }
-  const int rx = int(std::ceil(p.search / cw)), ry = int(std::ceil(p.search / ch));
-  const bool all_x = torus && 2 * rx + 1 >= nx, all_y = torus && 2 * ry + 1 >= ny;
-  const double search2 = p.search * p.search;
-  const double inv_e = 1.0 / p.mean_eigenvalue;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.n, 256), [&](const auto& rg) {
-    State& st = states.local();
-    for (std::size_t i = rg.begin(); i != rg.end(); ++i) {
+
+  /// fn(chi_x, chi_y, weight) for every pair (i, j) with i in [i0, i1), in a fixed order (i, then
+  /// the cells row by row, then the cell's list).
+  template <class Fn>
+  void visit(std::size_t i0, std::size_t i1, Fn&& fn) const {
+    const Prepared& p = p_;
+    const SampleSet& s = s_;
+    const double search2 = p.search * p.search;
+    const double inv_e = 1.0 / p.mean_eigenvalue;
+    for (std::size_t i = i0; i != i1; ++i) {
       const double xi = s.positions[2 * i], yi = s.positions[2 * i + 1];
       const auto [cx, cy] = cell_of(xi, yi);
-      const int y0 = all_y ? 0 : cy - ry, y1 = all_y ? ny - 1 : cy + ry;
-      const int x0 = all_x ? 0 : cx - rx, x1 = all_x ? nx - 1 : cx + rx;
+      const int y0 = all_y_ ? 0 : cy - ry_, y1 = all_y_ ? ny_ - 1 : cy + ry_;
+      const int x0 = all_x_ ? 0 : cx - rx_, x1 = all_x_ ? nx_ - 1 : cx + rx_;
       for (int gy = y0; gy <= y1; ++gy) {
         int yy = gy;
-        if (torus)
-          yy = Raster::wrap(gy, ny);
-        else if (gy < 0 || gy >= ny)
+        if (torus_)
+          yy = Raster::wrap(gy, ny_);
+        else if (gy < 0 || gy >= ny_)
           continue;
         for (int gx = x0; gx <= x1; ++gx) {
           int xx = gx;
-          if (torus)
-            xx = Raster::wrap(gx, nx);
-          else if (gx < 0 || gx >= nx)
+          if (torus_)
+            xx = Raster::wrap(gx, nx_);
+          else if (gx < 0 || gx >= nx_)
             continue;
-          const std::size_t c = std::size_t(yy) * nx + xx;
-          for (std::size_t k = start[c]; k < start[c + 1]; ++k) {
-            const std::size_t j = order[k];
+          const std::size_t c = std::size_t(yy) * nx_ + xx;
+          for (std::size_t k = start_[c]; k < start_[c + 1]; ++k) {
+            const std::size_t j = order_[k];
             if (j == i) continue;
-            const double dx = dom.delta_x(s.positions[2 * j], xi);
-            const double dy = dom.delta_y(s.positions[2 * j + 1], yi);
+            const double dx = dom_.delta_x(s.positions[2 * j], xi);
+            const double dy = dom_.delta_y(s.positions[2 * j + 1], yi);
             if (dx * dx + dy * dy > search2) continue;
             double wgt = 1;
-            if (!torus && o.edge_correction) {
-              const double ov = (W - std::abs(dx)) * (H - std::abs(dy));
+            if (!torus_ && o_.edge_correction) {
+              const double ov = (W_ - std::abs(dx)) * (H_ - std::abs(dy));
               if (ov <= 0) continue;
-              wgt = A / ov;
+              wgt = A_ / ov;
             }
             double chx = dx, chy = dy;
-            if (o.variant == DdaVariant::Adaptive) {
+            if (o_.variant == DdaVariant::Adaptive) {
               const double f = 2.0 * p.mean_radius / (p.radius[i] + p.radius[j]);
               chx *= f, chy *= f;
-            } else if (o.variant == DdaVariant::Bilateral) {
+            } else if (o_.variant == DdaVariant::Bilateral) {
               // Eq. 13: χ = (1/E(λ)) · ((J'⁻¹(s) + J'⁻¹(s'))/2)⁻¹ · d
               const double a = 0.5 * (p.jinv[3 * i] + p.jinv[3 * j]);
               const double b = 0.5 * (p.jinv[3 * i + 1] + p.jinv[3 * j + 1]);
@@ -211,12 +204,43 @@ void for_each_difference(const Prepared& p, const PlanarDomain& dom, const DdaOp
               chx = tx, chy = ty;
             }
             if (std::abs(chx) > p.window || std::abs(chy) > p.window) continue;
-            fn(st, chx, chy, wgt);
+            fn(chx, chy, wgt);
           }
         }
       }
     }
-  });
+  }
+
+ private:
+  std::pair<int, int> cell_of(double x, double y) const {
+    const int cx = std::clamp(int(std::floor(x / cw_)), 0, nx_ - 1);
+    const int cy = std::clamp(int(std::floor(y / ch_)), 0, ny_ - 1);
+    return {cx, cy};
+  }
+  std::size_t cell_index(std::size_t i) const {
+    const auto [cx, cy] = cell_of(s_.positions[2 * i], s_.positions[2 * i + 1]);
+    return std::size_t(cy) * nx_ + cx;
+  }
+
+  const Prepared& p_;
+  const PlanarDomain& dom_;
+  const DdaOptions& o_;
+  const SampleSet& s_;
+  double W_ = 0, H_ = 0, A_ = 0, cw_ = 0, ch_ = 0;
+  bool torus_ = false, all_x_ = false, all_y_ = false;
+  int nx_ = 1, ny_ = 1, rx_ = 0, ry_ = 0;
+  std::vector<std::size_t> start_, order_;
+};
+
+// Points per chunk of the deterministic reduction: fixed by N and the options, never by the thread
+// count. About 32 chunks (256–4096 points) for the load balance; a chunk also costs a histogram to
+// clear and add (2R² operations) on top of its pairs (~(2·range)² per point, each a Gaussian splat
+// of dozens of operations), so never fewer than R²/(8·(2·range)²) points, which keeps that ≤ 1 %.
+std::size_t chunk_points(std::size_t n, const DdaOptions& o) {
+  const double pairs = std::max(1.0, 4.0 * o.range * o.range);
+  const double r2 = double(o.resolution) * o.resolution;
+  const std::size_t overhead = std::size_t(std::ceil(r2 / (8.0 * pairs)));
+  return std::max(overhead, std::clamp<std::size_t>(n / 32, 256, 4096));
 }
 
 }  // namespace
@@ -267,16 +291,14 @@ DdaResult dda(const std::vector<SampleSet>& sets, const PlanarDomain& dom, const
   for (const SampleSet& s : sets) {
     const Prepared p = prepare(s, dom, o, E);
     const double to_bins = 1.0 / (res.bin * p.spacing);
+    const DifferenceGrid grid(p, dom, o);
     struct State {
       std::vector<double> h;
       std::size_t pairs = 0;
     };
-    tbb::combinable<State> states([R] {
-      return State{std::vector<double>(std::size_t(R) * R, 0.0), 0};
-    });
     // Each pair's kernel is normalised to unit mass over the bins it covers (its 1/N² and
     // Gaussian constants cancel in the final mean-1 normalisation).
-    for_each_difference(p, dom, o, states, [&](State& st, double chx, double chy, double w) {
+    auto splat = [&](State& st, double chx, double chy, double w) {
       const double u = chx * to_bins + c, v = chy * to_bins + c;
       const int i0 = int(std::floor(u)) - reach, j0 = int(std::floor(v)) - reach;
       double wx[2 * 16 * 3 + 2], wy[2 * 16 * 3 + 2];
@@ -299,11 +321,25 @@ DdaResult dda(const std::vector<SampleSet>& sets, const PlanarDomain& dom, const
           if (x >= 0 && x < R) row[x] += wyb * wx[a];
         }
       }
-    });
-    states.combine_each([&](const State& st) {
-      for (std::size_t k = 0; k < hist.size(); ++k) hist[k] += st.h[k];
-      res.pairs += st.pairs;
-    });
+    };
+    // Chunks of points are splatted in parallel, each into a histogram of its own, and added to
+    // the total in chunk order: the same sums, in the same order, on any number of threads.
+    const std::size_t chunk = chunk_points(p.n, o), chunks = (p.n + chunk - 1) / chunk;
+    detail::ordered_chunks<State>(
+        chunks,
+        [R] {
+          return std::make_unique<State>(State{std::vector<double>(std::size_t(R) * R), 0});
+        },
+        [&](std::size_t ck, State& st) {
+          std::fill(st.h.begin(), st.h.end(), 0.0);
+          st.pairs = 0;
+          grid.visit(ck * chunk, std::min(p.n, (ck + 1) * chunk),
+                     [&](double x, double y, double w) { splat(st, x, y, w); });
+        },
+        [&](std::size_t, const State& st) {
+          for (std::size_t k = 0; k < hist.size(); ++k) hist[k] += st.h[k];
+          res.pairs += st.pairs;
+        });
     res.spacing += p.spacing;
     ++res.sets;
   }
@@ -324,16 +360,22 @@ Differences gather_differences(const SampleSet& s, const PlanarDomain& dom, cons
   const double E =
       o.variant == DdaVariant::Bilateral ? mean_square_jacobian_eigenvalue(dom, o.metric) : 1.0;
   const Prepared p = prepare(s, dom, o, E);
-  tbb::combinable<Differences> states;
-  for_each_difference(p, dom, o, states, [](Differences& st, double x, double y, double w) {
-    st.chi.push_back(x), st.chi.push_back(y), st.weight.push_back(w);
+  const DifferenceGrid grid(p, dom, o);
+  // Chunks of points in parallel, concatenated in chunk order: the same list on any thread count.
+  constexpr std::size_t kChunk = 1024;
+  std::vector<Differences> parts((p.n + kChunk - 1) / kChunk);
+  tbb::parallel_for(std::size_t(0), parts.size(), [&](std::size_t ck) {
+    Differences& st = parts[ck];
+    grid.visit(ck * kChunk, std::min(p.n, (ck + 1) * kChunk), [&](double x, double y, double w) {
+      st.chi.push_back(x), st.chi.push_back(y), st.weight.push_back(w);
+    });
   });
   Differences out;
   out.spacing = p.spacing;
-  states.combine_each([&](const Differences& st) {
+  for (const Differences& st : parts) {
     out.chi.insert(out.chi.end(), st.chi.begin(), st.chi.end());
     out.weight.insert(out.weight.end(), st.weight.begin(), st.weight.end());
-  });
+  }
   return out;
 }
 

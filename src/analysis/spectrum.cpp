@@ -3,16 +3,21 @@
 #include <fftw3.h>
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
-#include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdint>
+#include <limits>
+#include <memory>
 #include <mutex>
 #include <numbers>
+#include <vector>
 
 #include "bbn/core/error.hpp"
+#include "ordered_chunks.hpp"
 
 namespace bbn {
 
@@ -32,37 +37,49 @@ void validate(const SpectrumOptions& o, std::size_t n) {
   if (o.spread < 2 || o.spread > 24)
     throw InputError(fmt::format("spectrum: spread {} must be in [2, 24]", o.spread));
   if (n == 0) throw InputError("spectrum: no points");
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    throw InputError(fmt::format("spectrum: {} points are too many (at most 2³² − 1)", n));
 }
 
 // P(f) = |Σ e^{−2πi f·x}|²/N by the separable exact DFT: S = Σ_j ey_j ⊗ ex_j, i.e. S = Eyᵀ Ex over
-// blocks of points, one complex matrix product per block.
+// blocks of points, one complex matrix product per block. Chunks of a few blocks run in parallel
+// and are added to S in chunk order (deterministic on any number of threads).
 CentredGrid exact(const double* xy, std::size_t n, const SpectrumOptions& o) {
   using Mat = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, Eigen::Dynamic>;
   const int F = o.frequencies;
-  constexpr std::size_t B = 128;
-  tbb::combinable<Mat> acc([F] { return Mat::Zero(F, F); });
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, (n + B - 1) / B), [&](const auto& r) {
-    Mat ex(B, F), ey(F, B);
-    Mat& S = acc.local();
-    for (std::size_t b = r.begin(); b != r.end(); ++b) {
-      const std::size_t j0 = b * B, m = std::min(B, n - j0);
-      for (std::size_t j = 0; j < m; ++j) {
-        const double x = xy[2 * (j0 + j)] / o.extent, y = xy[2 * (j0 + j) + 1] / o.extent;
-        // e^{−2πi k x} for k = −F/2 … F/2−1, directly (no recurrence drift).
-        for (int k = 0; k < F; ++k) {
-          const double f = k - F / 2;
-          ex(j, k) = std::polar(1.0, -kTwoPi * f * (x - std::floor(x)));
-          ey(k, j) = std::polar(1.0, -kTwoPi * f * (y - std::floor(y)));
+  constexpr std::size_t B = 128, kBlocksPerChunk = 4, C = B * kBlocksPerChunk;
+  struct Buffer {
+    Mat S, ex, ey;
+  };
+  Mat S = Mat::Zero(F, F);
+  detail::ordered_chunks<Buffer>(
+      (n + C - 1) / C,
+      [F] {
+        return std::make_unique<Buffer>(
+            Buffer{Mat(F, F), Mat(Eigen::Index(B), F), Mat(F, Eigen::Index(B))});
+      },
+      [&](std::size_t c, Buffer& buf) {
+        Mat &ex = buf.ex, &ey = buf.ey;
+        buf.S.setZero();
+        for (std::size_t j0 = c * C; j0 < std::min(n, (c + 1) * C); j0 += B) {
+          const std::size_t m = std::min(B, n - j0);
+          for (std::size_t j = 0; j < m; ++j) {
+            const double x = xy[2 * (j0 + j)] / o.extent, y = xy[2 * (j0 + j) + 1] / o.extent;
+            // e^{−2πi k x} for k = −F/2 … F/2−1, directly (no recurrence drift).
+            for (int k = 0; k < F; ++k) {
+              const double f = k - F / 2;
+              ex(j, k) = std::polar(1.0, -kTwoPi * f * (x - std::floor(x)));
+              ey(k, j) = std::polar(1.0, -kTwoPi * f * (y - std::floor(y)));
+            }
+          }
+          if (m == B) {
+            buf.S.noalias() += ey * ex;
+          } else {
+            buf.S.noalias() += ey.leftCols(m) * ex.topRows(m);
+          }
         }
-      }
-      if (m == B) {
-        S.noalias() += ey * ex;
-      } else {
-        S.noalias() += ey.leftCols(m) * ex.topRows(m);
-      }
-    }
-  });
-  const Mat S = acc.combine([](const Mat& a, const Mat& b) { return Mat(a + b); });
+      },
+      [&](std::size_t, const Buffer& buf) { S += buf.S; });
   CentredGrid g{F, std::vector<double>(std::size_t(F) * F)};
   for (int ky = 0; ky < F; ++ky)
     for (int kx = 0; kx < F; ++kx) g.at(kx, ky) = std::norm(S(ky, kx)) / double(n);
@@ -73,39 +90,80 @@ std::mutex g_fftw_plan_mutex;  // FFTW's planner is not thread-safe
 
 // Gaussian gridding (Greengard and Lee 2004): spread each point with g_τ(θ) = e^{−θ²/4τ} onto a
 // σ = 2 oversampled periodic grid, FFT, and divide by the kernel's transform (π/τ)·e^{−|k|²τ}.
+// The weights at the 2·Msp nodes m0 + k around θ = m0·h + δ take three exponentials (fast
+// Gaussian gridding): e^{−(δ − kh)²/4τ} = e^{−δ²/4τ} · (e^{δh/2τ})^k · e^{−k²h²/4τ}, the last
+// factor tabulated.
+// Deterministic on any number of threads: the grid is cut into bands of rows, each band spreads
+// every point that reaches it into its own rows only, the points taken by the row their footprint
+// starts on (the band's first row − 2·Msp + 1 onwards), then by index. So every grid value is a
+// sum in an order that depends on its row alone, not on the bands or the schedule.
 CentredGrid gridded(const double* xy, std::size_t n, const SpectrumOptions& o) {
-  const int F = o.frequencies, Mr = 2 * F, Msp = o.spread;
+  const int F = o.frequencies, Mr = 2 * F, Msp = o.spread, L = 2 * Msp;
   const double sigma = 2.0;
   const double tau = std::numbers::pi * Msp / (sigma * (sigma - 0.5) * double(F) * F);
   const double h = kTwoPi / Mr;
   const std::size_t cells = std::size_t(Mr) * Mr;
-  tbb::combinable<std::vector<double>> grids([cells] { return std::vector<double>(cells, 0.0); });
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const auto& r) {
-    std::vector<double>& grid = grids.local();
-    std::vector<double> wx(2 * Msp), wy(2 * Msp);
-    std::vector<int> ix(2 * Msp), iy(2 * Msp);
-    for (std::size_t j = r.begin(); j != r.end(); ++j) {
-      auto weights = [&](double u, std::vector<double>& w, std::vector<int>& idx) {
-        const double theta = kTwoPi * (u - std::floor(u));
-        const int m0 = int(std::floor(theta / h));
-        for (int l = 0; l < 2 * Msp; ++l) {
-          const int m = m0 - Msp + 1 + l;
-          const double d = theta - m * h;
-          w[l] = std::exp(-d * d / (4 * tau));
-          idx[l] = ((m % Mr) + Mr) % Mr;
+  constexpr int kMaxL = 48;  // spread ≤ 24 (validate)
+  double e3[kMaxL];
+  for (int l = 0; l < L; ++l) {
+    const double k = l - Msp + 1;
+    e3[l] = std::exp(-k * k * h * h / (4 * tau));
+  }
+  auto node = [&](double u, double& d) {  // θ = m0·h + d; returns m0
+    const double theta = kTwoPi * (u - std::floor(u));
+    const int m0 = int(std::floor(theta / h));
+    d = theta - m0 * h;
+    return m0;
+  };
+  // The footprint's first node m0 − Msp + 1 (unwrapped) and its L weights.
+  auto weights = [&](double u, double* w) {
+    double d;
+    const int m0 = node(u, d);
+    const double e2 = std::exp(d * h / (2 * tau));
+    double p = std::exp(-d * d / (4 * tau) - (Msp - 1) * d * h / (2 * tau));  // k = −Msp + 1
+    for (int l = 0; l < L; ++l) w[l] = p * e3[l], p *= e2;
+    return m0 - Msp + 1;
+  };
+  auto wrap = [Mr](int m) { return ((m % Mr) + Mr) % Mr; };
+  // Points by the (wrapped) grid row their footprint starts on, in index order (CSR).
+  std::vector<std::uint32_t> start(std::size_t(Mr) + 1, 0), order(n), key(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    double d;
+    key[j] = std::uint32_t(wrap(node(xy[2 * j + 1] / o.extent, d) - Msp + 1));
+    ++start[key[j] + 1];
+  }
+  for (int r = 0; r < Mr; ++r) start[std::size_t(r) + 1] += start[std::size_t(r)];
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t j = 0; j < n; ++j) order[fill[key[j]]++] = std::uint32_t(j);
+  }
+  std::vector<double> grid(cells, 0.0);
+  const int band = std::clamp(Mr / 8, 2 * L, 256), bands = (Mr + band - 1) / band;
+  tbb::parallel_for(0, bands, [&](int b) {
+    const int r0 = b * band, r1 = std::min(Mr, r0 + band);
+    double wx[kMaxL], wy[kMaxL];
+    // A point whose footprint starts on row u (unwrapped) covers rows u … u + L − 1; those in
+    // [r0, r1) are this band's. Each of its rows is reached from exactly one u in this range.
+    for (int u = r0 - L + 1; u < r1; ++u) {
+      const std::size_t k = std::size_t(wrap(u));
+      const int a0 = std::max(0, r0 - u), a1 = std::min(L, r1 - u);
+      for (std::uint32_t t = start[k]; t < start[k + 1]; ++t) {
+        const std::size_t j = order[t];
+        const int sx = weights(xy[2 * j] / o.extent, wx);
+        weights(xy[2 * j + 1] / o.extent, wy);
+        const bool inside = sx >= 0 && sx + L <= Mr;
+        for (int a = a0; a < a1; ++a) {
+          double* row = grid.data() + std::size_t(u + a) * Mr;
+          const double wa = wy[a];
+          if (inside) {
+            double* g = row + sx;
+            for (int c = 0; c < L; ++c) g[c] += wa * wx[c];
+          } else {
+            for (int c = 0; c < L; ++c) row[wrap(sx + c)] += wa * wx[c];
+          }
         }
-      };
-      weights(xy[2 * j] / o.extent, wx, ix);
-      weights(xy[2 * j + 1] / o.extent, wy, iy);
-      for (int a = 0; a < 2 * Msp; ++a) {
-        double* row = grid.data() + std::size_t(iy[a]) * Mr;
-        for (int b = 0; b < 2 * Msp; ++b) row[ix[b]] += wy[a] * wx[b];
       }
     }
-  });
-  std::vector<double> grid(cells, 0.0);
-  grids.combine_each([&](const std::vector<double>& g) {
-    for (std::size_t i = 0; i < cells; ++i) grid[i] += g[i];
   });
   const int half = Mr / 2 + 1;
   fftw_complex* out = fftw_alloc_complex(std::size_t(Mr) * half);

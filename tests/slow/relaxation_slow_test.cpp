@@ -7,12 +7,14 @@
 //   at 30–90 %), dart-throwing seeds 1 / 2 / 3: ρ 0.750 → 0.823 / 0.825 / 0.823, ~10 s each.
 //   Without the relocation rounds (relocate_below = 0) ρ 0.779 / 0.796 / 0.806: the lattice
 //   defects of the local minimum set ρ, not the optimiser (seed 1 run to 300 evaluations: 0.782).
-//   Over seeds 1–48: ρ ≥ 0.8 for 45 with relocation, 12 without, at about the same energy.
-// * CCVT camera, 10,000 sites: ρ 0.750012 → 0.750027 (passes, but held at the separation
-//   threshold: without the safeguard ρ 0.020, 78 % of the sites closer than d_max/2 on edge
-//   pixels), Voronoi energy 4.331e-5 → 4.149e-5, CCVT energy 1.444e-4 → 4.990e-5, edge share
-//   0.341 → 0.342, ~4 s. Deterministic; it runs in `make test` so that a change which loses that
-//   margin (e.g. to the dart-throwing start) shows.
+//   Over seeds 1–48: ρ ≥ 0.8 for 45 with relocation, 12 without, at about the same energy. The
+//   test runs held-out seeds 17 / 18 / 19: ρ 0.825 / 0.806 / 0.790 (seed 19 is one of the three
+//   misses among 17–48; docs/EXPERIMENTS.md), and asserts the measured claim (see the test).
+// * CCVT camera, 10,000 sites: ρ 0.750012 → 0.750032 (held at the separation threshold: without
+//   the safeguard ρ 0.020, 78 % of the sites closer than d_max/2 on edge pixels), Voronoi energy
+//   4.331e-5 → 4.149e-5, mean NN 0.809 → 0.828 d_max, CCVT energy 1.231e-4 → 5.111e-5, edge
+//   share 0.341 → 0.339, ~5 s. Deterministic; it runs in `make test` so that a change which loses
+//   those margins (e.g. to the dart-throwing start) shows.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -45,16 +47,15 @@ NnStats nn_stats(const SampleSet& s, const BilateralMetric& m, double area, cons
   return r;
 }
 
-class RelaxSlowLloyd : public ::testing::TestWithParam<std::uint64_t> {};
-
-// The dart-throwing seed is the parameter (1, 2, 3).
-TEST_P(RelaxSlowLloyd, LloydTorus4096Sites1024GridReachesRho08) {
+// One Lloyd run from a dart-throwing start: the per-start guarantees (evaluations, E never rises
+// but at a relocation round, E lowered) are asserted here; ρ is returned.
+double lloyd_rho(std::uint64_t seed) {
   const BilateralMetric m = BilateralMetric::spatial();
   const DiscreteDomain d = DiscreteDomain::grid(1024, 1024, true, {.metric = m});
   DartThrowingOptions o;
   o.target_count = 4096;
   o.metric = m;
-  o.seed = GetParam();
+  o.seed = seed;
   const SampleSet init = throw_darts(PlanarDomain::unit_square(true), o).samples;
   const RelaxationResult r = relax(d, init, {.method = RelaxationMethod::Lloyd, .iterations = 100});
   const Periodicity torus{true, 1, 1};
@@ -64,19 +65,35 @@ TEST_P(RelaxSlowLloyd, LloydTorus4096Sites1024GridReachesRho08) {
   std::printf(
       "lloyd torus seed %d: rho %.4f -> %.4f, E(Eq. 5) %.6e -> %.6e, E(smooth) %.6e -> %.6e, "
       "sites with NN < 0.8 d_max %zu, mean NN %.3f d_max, %zu relocations in %zu rounds, %.1f s\n",
-      int(GetParam()), rho0, rho, r.energy_before, r.energy_after, r.energy_history.front(),
+      int(seed), rho0, rho, r.energy_before, r.energy_after, r.energy_history.front(),
       r.energy_history.back(), nn.below, nn.mean, r.relocations, r.relocation_iterations.size(),
       r.seconds);
-  EXPECT_EQ(r.iterations, 100);              // Voronoi evaluations, line-search trials included
+  EXPECT_EQ(r.iterations, 100) << seed;      // Voronoi evaluations, line-search trials included
   const auto& up = r.relocation_iterations;  // the only evaluations that may raise E
   for (std::size_t k = 1; k < r.energy_history.size(); ++k)
     if (std::find(up.begin(), up.end(), int(k)) == up.end()) {
-      EXPECT_LE(r.energy_history[k], r.energy_history[k - 1] * (1 + 1e-12)) << k;
+      EXPECT_LE(r.energy_history[k], r.energy_history[k - 1] * (1 + 1e-12)) << seed << " " << k;
     }
-  EXPECT_LT(r.energy_history.back(), r.energy_history.front());
-  EXPECT_GE(rho, 0.8);
+  EXPECT_LT(r.energy_history.back(), r.energy_history.front()) << seed;
+  return rho;
 }
-INSTANTIATE_TEST_SUITE_P(DartSeeds, RelaxSlowLloyd, ::testing::Values(1, 2, 3));
+
+// The dart-throwing seeds are 17, 18, 19: the first three of the starts held out when the
+// relocation schedule was chosen on seeds 1–16 (docs/EXPERIMENTS.md, "Lloyd's ρ ≥ 0.8: relocation
+// rounds"), fixed before they were run here. The claim under test is the measured one: ρ ≥ 0.8 for
+// about 90 % of starts (29 of the 32 held out), and no start far below (the lowest of all 48 is
+// 0.790). So: every seed ≥ 0.78, and at least two of the three ≥ 0.8 (a start that met the claim's
+// 90 % would pass this 97 % of the time). Measured: 0.825 / 0.806 / 0.790 — seed 19 is one of the
+// three held-out misses (19, 36, 48), and the test shows it rather than run other seeds.
+TEST(RelaxSlowLloyd, LloydTorus4096Sites1024GridReachesRho08OnHeldOutSeeds) {
+  int reached = 0;
+  for (std::uint64_t seed : {17, 18, 19}) {
+    const double rho = lloyd_rho(seed);
+    EXPECT_GE(rho, 0.78) << seed;
+    reached += rho >= 0.8;
+  }
+  EXPECT_GE(reached, 2);
+}
 
 // Fraction of the samples on "edge" pixels, where the lifted area element √det(JᵀJ) is at least
 // twice the flat value 1/σp².
@@ -123,6 +140,7 @@ struct CameraRun {
   RelaxationResult r;
   std::vector<char> edge;
   double rho0 = 0, rho = 0, edge_area = 0, edge_lifted = 0, f0 = 0, f = 0;
+  NnStats nn0{}, nn{};  // mean NN distance / d_max, and sites with NN < 0.5 d_max
 };
 
 CameraRun camera_ccvt(double min_separation) {
@@ -151,26 +169,32 @@ CameraRun camera_ccvt(double min_separation) {
   c.edge_area /= d.width() * d.height(), c.edge_lifted /= d.total_mass();
   c.f0 = edge_fraction(d, c.init, c.edge), c.f = edge_fraction(d, c.r.samples, c.edge);
   const auto [frag, stray] = fragmented_cells(d, c.r.owner, c.r.samples.size());
-  const NnStats close = nn_stats(c.r.samples, m, A, {}, 0.5);
+  c.nn0 = nn_stats(c.init, m, A, {}, 0.5), c.nn = nn_stats(c.r.samples, m, A, {}, 0.5);
+  const NnStats& close = c.nn;
   std::printf(
       "ccvt camera (min_separation %.2f): rho %.6f -> %.6f, E(Voronoi) %.6e -> %.6e, E(CCVT) "
       "%.6e -> %.6e, %.1f s\n"
       "  edge pixels: %.3f of the area, %.3f of the lifted area; samples on them: %.3f -> %.3f\n"
-      "  sites with NN < 0.5 d_max: %zu (mean NN %.3f d_max); fragmented cells %zu (%zu points "
-      "outside their cell's largest piece)\n",
+      "  sites with NN < 0.5 d_max: %zu (mean NN %.4f -> %.4f d_max); fragmented cells %zu (%zu "
+      "points outside their cell's largest piece)\n",
       min_separation, c.rho0, c.rho, c.r.energy_before, c.r.energy_after,
       c.r.energy_history.front(), c.r.energy_history.back(), c.r.seconds, c.edge_area,
-      c.edge_lifted, c.f0, c.f, close.below, close.mean, frag, stray);
+      c.edge_lifted, c.f0, c.f, close.below, c.nn0.mean, close.mean, frag, stray);
   return c;
 }
 
-TEST(RelaxSlow, CcvtCameraSigma9BeatsDartThrowing) {
+// What CCVT improves over its dart-throwing start on camera.png (σv = 9), by margins well clear of
+// noise (measured: Voronoi energy −4.2 %, mean NN distance 0.809 → 0.828 d_max): a lower energy
+// (Eq. 5, which CCVT does not minimise directly) and more even spacing, with the samples still
+// gathered on the edges. Not ρ: it is held at the separation safeguard (0.750012 → 0.750032), and
+// ρ ≥ 0.75 below only checks that safeguard.
+TEST(RelaxSlow, CcvtCameraSigma9LowersEnergyEvensSpacingKeepsEdges) {
   const CameraRun c = camera_ccvt(RelaxationOptions{}.min_separation);
   for (std::size_t k = 1; k < c.r.energy_history.size(); ++k)
     EXPECT_LE(c.r.energy_history[k], c.r.energy_history[k - 1] * (1 + 1e-12));
+  EXPECT_LT(c.r.energy_after, 0.98 * c.r.energy_before);
+  EXPECT_GT(c.nn.mean, 1.01 * c.nn0.mean);
   EXPECT_GE(c.rho, 0.75);
-  EXPECT_GT(c.rho, c.rho0);
-  EXPECT_LT(c.r.energy_after, c.r.energy_before);
   // Samples still gather along edges: far denser there than the area share, about the lifted
   // share, and not fewer than dart throwing put there.
   EXPECT_GT(c.f, 2 * c.edge_area);
