@@ -34,13 +34,15 @@ const char* sniff_format(std::string_view b) {
   if (starts("GIF87a") || starts("GIF89a")) return "GIF";
   if (starts("BM")) return "BMP";
   if (starts("P5") || starts("P6")) return "PGM/PPM";
-  if (starts("P1") || starts("P2") || starts("P3") || starts("P4")) return "plain PBM/PGM/PPM";
+  if (starts("P1") || starts("P2") || starts("P3") || starts("P4")) return "plain PNM";
   if (starts("8BPS")) return "PSD";
   if (starts("#?RADIANCE") || starts("#?RGBE")) return "HDR";
   return nullptr;  // TGA has no magic number
 }
 
-constexpr std::uint64_t kDecodeCeiling = std::uint64_t(1) << 30;  // even with downscale
+// The most pixels decoded even with downscale: stb refuses a PNG of over 2³⁰ samples (358 million
+// RGB pixels), and the float raster of 2²⁸ RGB pixels is already 3.2 GB.
+constexpr std::uint64_t kDecodeCeiling = std::uint64_t(1) << 28;
 
 // 8-bit luma exactly as stb computes it, so that an opaque image gives the same grey either way.
 unsigned char luma8(int r, int g, int b) {
@@ -49,9 +51,10 @@ unsigned char luma8(int r, int g, int b) {
 
 Raster downscale_to(const Raster& src, std::uint64_t max_pixels) {
   const double s = std::sqrt(double(max_pixels) / double(src.pixels()));
-  int w = std::max(2, int(std::floor(src.width * s)));
   int h = std::max(2, int(std::floor(src.height * s)));
-  while (std::uint64_t(w) * std::uint64_t(h) > max_pixels && w > 2 && h > 2) --w, --h;
+  int w = std::max(2, int(std::floor(src.width * s)));
+  w = int(std::max<std::uint64_t>(2, std::min<std::uint64_t>(w, max_pixels / std::uint64_t(h))));
+  h = int(std::max<std::uint64_t>(2, std::min<std::uint64_t>(h, max_pixels / std::uint64_t(w))));
   Raster out(w, h, src.channels);
   for (int c = 0; c < src.channels; ++c) {
     const cv::Mat in(src.height, src.width, CV_32F, const_cast<float*>(src.plane(c)));
@@ -72,10 +75,16 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int len = int(bytes.size());
   int w = 0, h = 0, comp = 0;
+  if (format && std::strcmp(format, "plain PNM") == 0)
+    throw InputError(
+        fmt::format("cannot read image '{}': ASCII (P1-P3) and bitmap (P4) PNM files "
+                    "are not supported; convert it to binary PGM/PPM (P5/P6) or PNG",
+                    name));
   if (!stbi_info_from_memory(data, len, &w, &h, &comp)) {
     if (!format)
       throw InputError(fmt::format(
-          "cannot read image '{}': not a format bbn reads (PNG, JPEG, BMP, GIF, TGA, PGM/PPM)",
+          "cannot read image '{}': not a format bbn reads (PNG, JPEG, BMP, GIF, TGA, PGM/PPM, "
+          "HDR, PSD)",
           name));
     // stb refuses a PNG over 2³⁰ samples as "corrupt"; its IHDR says how large it claims to be.
     std::uint64_t pw = 0, ph = 0;
@@ -87,12 +96,11 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
       };
       pw = be32(16), ph = be32(20);
     }
-    if (pw * ph > limits.max_pixels)
+    if (pw * ph > limits.max_pixels || pw * ph > kDecodeCeiling)
       throw InputError(fmt::format(
-          "image '{}' is {}×{} = {:.0f} megapixels, over the limit of {:.1f}: far too large to "
-          "decode (--downscale decodes at most {:.0f} megapixels)",
-          name, pw, ph, double(pw * ph) / 1e6, double(limits.max_pixels) / 1e6,
-          double(kDecodeCeiling) / 1e6));
+          "image '{}' is {}×{} = {:.0f} megapixels: too large to decode (at most {:.0f} "
+          "megapixels, even with --downscale)",
+          name, pw, ph, double(pw * ph) / 1e6, double(kDecodeCeiling) / 1e6));
     throw InputError(fmt::format("cannot read image '{}': truncated or corrupt {} ({})", name,
                                  format, stbi_failure_reason()));
   }
@@ -103,8 +111,8 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
   if (pixels > limits.max_pixels && (!limits.downscale || pixels > kDecodeCeiling))
     throw InputError(
         limits.downscale
-            ? fmt::format("image '{}' is {}×{} = {:.0f} megapixels: too large to decode even to "
-                          "downscale it (at most {:.0f} megapixels)",
+            ? fmt::format("image '{}' is {}×{} = {:.0f} megapixels: too large to decode (at most "
+                          "{:.0f} megapixels, even with --downscale)",
                           name, w, h, double(pixels) / 1e6, double(kDecodeCeiling) / 1e6)
             : fmt::format("image '{}' is {}×{} = {:.1f} megapixels, over the limit of {:.1f}: "
                           "pass --downscale to fit it into the limit, or raise --max-pixels",

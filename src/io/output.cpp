@@ -6,13 +6,16 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <climits>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <string_view>
 
 #include "bbn/core/error.hpp"
 
@@ -53,8 +56,13 @@ std::string lower_extension(const std::string& path) {
 constexpr int kMaxTemps = 64;
 char g_temps[kMaxTemps][PATH_MAX];
 volatile std::sig_atomic_t g_temp_count = 0;
-volatile std::sig_atomic_t g_renaming = 0;  // the final renames: a signal waits for them
-volatile std::sig_atomic_t g_pending = 0;   // a signal that arrived during the renames
+// Who owns the temporaries now: the commit may claim the renames only while no handler runs, and a
+// handler (on whichever thread the signal lands) may remove them only while no renames run.
+enum State : int { kIdle = 0, kRenaming = 1, kHandling = 2 };
+std::atomic<int> g_state{kIdle};
+static_assert(std::atomic<int>::is_always_lock_free);  // so the handler may use it
+volatile std::sig_atomic_t g_pending = 0;              // a signal that arrived during the renames
+volatile std::sig_atomic_t g_written = 0;              // a commit has completed
 bool g_stderr_tty = false;
 
 void write_stderr(const char* s) {
@@ -68,15 +76,25 @@ void remove_temps() {
 }
 
 extern "C" void on_interrupt(int sig) {
-  if (g_renaming) {
-    g_pending = sig;
-    return;
+  int idle = kIdle;
+  if (!g_state.compare_exchange_strong(idle, kHandling)) {
+    if (idle == kRenaming) g_pending = sig;  // the commit exits with 128 + sig when it is done
+    return;                                  // (or another handler is already exiting)
   }
   remove_temps();
   if (g_stderr_tty) write_stderr("\r\033[K");
-  write_stderr(sig == SIGINT ? "bbn: interrupted (SIGINT): no output was written\n"
-                             : "bbn: terminated (SIGTERM): no output was written\n");
+  if (g_written)
+    write_stderr(sig == SIGINT ? "bbn: interrupted (SIGINT) after the outputs were written\n"
+                               : "bbn: terminated (SIGTERM) after the outputs were written\n");
+  else
+    write_stderr(sig == SIGINT ? "bbn: interrupted (SIGINT): no output was written\n"
+                               : "bbn: terminated (SIGTERM): no output was written\n");
   ::_exit(128 + sig);
+}
+
+// A handler is removing the temporaries and exiting on another thread: wait for it.
+[[noreturn]] void await_handler() {
+  for (;;) ::pause();
 }
 
 void clear_temps() {
@@ -104,7 +122,8 @@ std::string resolve_links(const std::string& path) {
   fs::path p(path);
   for (int hop = 0; hop < 40; ++hop) {
     struct stat st {};
-    if (::lstat(p.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return p.lexically_normal().string();
+    // Not normalised: "sl/../x" must mean what the kernel makes of it when sl is a link.
+    if (::lstat(p.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return p.string();
     char buf[PATH_MAX];
     const ssize_t n = ::readlink(p.c_str(), buf, sizeof buf - 1);
     if (n < 0) break;
@@ -155,13 +174,53 @@ void OutputSet::add_input(const std::string& path) {
 }
 
 void OutputSet::plan(const std::string& path, Format format, const std::string& option) {
-  find_or_plan(path, format, option);
+  plan_new(path, format, option);
 }
 
-OutputSet::Target& OutputSet::find_or_plan(const std::string& path, Format format,
-                                           const std::string& option) {
-  for (Target& t : targets_)
-    if (t.path == path && t.format == format) return t;
+namespace {
+// The descriptor a path names through /dev/fd or /proc/self/fd (following links to get there),
+// or -1.
+int descriptor_of(const std::string& path) {
+  std::string p = path;
+  for (int hop = 0; hop < 8; ++hop) {
+    for (const char* prefix : {"/proc/self/fd/", "/dev/fd/"}) {
+      const std::string_view pre(prefix);
+      if (p.compare(0, pre.size(), pre) == 0) {
+        int fd = -1;
+        const auto [ptr, ec] = std::from_chars(p.data() + pre.size(), p.data() + p.size(), fd);
+        return ec == std::errc() && ptr == p.data() + p.size() ? fd : -1;
+      }
+    }
+    char buf[PATH_MAX];
+    const ssize_t n = ::readlink(p.c_str(), buf, sizeof buf - 1);
+    if (n < 0) return -1;
+    const fs::path t(std::string(buf, std::size_t(n)));
+    p = (t.is_absolute() ? t : fs::path(p).parent_path() / t).string();
+  }
+  return -1;
+}
+}  // namespace
+
+bool is_special_file(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+}
+
+namespace {
+// ".png" has no extension to std::filesystem (it is a hidden file's stem), but as an output name
+// it says PNG as plainly as "x.png" does.
+std::string named_extension(const std::string& path) {
+  const fs::path p(path);
+  const std::string name = p.filename().string();
+  if (p.extension().empty() && name.size() > 1 && name[0] == '.' &&
+      name.find('.', 1) == std::string::npos)
+    return name;
+  return p.extension().string();
+}
+}  // namespace
+
+OutputSet::Target& OutputSet::plan_new(const std::string& path, Format format,
+                                       const std::string& option) {
   if (path.empty()) throw InputError(fmt::format("{} needs a file name", option));
   Target t;
   t.path = path, t.format = format, t.option = option;
@@ -179,15 +238,30 @@ OutputSet::Target& OutputSet::find_or_plan(const std::string& path, Format forma
     targets_.push_back(std::move(t));
     return targets_.back();
   }
+  // One of this process's open files (/dev/stdout, /dev/fd/N, /proc/self/fd/N): written to that
+  // descriptor itself, which keeps its mode (a shell's >> appends) and whatever it is.
+  if ((t.fd = descriptor_of(path)) >= 0) {
+    t.through = true;
+    t.resolved = path;
+    targets_.push_back(std::move(t));
+    return targets_.back();
+  }
+  // A special file is decided by stat(), which follows links as the kernel does; it is opened as
+  // given.
+  if (is_special_file(path)) {
+    t.through = true;
+    t.resolved = path;
+    targets_.push_back(std::move(t));
+    return targets_.back();
+  }
   t.resolved = resolve_links(path);
   const FileId id = stat_id(t.resolved);
   if (id.exists && S_ISDIR(id.mode))
     throw InputError(fmt::format("{} '{}' is a folder: give a file name", option, path));
-  t.through = id.exists && !S_ISREG(id.mode);
-  if (!t.through) {
+  {
     Format named{};
-    if (!fs::path(path).extension().empty() &&
-        (!format_of_extension(path, named) || named != format))
+    const std::string ext = named_extension(path);
+    if (!ext.empty() && (!format_of_extension("x" + ext, named) || named != format))
       throw InputError(fmt::format("{} '{}': this output is {}; give it a name ending in {}",
                                    option, path, to_string(format), extension(format)));
     const fs::path parent = fs::path(t.resolved).parent_path();
@@ -220,7 +294,10 @@ OutputSet::Target& OutputSet::find_or_plan(const std::string& path, Format forma
 
 void OutputSet::put(const std::string& path, Format format, std::string bytes,
                     const std::string& option) {
-  Target& t = find_or_plan(path, format, option);
+  Target* found = nullptr;
+  for (Target& t : targets_)
+    if (t.path == path && t.format == format && !t.ready) found = &t;
+  Target& t = found ? *found : plan_new(path, format, option);
   t.bytes = std::move(bytes);
   t.ready = true;
 }
@@ -255,6 +332,9 @@ void OutputSet::commit() {
         const int err = errno;
         g_temp_count = g_temp_count - 1;
         if (err != EEXIST) fail(t.path, err);
+      } else if (g_state.load() == kHandling) {  // it may have swept before this file existed
+        ::unlink(tmp.c_str());
+        await_handler();
       }
     }
     if (fd < 0) fail(t.path, EEXIST);
@@ -277,6 +357,11 @@ void OutputSet::commit() {
       }
       continue;
     }
+    if (t.fd >= 0) {  // this process's own descriptor
+      std::fflush(stdout);
+      if (!write_all(t.fd, t.bytes)) fail(t.path, errno);
+      continue;
+    }
     const int fd = ::open(t.resolved.c_str(), O_WRONLY | O_CLOEXEC);
     if (fd < 0) fail(t.path, errno);
     const bool ok = write_all(fd, t.bytes);
@@ -285,20 +370,23 @@ void OutputSet::commit() {
     if (!ok) fail(t.path, err);
   }
   // 3. All renames together; a signal now waits until they are done.
-  g_renaming = 1;
+  int idle = kIdle;
+  if (!g_state.compare_exchange_strong(idle, kRenaming)) await_handler();
   for (std::size_t k = 0; k < temps.size(); ++k) {
     if (::rename(temps[k].first.c_str(), temps[k].second->resolved.c_str()) != 0) {
       const int err = errno;
       for (std::size_t j = k; j < temps.size(); ++j) ::unlink(temps[j].first.c_str());
       clear_temps();
-      g_renaming = 0;
+      g_state.store(kIdle);
+      if (g_pending) ::_exit(128 + g_pending);
       throw InputError(fmt::format("cannot write '{}': {}{}", temps[k].second->path,
                                    std::strerror(err),
                                    k > 0 ? " (the outputs before it were written)" : ""));
     }
   }
   clear_temps();
-  g_renaming = 0;
+  g_written = 1;
+  g_state.store(kIdle);
   if (g_pending) {
     const int sig = g_pending;
     write_stderr(sig == SIGINT ? "bbn: interrupted (SIGINT) after the outputs were written\n"

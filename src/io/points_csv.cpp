@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -106,7 +107,8 @@ SampleSet parse_points(std::string_view text, const std::string& name) {
     else if (h == "radius")
       slot = &radius_col;
     else if (h.size() >= 2 && h.size() <= 4 && h[0] == 'v' &&
-             std::all_of(h.begin() + 1, h.end(), ::isdigit)) {
+             std::all_of(h.begin() + 1, h.end(),
+                         [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; })) {
       const int k = std::stoi(h.substr(1));
       if (k >= kMaxFeatureColumns)
         throw InputError(fmt::format("'{}': feature column {}: at most {} feature columns", name, h,

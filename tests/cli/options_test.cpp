@@ -35,7 +35,7 @@ TEST(Options, ThoseWithoutEffectAreRefusedWithTheReason) {
   expect_refused("sample --domain square -n 100 --init x.csv --relax lloyd" + kOut,
                  "-n has no effect with --init");
   expect_refused("sample --domain square -n 100 --relocate-below 0.8 --relax ccvt" + kOut,
-                 "--relocate-below has no effect without --relax lloyd");
+                 "--relocate-below has no effect here");
   expect_refused("sample --domain image:" + cam + " -n 100 --resolution 64" + kOut,
                  "--resolution has no effect");
   expect_refused("sample --domain square -n 100 --radius 0.01 --rho-target 0.7" + kOut,

@@ -187,3 +187,47 @@ TEST(Safety, InterruptedRunsLeavePreviousFilesAndNoTemporaries) {
 }
 
 }  // namespace bbn
+
+namespace bbn {
+
+// Found in review: the same file named by two outputs of one kind, /dev/stdout, a path through a
+// symlinked folder, a dotfile name, and the implied PNG being the input image.
+TEST(Safety, ReviewFindingsOnTargets) {
+  const std::string dir = test::temp_dir("safe-review");
+  ASSERT_EQ(test::run_cli("sample --domain torus -n 500 -o " + dir + "/t.csv").exit_code, 0);
+  const auto twice = test::run_cli("analyze " + dir +
+                                   "/t.csv --domain torus --sigma-v inf "
+                                   "--spectrum " +
+                                   dir + "/s.png --dda " + dir + "/s.png");
+  EXPECT_EQ(twice.exit_code, 1);
+  EXPECT_NE(twice.err.find("named by both --spectrum and --dda"), std::string::npos) << twice.err;
+  // /dev/stdout appended to a log: the log keeps its lines (it was replaced).
+  test::write_bytes(dir + "/log.csv", "earlier\n");
+  const std::string append =
+      std::string(BBN_CLI) + " sample --domain square -n 10 -o /dev/stdout >> " + dir + "/log.csv";
+  ASSERT_EQ(std::system(append.c_str()), 0);
+  EXPECT_EQ(test::read_file(dir + "/log.csv").substr(0, 12), "earlier\nx,y\n");
+  // sl/../x.csv with sl a link to real/sub means real/x.csv, as the kernel resolves it.
+  fs::create_directories(dir + "/real/sub");
+  fs::create_symlink("real/sub", dir + "/sl");
+  ASSERT_EQ(test::run_cli("sample --domain square -n 10 -o " + dir + "/sl/../x.csv").exit_code, 0);
+  EXPECT_TRUE(test::file_exists(dir + "/real/x.csv"));
+  EXPECT_FALSE(test::file_exists(dir + "/x.csv"));
+  // A hidden file's name says its format too.
+  EXPECT_NE(test::run_cli("sample --domain square -n 10 -o " + dir + "/.png").err.find(".csv"),
+            std::string::npos);
+  // stipple photo.png -o photo.svg: the implied photo.png is the input, and the message says so.
+  const std::string img = copy_image(dir);
+  const auto r = test::run_cli("stipple " + img + " -n 100 -o " + dir + "/coins.svg");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("the PNG named after -o (set it with --png)"), std::string::npos) << r.err;
+  // --max-samples holds for --init points too.
+  EXPECT_NE(test::run_cli("sample --domain torus --init " + dir +
+                          "/t.csv --relax lloyd "
+                          "--max-samples 100 -o " +
+                          dir + "/l.csv")
+                .err.find("--max-samples"),
+            std::string::npos);
+}
+
+}  // namespace bbn

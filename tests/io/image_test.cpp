@@ -82,7 +82,7 @@ TEST(Image, ThePixelLimitIsCheckedBeforeDecoding) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rusage after{};
   getrusage(RUSAGE_SELF, &after);
-  EXPECT_NE(e.find("over the limit"), std::string::npos) << e;
+  EXPECT_NE(e.find("too large to decode"), std::string::npos) << e;
   EXPECT_NE(e.find("40000×40000"), std::string::npos) << e;
   EXPECT_LT(secs, 0.5);
   EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 64 * 1024);  // KiB: nothing near 1.6 GB
@@ -92,6 +92,12 @@ TEST(Image, ThePixelLimitIsCheckedBeforeDecoding) {
   const std::string big = decode_error(test::png_header_only(12000, 10000));
   EXPECT_NE(big.find("--max-pixels"), std::string::npos) << big;
   EXPECT_NE(big.find("--downscale"), std::string::npos) << big;
+  // An extreme aspect ratio is downscaled within the limit too.
+  const Raster thin =
+      io::decode_image(test::png_bytes(2000, 2, 1, std::vector<unsigned char>(4000)), "thin.png",
+                       io::ImageChannels::Grey, {100, true});
+  EXPECT_LE(thin.pixels(), 100u);
+  EXPECT_GE(thin.width, 2);
   // Just over a small limit: refused, and the limit is named.
   std::vector<unsigned char> px(40 * 30, 0);
   const std::string small = test::png_bytes(40, 30, 1, px);

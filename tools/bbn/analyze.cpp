@@ -66,7 +66,10 @@ AnalyzeOutputs plan_outputs(const AnalyzeArgs& a, const CLI::App& c, io::OutputS
   for (const char* opt : {"--dda-variant", "--dda-range", "--dda-resolution"})
     no_effect_unless(c, opt, o.dda, "without --dda");
   parse_spectrum_method(a.spectrum_method);
-  if (a.dda_variant != "auto") parse_dda_variant(a.dda_variant);
+  if (a.dda_variant != "auto" && parse_dda_variant(a.dda_variant) == DdaVariant::Bilateral &&
+      std::isinf(parse_sigma_v(a.sigma_v)))
+    throw InputError(
+        "--dda-variant bilateral needs a finite --sigma-v (σv = ∞ is the uniform DDA)");
   if (a.frequencies < 0)
     throw InputError(
         fmt::format("--frequencies must be 0 (from N) or more, got {}", a.frequencies));

@@ -60,7 +60,7 @@ std::string DomainArgs::image_path() const {
   return domain.rfind("image:", 0) == 0 ? domain.substr(6) : std::string();
 }
 
-void DomainArgs::check(const CLI::App& app, bool dense_grid) const {
+void DomainArgs::check(const CLI::App& app, bool dense_grid, bool reads_image) const {
   const bool is_image = domain.rfind("image:", 0) == 0;
   if (domain != "square" && domain != "torus" && !is_image)
     throw InputError(fmt::format("unknown domain '{}': use square, torus or image:PATH", domain));
@@ -79,8 +79,9 @@ void DomainArgs::check(const CLI::App& app, bool dense_grid) const {
   no_effect_unless(app, "--resolution", analytic || (dense_grid && !is_image),
                    "here: it sets the raster of an analytic --feature step|ramp|circle (or the "
                    "dense grid of --relax on a plain square or torus)");
-  no_effect_unless(app, "--max-pixels", is_image, "without an image domain (--domain image:PATH)");
-  no_effect_unless(app, "--downscale", is_image, "without an image domain (--domain image:PATH)");
+  for (const char* opt : {"--max-pixels", "--downscale"})
+    no_effect_unless(app, opt, is_image || reads_image,
+                     "without an image to read (--domain image:PATH or --importance IMAGE)");
 }
 
 LoadedDomain load_domain(const DomainArgs& a) {

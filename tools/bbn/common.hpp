@@ -37,8 +37,9 @@ struct DomainArgs {
   ImageLimitArgs image;
   void add_to(CLI::App& app, bool domain_required);
   /// Checks the combination without reading anything (an image path is only named).
-  /// `dense_grid`: the command relaxes on a --resolution grid when the domain has no raster.
-  void check(const CLI::App& app, bool dense_grid = false) const;
+  /// `dense_grid`: the command relaxes on a --resolution grid when the domain has no raster;
+  /// `reads_image`: it reads an image of its own as well (--importance IMAGE), under the limits.
+  void check(const CLI::App& app, bool dense_grid = false, bool reads_image = false) const;
   /// The image the domain reads, or "" (for OutputSet::add_input).
   std::string image_path() const;
 };

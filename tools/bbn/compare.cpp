@@ -69,7 +69,7 @@ void paste(Raster& sheet, const Raster& img, int x0, int y0) {
 
 void run(CompareArgs a, const CLI::App& c) {
   const std::vector<StippleMetric> metrics = parse_metric_list(a.metrics);
-  a.look.check(c, metrics, a.n);
+  a.look.check(c, metrics, a.n, "--metrics");
   if (a.sheet.empty()) a.sheet = io::stem_path(a.image) + ".compare.png";
   io::OutputSet out;
   out.add_input(a.image);

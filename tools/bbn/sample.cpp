@@ -1,6 +1,8 @@
 // bbn sample: bilateral dart throwing on a domain, written as points.csv.
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "bbn/core/error.hpp"
 #include "bbn/io/image.hpp"
 #include "bbn/io/points_csv.hpp"
@@ -28,7 +30,12 @@ struct SampleArgs {
 
 // Everything that can be said about the command line before reading a file.
 void check(const SampleArgs& a, const CLI::App& c, io::OutputSet& out) {
-  a.domain.check(c, !a.relax.empty());
+  const bool importance_image =
+      !a.importance.empty() && a.importance != "darkness" && a.importance != "brightness";
+  a.domain.check(c, !a.relax.empty(), importance_image);
+  if ((a.importance == "darkness" || a.importance == "brightness") && a.domain.image_path().empty())
+    throw InputError(
+        "--importance darkness|brightness needs an image domain (--domain image:PATH)");
   const bool init = !a.init.empty(), relax = !a.relax.empty();
   if (init) {
     if (!relax) throw InputError("--init needs --relax lloyd|ccvt (it relaxes the given points)");
@@ -44,10 +51,14 @@ void check(const SampleArgs& a, const CLI::App& c, io::OutputSet& out) {
   parse_seed(a.seed);
   parse_conflict_rule(a.conflict.c_str());
   const bool adaptive = !a.importance.empty();
-  const bool lloyd = a.relax == "lloyd";
+  // Relocation rounds run in Lloyd with σv = inf, one radius and 50+ iterations (relaxation.hpp).
+  const bool rounds = a.relax == "lloyd" && std::isinf(parse_sigma_v(a.sigma_v)) &&
+                      a.importance.empty() && a.iterations >= 50;
   no_effect_unless(c, "--iterations", relax, "without --relax lloyd|ccvt");
-  no_effect_unless(c, "--relocate-below", lloyd, "without --relax lloyd");
-  no_effect_unless(c, "--relocate-first", lloyd, "without --relax lloyd");
+  for (const char* opt : {"--relocate-below", "--relocate-first"})
+    no_effect_unless(c, opt, rounds,
+                     "here: relocation rounds run in --relax lloyd with --sigma-v inf, no "
+                     "--importance and --iterations 50 or more");
   no_effect_unless(c, "--conflict", adaptive,
                    "without --importance: with one radius every rule is the same");
   no_effect_unless(c, "--max-radius-ratio", adaptive, "without --importance");
@@ -104,6 +115,7 @@ void run(const SampleArgs& a, const CLI::App& c) {
     end_progress();
   } else {
     r.samples = io::read_points(a.init);
+    a.limits.check((long long)r.samples.size(), "the --init points' count");
     if (r.samples.position_dim != 2)
       throw InputError(fmt::format("'{}': only 2-D points can be relaxed", a.init));
   }

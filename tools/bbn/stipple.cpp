@@ -10,6 +10,7 @@
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
 #include "bbn/io/image.hpp"
+#include "bbn/io/output.hpp"
 #include "bbn/io/points_csv.hpp"
 #include "bbn/synthesis/relaxation.hpp"
 #include "common.hpp"
@@ -20,6 +21,7 @@ namespace bbn::cli {
 namespace {
 struct StippleArgs {
   std::string image, output, svg, png, points, report, metric = "bilateral";
+  bool svg_implied = false, png_implied = false;  // named after -o, not by the user
   long long n = 20000;
   double scale = 1.0;
   int threads = 0;
@@ -29,13 +31,6 @@ struct StippleArgs {
   int iterations = 10;
 };
 
-bool is_special_file(const std::string& path) {  // an existing device, FIFO or socket
-  std::error_code ec;
-  const auto st = std::filesystem::status(path, ec);
-  return !ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st) &&
-         !std::filesystem::is_directory(st);
-}
-
 // -o names the SVG or the PNG by its extension; the other one goes beside it (plot.svg →
 // plot.png) unless --svg / --png name it. Without -o both go beside the image
 // (IMAGE.stipple.svg / .png). "-o -" writes the SVG to standard output and no PNG unless --png.
@@ -43,13 +38,9 @@ void resolve_outputs(StippleArgs& a) {
   if (!a.output.empty()) {
     io::Format f = io::Format::Svg;
     const bool named = io::format_of_extension(a.output, f);
-    const bool plain = a.output == "-" || is_special_file(a.output) ||
+    const bool plain = a.output == "-" || io::is_special_file(a.output) ||
                        std::filesystem::path(a.output).extension().empty();
-    if (!named && !plain)
-      throw InputError(fmt::format(
-          "-o '{}': bbn stipple writes SVG or PNG; give -o a name ending in .svg or .png",
-          a.output));
-    if (named && f != io::Format::Svg && f != io::Format::Png)
+    if (named ? f != io::Format::Svg && f != io::Format::Png : !plain)
       throw InputError(fmt::format(
           "-o '{}': bbn stipple writes SVG or PNG; give -o a name ending in .svg or .png",
           a.output));
@@ -61,7 +52,10 @@ void resolve_outputs(StippleArgs& a) {
     slot = a.output;
     if (!plain) {
       std::string& other = png ? a.svg : a.png;
-      if (other.empty()) other = io::stem_path(a.output) + (png ? ".svg" : ".png");
+      if (other.empty()) {
+        other = io::stem_path(a.output) + (png ? ".svg" : ".png");
+        (png ? a.svg_implied : a.png_implied) = true;
+      }
     }
     return;
   }
@@ -81,8 +75,14 @@ void check(StippleArgs& a, const CLI::App& c, io::OutputSet& out) {
   if (!(a.scale > 0 && a.scale <= 16))
     throw InputError(fmt::format("--scale must be in (0, 16], got {}", a.scale));
   out.add_input(a.image);
-  if (!a.svg.empty()) out.plan(a.svg, io::Format::Svg, a.output == a.svg ? "-o" : "--svg");
-  if (!a.png.empty()) out.plan(a.png, io::Format::Png, a.output == a.png ? "-o" : "--png");
+  auto label = [&](const std::string& path, bool implied, const char* flag) {
+    return a.output == path ? std::string("-o")
+           : implied        ? fmt::format("the {} named after -o (set it with {})",
+                                   flag[2] == 's' ? "SVG" : "PNG", flag)
+                            : std::string(flag);
+  };
+  if (!a.svg.empty()) out.plan(a.svg, io::Format::Svg, label(a.svg, a.svg_implied, "--svg"));
+  if (!a.png.empty()) out.plan(a.png, io::Format::Png, label(a.png, a.png_implied, "--png"));
   if (!a.points.empty()) out.plan(a.points, io::Format::Csv, "--points");
   if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
 }

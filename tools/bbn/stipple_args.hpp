@@ -85,7 +85,8 @@ struct StippleLook {
   }
   /// Checks values and combinations before anything is read. `metrics` are the metrics the
   /// command will run (one for stipple, the list for compare).
-  void check(const CLI::App& c, const std::vector<StippleMetric>& metrics, long long n) const {
+  void check(const CLI::App& c, const std::vector<StippleMetric>& metrics, long long n,
+             const char* metric_option = "--metric") const {
     if (n <= 0) throw InputError(fmt::format("-n must be a positive dot count, got {}", n));
     limits.check(n, "-n");
     (void)options(std::size_t(n), metrics.front());  // parses every value
@@ -94,12 +95,13 @@ struct StippleLook {
     const bool own_rule = uses([](StippleMetric m) {
       return m == StippleMetric::Bilateral || m == StippleMetric::Adaptive;
     });
+    const std::string m = metric_option;
     no_effect_unless(c, "--sigma-v", bilateral,
-                     "without --metric bilateral (adaptive, mean- and min-conflict are σv = inf)");
+                     "without " + m + " bilateral (adaptive, mean- and min-conflict are σv = inf)");
     no_effect_unless(c, "--feature", bilateral,
-                     "without --metric bilateral (the others compare positions only)");
+                     "without " + m + " bilateral (the others compare positions only)");
     no_effect_unless(c, "--conflict", own_rule,
-                     "with --metric mean-conflict or min-conflict (the metric names the rule)");
+                     "with " + m + " mean-conflict or min-conflict (the metric names the rule)");
     const bool variable = parse_dot_mode(dots) == DotMode::Variable;
     no_effect_unless(c, "--size-rule", variable, "with --dots uniform");
     no_effect_unless(c, "--max-size-ratio", variable, "with --dots uniform");

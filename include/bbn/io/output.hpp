@@ -39,7 +39,9 @@ class OutputSet {
            const std::string& option = "output");
 
   /// Writes every target that was put (see the file comment). Throws InputError naming the target
-  /// if one cannot be written; then no regular target has changed.
+  /// if one cannot be written. A failure while writing the temporaries (disk full, a folder gone)
+  /// leaves every regular target unchanged; a rename failing after others succeeded (the folder
+  /// removed in the last instant) leaves the ones before it renamed, and says so.
   void commit();
 
   /// True when a planned target is standard output (so the command prints nothing else there).
@@ -52,17 +54,21 @@ class OutputSet {
     Format format = Format::Csv;
     std::string option;
     bool through = false;  // an existing special file: written in place
+    int fd = -1;           // /dev/stdout, /dev/fd/N: that descriptor
     bool is_stdout = false;
     std::string bytes;
     bool ready = false;
   };
-  Target& find_or_plan(const std::string& path, Format format, const std::string& option);
+  Target& plan_new(const std::string& path, Format format, const std::string& option);
 
   std::vector<std::string> inputs_;                                 // resolved
   std::vector<std::pair<std::uint64_t, std::uint64_t>> input_ids_;  // (device, inode)
   std::vector<Target> targets_;
   bool stdout_planned_ = false;
 };
+
+/// An existing device, FIFO or socket (links followed): written through, never replaced.
+bool is_special_file(const std::string& path);
 
 /// One output on its own: plan, put and commit.
 void write_output(const std::string& path, Format format, std::string bytes);

@@ -23,7 +23,7 @@ std::string format_points(const SampleSet& s, const std::vector<ExtraColumn>& ex
 
 /// Reads x,y[,z], v0..vK and radius columns (others are ignored; a UTF-8 byte-order mark is
 /// skipped). Throws InputError naming the file and line for a missing file, a bad header, a
-/// non-numeric or non-finite value, a negative radius, or no samples.
+/// non-numeric or non-finite value, a radius ≤ 0, or no samples.
 SampleSet read_points(const std::string& path);
 
 /// The same for text held in memory (`name` is used in messages).
