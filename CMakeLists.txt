@@ -11,7 +11,33 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(BBN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(BBN_BUILD_SLOW_TESTS "Build the slow tests (tests/slow/) with the others" ON)
 option(BBN_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(BBN_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (clang++)" OFF)
+option(BBN_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang++; implies BBN_SANITIZE)" OFF)
+
+# Sanitizer and fuzzing builds (`make test-sanitize`, `make fuzz`): every target, the library
+# included, is compiled with ASan + UBSan at -O1 -g (the last -O wins over the build type's).
+# With BBN_FUZZ the code is also instrumented for libFuzzer's coverage (fuzzer-no-link); the
+# tests and the CLI still link without libFuzzer (the sanitizer runtime has weak definitions of
+# the coverage callbacks), so one build can serve both the sanitized tests and the fuzz targets.
+# The huge-page operator new (tools/alloc) is left out: ASan must own the allocator. No benchmarks.
+if(BBN_FUZZ)
+  set(BBN_SANITIZE ON)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BBN_FUZZ needs clang++ (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+endif()
+if(BBN_SANITIZE)
+  set(BBN_SANITIZERS address,undefined)
+  add_compile_options(-fsanitize=${BBN_SANITIZERS} -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -O1 -g)
+  add_link_options(-fsanitize=${BBN_SANITIZERS})
+  if(BBN_FUZZ)
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
+  set(BBN_BUILD_BENCH OFF)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
@@ -46,14 +72,28 @@ target_compile_options(bbn PRIVATE ${BBN_WARNINGS})
 target_include_directories(bbn SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(bbn PRIVATE ${OpenCV_LIBS})
 
-# Large allocations on transparent huge pages: linked into bbn's executables only (see the file).
-add_library(bbn_huge_pages OBJECT ${CMAKE_SOURCE_DIR}/tools/alloc/huge_pages.cpp)
-target_compile_options(bbn_huge_pages PRIVATE ${BBN_WARNINGS})
+# Large allocations on transparent huge pages: linked into bbn's executables only (see the file);
+# not in a sanitizer build, where the sanitizer's allocator must see every allocation.
+if(BBN_SANITIZE)
+  set(BBN_EXE_ALLOC "")
+else()
+  add_library(bbn_huge_pages OBJECT ${CMAKE_SOURCE_DIR}/tools/alloc/huge_pages.cpp)
+  target_compile_options(bbn_huge_pages PRIVATE ${BBN_WARNINGS})
+  set(BBN_EXE_ALLOC bbn_huge_pages)
+endif()
 
+# The command line: every tools/bbn source but main.cpp is a library (the bbn executable and the
+# CLI fuzz target link it); main.cpp is the executable.
 file(GLOB BBN_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/bbn/*.cpp)
-add_executable(bbn_cli ${BBN_TOOL_SOURCES})
+list(FILTER BBN_TOOL_SOURCES EXCLUDE REGEX "/tools/bbn/main\\.cpp$")
+add_library(bbn_cli_lib STATIC ${BBN_TOOL_SOURCES})
+target_include_directories(bbn_cli_lib PUBLIC ${CMAKE_SOURCE_DIR}/tools/bbn)
+target_link_libraries(bbn_cli_lib PUBLIC bbn CLI11::CLI11)
+target_compile_options(bbn_cli_lib PRIVATE ${BBN_WARNINGS})
+
+add_executable(bbn_cli ${CMAKE_SOURCE_DIR}/tools/bbn/main.cpp)
 set_target_properties(bbn_cli PROPERTIES OUTPUT_NAME bbn RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(bbn_cli PRIVATE bbn CLI11::CLI11 bbn_huge_pages)
+target_link_libraries(bbn_cli PRIVATE bbn_cli_lib ${BBN_EXE_ALLOC})
 target_compile_options(bbn_cli PRIVATE ${BBN_WARNINGS})
 
 if(BBN_BUILD_TESTS)
@@ -64,9 +104,11 @@ if(BBN_BUILD_TESTS)
   file(GLOB_RECURSE BBN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
   list(FILTER BBN_TEST_SOURCES EXCLUDE REGEX "/tests/slow/")
   list(FILTER BBN_TEST_SOURCES EXCLUDE REGEX "/tests/support/")
+  list(FILTER BBN_TEST_SOURCES EXCLUDE REGEX "/tests/fuzz/")
   file(GLOB BBN_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/support/*.cpp)
   add_executable(bbn_tests ${BBN_TEST_SOURCES} ${BBN_TEST_SUPPORT})
-  target_link_libraries(bbn_tests PRIVATE bbn GTest::gtest_main nanoflann::nanoflann bbn_huge_pages)
+  target_link_libraries(bbn_tests PRIVATE bbn GTest::gtest_main nanoflann::nanoflann
+                                          ${BBN_EXE_ALLOC})
   target_include_directories(bbn_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_options(bbn_tests PRIVATE ${BBN_WARNINGS})
   target_compile_definitions(bbn_tests PRIVATE BBN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -76,10 +118,10 @@ if(BBN_BUILD_TESTS)
 
   # Slow tests (large N, real images): labelled "slow"; `make test` runs them too.
   file(GLOB_RECURSE BBN_SLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/slow/*.cpp)
-  if(BBN_SLOW_SOURCES)
+  if(BBN_SLOW_SOURCES AND BBN_BUILD_SLOW_TESTS)
     add_executable(bbn_slow_tests ${BBN_SLOW_SOURCES} ${BBN_TEST_SUPPORT})
     target_link_libraries(bbn_slow_tests PRIVATE bbn GTest::gtest_main nanoflann::nanoflann
-                                                 bbn_huge_pages)
+                                                 ${BBN_EXE_ALLOC})
     target_include_directories(bbn_slow_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
     target_compile_options(bbn_slow_tests PRIVATE ${BBN_WARNINGS})
     target_compile_definitions(bbn_slow_tests PRIVATE BBN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -95,9 +137,29 @@ if(BBN_BUILD_BENCH)
   foreach(src ${BBN_BENCH_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE bbn benchmark::benchmark bbn_huge_pages)
+    target_link_libraries(${name} PRIVATE bbn benchmark::benchmark ${BBN_EXE_ALLOC})
     target_compile_options(${name} PRIVATE ${BBN_WARNINGS})
     target_compile_definitions(${name} PRIVATE BBN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  endforeach()
+endif()
+
+# libFuzzer targets (tests/fuzz/*.cpp, one program each; `make fuzz`). `cmake --build B --target
+# bbn_fuzzers` builds only them.
+if(BBN_FUZZ)
+  file(GLOB BBN_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/*.cpp)
+  add_custom_target(bbn_fuzzers)
+  foreach(src ${BBN_FUZZ_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_compile_options(${name} PRIVATE ${BBN_WARNINGS} -fsanitize=fuzzer)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    if(name STREQUAL "fuzz_cli")
+      target_link_libraries(${name} PRIVATE bbn_cli_lib)
+    else()
+      target_link_libraries(${name} PRIVATE bbn)
+    endif()
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+    add_dependencies(bbn_fuzzers ${name})
   endforeach()
 endif()

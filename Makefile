@@ -4,12 +4,33 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 OUT   ?= out/demo
 
-.PHONY: all deps build demo test test-fast bench format clean
+# Sanitizer and fuzzing builds (clang++, their own build folders; see CMakeLists.txt).
+CLANGXX        ?= clang++
+SANITIZE_BUILD ?= build-sanitize
+FUZZ_BUILD     ?= build-fuzz
+FUZZ_SECONDS   ?= 60
+SANITIZE_CMAKE ?=
+# The tests run under the sanitizers: the fast ones, every module has some (the slow ones, larger
+# relaxation runs of what the fast ones check, would take too long under ASan: not even built).
+SANITIZE_TESTS ?= -L fast
+SANITIZER_LOGS  = $(abspath $(SANITIZE_BUILD))/sanitizer-logs
+# halt_on_error: the first report ends the process; log_path: reports from the bbn processes the
+# CLI tests start are collected too (a test may not look at their stderr); exitcode 23 tells a
+# sanitizer's exit from bbn's own 1 and 2.
+SANITIZER_ENV = \
+  ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1:exitcode=23:log_path=$(SANITIZER_LOGS)/asan \
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=23:log_path=$(SANITIZER_LOGS)/ubsan \
+  LSAN_OPTIONS=exitcode=23
+
+.PHONY: all deps deps-sanitize build demo test test-fast test-sanitize fuzz bench format clean
 
 all: build
 
 deps:
 	@scripts/install-deps
+
+deps-sanitize:
+	@scripts/install-deps --sanitize
 
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
@@ -24,6 +45,26 @@ test: build
 test-fast: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L fast
 
+# ASan + UBSan build (clang++) of the library, CLI and tests; runs the tests above under them.
+test-sanitize: deps-sanitize
+	@cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=$(CLANGXX) \
+	  -DBBN_SANITIZE=ON -DBBN_BUILD_SLOW_TESTS=OFF $(SANITIZE_CMAKE) >/dev/null
+	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)
+	@rm -rf $(SANITIZER_LOGS) && mkdir -p $(SANITIZER_LOGS)
+	@cd $(SANITIZE_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -j $(JOBS) $(SANITIZE_TESTS); \
+	  rc=$$?; \
+	  if [ -n "$$(ls -A $(SANITIZER_LOGS))" ]; then \
+	    cat $(SANITIZER_LOGS)/*; echo "test-sanitize: sanitizer reports above (in $(SANITIZER_LOGS))" >&2; exit 1; \
+	  fi; exit $$rc
+
+# libFuzzer targets (tests/fuzz/): builds them and runs each for FUZZ_SECONDS on its corpus; fails
+# if any finds a crash (reproducer in $(FUZZ_BUILD)/fuzz-work/<target>/).
+fuzz: deps-sanitize
+	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=$(CLANGXX) \
+	  -DBBN_FUZZ=ON >/dev/null
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target bbn_fuzzers
+	@tests/fuzz/run $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
 bench: build
 	@scripts/bench $(BUILD)
 
@@ -31,4 +72,4 @@ format:
 	@clang-format -i $$(git ls-files '*.hpp' '*.cpp')
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(SANITIZE_BUILD) $(FUZZ_BUILD)

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <climits>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
@@ -49,6 +50,62 @@ unsigned char luma8(int r, int g, int b) {
   return static_cast<unsigned char>(((r * 77) + (g * 150) + (29 * b)) >> 8);
 }
 
+// stb's JPEG decoder indexes past its tables when a DHT segment declares more than 256 codes
+// (found by fuzz_image: UBSan, stb_image.h build_huffman). The markers are walked here first and
+// such a file refused as corrupt, as libjpeg does.
+void check_jpeg_huffman_tables(std::string_view b, const std::string& name) {
+  // Bytes past the end read as 0, as stb reads them.
+  auto u8 = [&](std::size_t i) { return i < b.size() ? static_cast<unsigned char>(b[i]) : 0u; };
+  std::size_t i = 2;  // after SOI
+  while (i + 4 <= b.size()) {
+    if (u8(i) != 0xff) {  // entropy-coded data after SOS: skip to the next real marker
+      ++i;
+      continue;
+    }
+    const unsigned m = u8(i + 1);
+    if (m == 0xff || m == 0x00 || m == 0x01 || (m >= 0xd0 && m <= 0xd7)) {
+      i += m == 0xff ? 1 : 2;
+      continue;
+    }
+    if (m == 0xd9) return;  // EOI
+    const std::size_t len = std::size_t(u8(i + 2)) << 8 | u8(i + 3);
+    if (len < 2) return;  // stb rejects it itself
+    const std::size_t end = std::min(b.size(), i + 2 + len);
+    if (m == 0xc4)  // DHT: tables of (class/id, 16 counts, values)
+      for (std::size_t t = i + 4; t < end;) {
+        std::size_t codes = 0;
+        for (std::size_t k = 0; k < 16; ++k) codes += u8(t + 1 + k);
+        if (codes > 256)
+          throw InputError(fmt::format(
+              "cannot read image '{}': corrupt JPEG (a Huffman table of {} codes; at most 256)",
+              name, codes));
+        t += 17 + codes;
+      }
+    i += 2 + len;
+  }
+}
+
+// stb parses a PGM/PPM header's numbers into an int without an overflow check (found by
+// fuzz_image: UBSan, stb_image.h stbi__pnm_getinteger): the three numbers are read here first.
+void check_pnm_header(std::string_view b, const std::string& name) {
+  std::size_t i = 2;
+  for (int field = 0; field < 3; ++field) {
+    for (;;) {  // white space and comments
+      while (i < b.size() && std::isspace(static_cast<unsigned char>(b[i]))) ++i;
+      if (i < b.size() && b[i] == '#') {
+        while (i < b.size() && b[i] != '\n' && b[i] != '\r') ++i;
+        continue;
+      }
+      break;
+    }
+    std::size_t digits = 0;
+    while (i < b.size() && std::isdigit(static_cast<unsigned char>(b[i]))) ++i, ++digits;
+    if (digits > 9)
+      throw InputError(fmt::format(
+          "cannot read image '{}': corrupt PGM/PPM header (a number of {} digits)", name, digits));
+  }
+}
+
 Raster downscale_to(const Raster& src, std::uint64_t max_pixels) {
   const double s = std::sqrt(double(max_pixels) / double(src.pixels()));
   int h = std::max(2, int(std::floor(src.height * s)));
@@ -61,6 +118,8 @@ Raster downscale_to(const Raster& src, std::uint64_t max_pixels) {
     cv::Mat o(h, w, CV_32F, out.plane(c));
     cv::resize(in, o, o.size(), 0, 0, cv::INTER_AREA);  // area average: no aliasing
   }
+  for (float& v : out.data)
+    v = std::clamp(v, 0.f, 1.f);  // the averages' rounding (found by fuzz_image)
   return out;
 }
 
@@ -75,6 +134,8 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int len = int(bytes.size());
   int w = 0, h = 0, comp = 0;
+  if (format && std::strcmp(format, "JPEG") == 0) check_jpeg_huffman_tables(bytes, name);
+  if (format && std::strcmp(format, "PGM/PPM") == 0) check_pnm_header(bytes, name);
   if (format && std::strcmp(format, "plain PNM") == 0)
     throw InputError(
         fmt::format("cannot read image '{}': ASCII (P1-P3) and bitmap (P4) PNM files "
@@ -117,33 +178,31 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
             : fmt::format("image '{}' is {}×{} = {:.1f} megapixels, over the limit of {:.1f}: "
                           "pass --downscale to fit it into the limit, or raise --max-pixels",
                           name, w, h, double(pixels) / 1e6, double(limits.max_pixels) / 1e6));
-  const bool alpha = comp == 2 || comp == 4;
   const int want = channels == ImageChannels::Grey ? 1 : 3;
-  const int request = alpha ? 4 : want;
+  // Decoded in the file's own channels and converted here: stb's 16-bit PNM path overflows its
+  // buffer when asked for other channels (found by fuzz_image), and the conversion is two lines.
   int w2 = 0, h2 = 0, n = 0;
-  stbi_uc* px = stbi_load_from_memory(data, len, &w2, &h2, &n, request);
+  stbi_uc* px = stbi_load_from_memory(data, len, &w2, &h2, &n, 0);
   if (!px)
     throw InputError(fmt::format("cannot read image '{}': truncated or corrupt {} ({})", name,
                                  format ? format : "image", stbi_failure_reason()));
-  if (w2 != w || h2 != h) {
+  if (w2 != w || h2 != h || n < 1 || n > 4) {
     stbi_image_free(px);
     throw InputError(fmt::format("cannot read image '{}': its header and data disagree", name));
   }
   Raster r(w, h, want);
   const std::size_t count = r.pixels();
   for (std::size_t i = 0; i < count; ++i) {
-    const stbi_uc* p = px + i * std::size_t(request);
-    if (alpha) {  // composite onto white paper
-      int c[3];
-      const int a = p[3];
-      for (int k = 0; k < 3; ++k) c[k] = (p[k] * a + 255 * (255 - a) + 127) / 255;
-      if (want == 1)
-        r.plane(0)[i] = luma8(c[0], c[1], c[2]) / 255.f;
-      else
-        for (int k = 0; k < 3; ++k) r.plane(k)[i] = float(c[k]) / 255.f;
-    } else {
-      for (int k = 0; k < want; ++k) r.plane(k)[i] = p[k] / 255.f;
-    }
+    const stbi_uc* p = px + i * std::size_t(n);
+    int c[3] = {p[0], p[0], p[0]};
+    if (n >= 3) c[1] = p[1], c[2] = p[2];
+    const int a = n == 2 ? p[1] : n == 4 ? p[3] : 255;
+    if (a < 255)  // composite onto white paper
+      for (int k = 0; k < 3; ++k) c[k] = (c[k] * a + 255 * (255 - a) + 127) / 255;
+    if (want == 1)
+      r.plane(0)[i] = (n >= 3 ? luma8(c[0], c[1], c[2]) : c[0]) / 255.f;
+    else
+      for (int k = 0; k < 3; ++k) r.plane(k)[i] = float(c[k]) / 255.f;
   }
   stbi_image_free(px);
   if (pixels > limits.max_pixels) return downscale_to(r, limits.max_pixels);

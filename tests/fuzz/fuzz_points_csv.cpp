@@ -1,0 +1,68 @@
+// libFuzzer target: the points CSV parser (bbn::io::parse_points).
+//
+// Contract checked: any bytes either parse into a consistent sample set or throw bbn::InputError.
+// A crash, a sanitizer report, any other exception (libFuzzer reports it as a deadly signal) or a
+// broken invariant (trapped below) is a finding. A parsed set must also survive a round trip
+// through format_points, value for value.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bbn/core/error.hpp"
+#include "bbn/io/points_csv.hpp"
+
+namespace {
+
+void check(bool ok, const char* what) {
+  if (ok) return;
+  std::fprintf(stderr, "fuzz_points_csv: invariant broken: %s\n", what);
+  __builtin_trap();
+}
+
+bool same(const bbn::SampleSet& a, const bbn::SampleSet& b) {
+  return a.position_dim == b.position_dim && a.feature_dim == b.feature_dim &&
+         a.positions == b.positions && a.features == b.features && a.radius == b.radius;
+}
+
+bool all_finite(const std::vector<double>& v) {
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  bbn::SampleSet s;
+  try {
+    s = bbn::io::parse_points(text, "fuzz.csv");
+  } catch (const bbn::InputError&) {
+    return 0;  // rejected cleanly
+  }
+  check(s.position_dim == 2 || s.position_dim == 3, "position_dim is 2 or 3");
+  check(s.feature_dim >= 0 && s.feature_dim <= bbn::io::kMaxFeatureColumns, "feature_dim range");
+  check(!s.empty(), "a parsed set has samples");
+  check(s.positions.size() == s.size() * std::size_t(s.position_dim), "positions size");
+  check(s.features.size() == s.size() * std::size_t(s.feature_dim), "features size");
+  check(s.radius.empty() || s.radius.size() == s.size(), "radius size");
+  check(all_finite(s.positions) && all_finite(s.features) && all_finite(s.radius),
+        "values are finite");
+  for (double r : s.radius) check(r > 0, "radii are positive");
+
+  // What bbn writes, bbn reads back identically (shortest round-trip formatting).
+  const std::string again = bbn::io::format_points(s);
+  bbn::SampleSet t;
+  try {
+    t = bbn::io::parse_points(again, "fuzz-roundtrip.csv");
+  } catch (const bbn::InputError& e) {
+    std::fprintf(stderr, "fuzz_points_csv: format_points output rejected: %s\n", e.what());
+    __builtin_trap();
+  }
+  check(same(s, t), "parse(format(s)) == s");
+  return 0;
+}
