@@ -31,7 +31,9 @@ namespace {
 const char* sniff_format(std::string_view b) {
   auto starts = [&](std::string_view m) { return b.substr(0, m.size()) == m; };
   if (starts("\x89PNG\r\n\x1a\n")) return "PNG";
-  if (starts("\xff\xd8\xff")) return "JPEG";
+  // stb skips 0xff fill bytes before a JPEG's SOI marker, so a JPEG is what they lead to.
+  const std::size_t fill = std::min(b.find_first_not_of('\xff'), b.size());
+  if (fill >= 1 && b.substr(fill, 1) == "\xd8") return "JPEG";
   if (starts("GIF87a") || starts("GIF89a")) return "GIF";
   if (starts("BM")) return "BMP";
   if (starts("P5") || starts("P6")) return "PGM/PPM";
@@ -56,7 +58,7 @@ unsigned char luma8(int r, int g, int b) {
 void check_jpeg_huffman_tables(std::string_view b, const std::string& name) {
   // Bytes past the end read as 0, as stb reads them.
   auto u8 = [&](std::size_t i) { return i < b.size() ? static_cast<unsigned char>(b[i]) : 0u; };
-  std::size_t i = 2;  // after SOI
+  std::size_t i = std::min(b.find_first_not_of('\xff'), b.size()) + 1;  // after fill bytes and SOI
   while (i + 4 <= b.size()) {
     if (u8(i) != 0xff) {  // entropy-coded data after SOS: skip to the next real marker
       ++i;
@@ -89,6 +91,7 @@ void check_jpeg_huffman_tables(std::string_view b, const std::string& name) {
 // fuzz_image: UBSan, stb_image.h stbi__pnm_getinteger): the three numbers are read here first.
 void check_pnm_header(std::string_view b, const std::string& name) {
   std::size_t i = 2;
+  std::uint64_t value[3] = {0, 0, 0};
   for (int field = 0; field < 3; ++field) {
     for (;;) {  // white space and comments
       while (i < b.size() && std::isspace(static_cast<unsigned char>(b[i]))) ++i;
@@ -99,11 +102,48 @@ void check_pnm_header(std::string_view b, const std::string& name) {
       break;
     }
     std::size_t digits = 0;
-    while (i < b.size() && std::isdigit(static_cast<unsigned char>(b[i]))) ++i, ++digits;
+    while (i < b.size() && std::isdigit(static_cast<unsigned char>(b[i])))
+      value[field] = value[field] * 10 + std::uint64_t(b[i] - '0'), ++i, ++digits;
     if (digits > 9)
       throw InputError(fmt::format(
           "cannot read image '{}': corrupt PGM/PPM header (a number of {} digits)", name, digits));
+    if (digits == 0) return;  // stb rejects it itself
   }
+  // stb ignores a short read of the pixels and returns uninitialised memory (found by fuzz_image):
+  // the data after the header's single white-space byte must be all there.
+  const std::uint64_t channels = b[1] == '6' ? 3 : 1, depth = value[2] > 255 ? 2 : 1;
+  const std::uint64_t need = value[0] * value[1] * channels * depth;
+  const std::uint64_t have = b.size() > i + 1 ? b.size() - i - 1 : 0;
+  if (have < need)
+    throw InputError(fmt::format("cannot read image '{}': truncated PGM/PPM ({} of {} pixel bytes)",
+                                 name, have, need));
+}
+
+// stb passes a zero-length IDAT chunk's null buffer to memcpy (undefined behaviour, found by
+// fuzz_image). Such chunks carry nothing: a copy of the file without them is decoded instead.
+std::string without_empty_idat(std::string_view b) {
+  auto be32 = [&](std::size_t at) {
+    std::uint64_t v = 0;
+    for (std::size_t k = 0; k < 4; ++k) v = v << 8 | static_cast<unsigned char>(b[at + k]);
+    return v;
+  };
+  std::string out(b.substr(0, 8));
+  bool removed = false;
+  std::size_t i = 8;
+  while (i + 8 <= b.size()) {  // a chunk's length and type (its CRC may be cut off)
+    const std::uint64_t len = be32(i);
+    if (len == 0 && b.substr(i + 4, 4) == "IDAT") {
+      removed = true;
+      i = std::min(b.size(), i + 12);
+      continue;
+    }
+    if (i + 12 > b.size() || len > b.size() - i - 12) break;  // truncated: left to stb as it is
+    out.append(b.substr(i, 12 + std::size_t(len)));
+    i += 12 + std::size_t(len);
+  }
+  if (!removed) return {};
+  out.append(b.substr(i));
+  return out;
 }
 
 Raster downscale_to(const Raster& src, std::uint64_t max_pixels) {
@@ -131,6 +171,9 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
   if (bytes.size() > std::size_t(INT_MAX))
     throw InputError(fmt::format("image '{}' is larger than 2 GB", name));
   const char* format = sniff_format(bytes);
+  std::string repaired;
+  if (format && std::strcmp(format, "PNG") == 0 && !(repaired = without_empty_idat(bytes)).empty())
+    bytes = repaired;
   const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int len = int(bytes.size());
   int w = 0, h = 0, comp = 0;

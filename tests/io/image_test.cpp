@@ -138,3 +138,37 @@ TEST(Image, MissingFilesAndFoldersAreNamed) {
 }
 
 }  // namespace bbn
+
+namespace bbn {
+
+// Found by fuzz_image (tests/fuzz/regressions/fuzz_image/ holds the crashing ones): stb returns
+// uninitialised memory for a PGM cut short, which no sanitizer flags, so it is tested here.
+TEST(Image, TruncatedPgmIsRefusedAndWholeOnesDecode) {
+  auto msg = [](const std::string& bytes) {
+    try {
+      io::decode_image(bytes, "t.pgm", io::ImageChannels::Grey);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(msg(std::string("P5\n4 4\n255\n\1\2\3\4\5")).find("truncated PGM/PPM (5 of 16"),
+            std::string::npos);
+  EXPECT_NE(msg(std::string("P6 # c\n2 2\n255\n") + std::string(11, '\7')).find("11 of 12"),
+            std::string::npos);
+  const Raster g =
+      io::decode_image(std::string("P5\n2 2\n255\n") + std::string("\0\x40\x80\xff", 4), "ok.pgm",
+                       io::ImageChannels::Grey);
+  EXPECT_FLOAT_EQ(g.at(1, 1), 1.f);
+  EXPECT_FLOAT_EQ(g.at(1, 0), 64.f / 255.f);
+  // 16 bits a sample: 8 bytes for 2×2, decoded to 8 bits (high byte).
+  const Raster g16 =
+      io::decode_image(std::string("P5\n2 2\n65535\n") + std::string("\0\0\x40\0\x80\0\xff\xff", 8),
+                       "16.pgm", io::ImageChannels::Rgb);
+  EXPECT_FLOAT_EQ(g16.at(1, 1, 2), 1.f);
+  // A JPEG behind 0xff fill bytes is checked as a JPEG (a DHT of 352 codes).
+  EXPECT_NE(msg(std::string("\xff\xff\xd8\xff\xc4\x01\xa2\x00\xff\x61", 10)).find("Huffman"),
+            std::string::npos);
+}
+
+}  // namespace bbn
