@@ -101,6 +101,12 @@ void clear_temps() {
   g_temp_count = 0;
 }
 
+// A failed commit: its temporaries go, and the registry is empty again.
+void discard_temps() {
+  remove_temps();
+  clear_temps();
+}
+
 struct FileId {
   bool exists = false;
   mode_t mode = 0;
@@ -234,6 +240,7 @@ OutputSet::Target& OutputSet::plan_new(const std::string& path, Format format,
                       "standard output or name a file",
                       option));
     t.is_stdout = true;
+    t.fd = STDOUT_FILENO;
     stdout_planned_ = true;
     targets_.push_back(std::move(t));
     return targets_.back();
@@ -305,8 +312,7 @@ void OutputSet::put(const std::string& path, Format format, std::string bytes,
 void OutputSet::commit() {
   std::vector<std::pair<std::string, const Target*>> temps;  // (temporary, target)
   auto fail = [&](const std::string& path, int err) {
-    remove_temps();
-    clear_temps();
+    discard_temps();
     throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(err)));
   };
   // 1. Every regular target to a temporary file in its folder.
@@ -347,19 +353,13 @@ void OutputSet::commit() {
   // 2. Special files and standard output, written through (they cannot be replaced atomically).
   for (const Target& t : targets_) {
     if (!t.ready || !(t.through || t.is_stdout)) continue;
-    if (t.is_stdout) {
+    if (t.fd >= 0) {  // standard output, or another of this process's descriptors
       std::fflush(stdout);
-      if (!write_all(STDOUT_FILENO, t.bytes)) {
-        if (errno != EPIPE) fail("-", errno);
-        remove_temps();
-        clear_temps();
+      if (!write_all(t.fd, t.bytes)) {
+        if (errno != EPIPE) fail(t.path, errno);
+        discard_temps();
         throw OutputClosed("standard output was closed before everything was written");
       }
-      continue;
-    }
-    if (t.fd >= 0) {  // this process's own descriptor
-      std::fflush(stdout);
-      if (!write_all(t.fd, t.bytes)) fail(t.path, errno);
       continue;
     }
     const int fd = ::open(t.resolved.c_str(), O_WRONLY | O_CLOEXEC);
