@@ -59,10 +59,18 @@ if(NOT OpenCV_FOUND)
   set(OpenCV_LIBS ${OPENCV_IMGPROC_LIB} ${OPENCV_CORE_LIB})
 endif()
 
+# Geometry: CGAL (header-only in Debian 12: normal estimation, reconstruction, Hausdorff, AABB
+# trees) and Embree (ray casting for renders). Only a few .cpp files of the domain and apps layers
+# include them (see docs/ARCHITECTURE.md, "Heavy headers").
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL REQUIRED)
+find_package(embree 3 REQUIRED)
+
 set(BBN_WARNINGS -Wall -Wextra -Wpedantic)
 
 # One library, its sources grouped by layer (see docs/ARCHITECTURE.md).
 file(GLOB_RECURSE BBN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+list(FILTER BBN_SOURCES EXCLUDE REGEX "_cgal\\.cpp$")
 add_library(bbn STATIC ${BBN_SOURCES})
 target_include_directories(bbn PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_include_directories(bbn SYSTEM PRIVATE ${STB_INCLUDE_DIR})
@@ -70,7 +78,18 @@ target_link_libraries(bbn PUBLIC Eigen3::Eigen TBB::tbb fmt::fmt nlohmann_json::
                               PRIVATE nanoflann::nanoflann PkgConfig::FFTW3)
 target_compile_options(bbn PRIVATE ${BBN_WARNINGS})
 target_include_directories(bbn SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(bbn PRIVATE ${OpenCV_LIBS})
+target_link_libraries(bbn PRIVATE ${OpenCV_LIBS} embree)
+# The sources that include CGAL are named *_cgal.cpp and compiled apart: CGAL's flags (gcc's
+# -frounding-math, which its interval arithmetic needs) stay out of the other sources' hot loops.
+file(GLOB_RECURSE BBN_CGAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*_cgal.cpp)
+if(BBN_CGAL_SOURCES)
+  add_library(bbn_cgal OBJECT ${BBN_CGAL_SOURCES})
+  target_include_directories(bbn_cgal PRIVATE ${CMAKE_SOURCE_DIR}/include)
+  target_link_libraries(bbn_cgal PRIVATE CGAL::CGAL Eigen3::Eigen TBB::tbb fmt::fmt)
+  target_compile_options(bbn_cgal PRIVATE ${BBN_WARNINGS})
+  target_sources(bbn PRIVATE $<TARGET_OBJECTS:bbn_cgal>)
+  target_link_libraries(bbn PRIVATE gmp mpfr)
+endif()
 
 # Large allocations on transparent huge pages: linked into bbn's executables only (see the file);
 # not in a sanitizer build, where the sanitizer's allocator must see every allocation.

@@ -33,6 +33,10 @@ std::string to_string(Format f) {
       return "PNG";
     case Format::Json:
       return "JSON";
+    case Format::Ply:
+      return "PLY";
+    case Format::Off:
+      return "OFF";
   }
   return "?";
 }
@@ -163,7 +167,7 @@ bool write_all(int fd, const std::string& bytes) {
 
 bool format_of_extension(const std::string& path, Format& out) {
   const std::string e = lower_extension(path);
-  for (Format f : {Format::Csv, Format::Svg, Format::Png, Format::Json})
+  for (Format f : {Format::Csv, Format::Svg, Format::Png, Format::Json, Format::Ply, Format::Off})
     if (e == extension(f)) {
       out = f;
       return true;
@@ -234,11 +238,11 @@ OutputSet::Target& OutputSet::plan_new(const std::string& path, Format format,
     if (stdout_planned_)
       throw InputError(
           fmt::format("{} -: only one output can go to standard output ('-') in one run", option));
-    if (format == Format::Png && ::isatty(STDOUT_FILENO))
+    if ((format == Format::Png || format == Format::Ply) && ::isatty(STDOUT_FILENO))
       throw InputError(
-          fmt::format("{} -: refusing to write a PNG to a terminal; redirect "
+          fmt::format("{} -: refusing to write a binary {} to a terminal; redirect "
                       "standard output or name a file",
-                      option));
+                      option, to_string(format)));
     t.is_stdout = true;
     t.fd = STDOUT_FILENO;
     stdout_planned_ = true;

@@ -15,7 +15,7 @@
 
 namespace bbn::io {
 
-enum class Format { Csv, Svg, Png, Json };
+enum class Format { Csv, Svg, Png, Json, Ply, Off };
 
 /// "CSV", "SVG", … and the extension that goes with each (".csv", …).
 std::string to_string(Format f);

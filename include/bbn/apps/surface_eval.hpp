@@ -1,0 +1,48 @@
+#pragma once
+// Evaluating samples on a surface (paper, Section 6.2, Figure 4 and Table 2): a surface
+// reconstructed from the samples, its Hausdorff distance to the input surface, and a picture of
+// where the samples went. CGAL and Embree stay inside src/apps/surface_*_cgal.cpp and
+// src/apps/surface_render.cpp.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "bbn/core/surface.hpp"
+
+namespace bbn {
+
+/// CGAL's advancing-front surface reconstruction, which (like the paper's Tight-Cocone)
+/// interpolates the samples: every output vertex is a sample. points: n × 3. Throws InputError
+/// when fewer than 4 points or when all lie on a line.
+TriangleMesh reconstruct_surface(const double* points, std::size_t n);
+
+struct HausdorffResult {
+  double distance = 0;  ///< symmetric Hausdorff distance max(h(A,B), h(B,A))
+  double a_to_b = 0, b_to_a = 0;
+  double sampling_error = 0;  ///< a bound on how much the estimate can be below the true value
+  std::size_t points = 0;     ///< points sampled on each surface
+};
+struct HausdorffOptions {
+  /// Points sampled on each surface: the estimate is exact up to the spacing of these points
+  /// (sampling_error), which must be well below the distances reported.
+  std::size_t samples_per_unit_area = 4'000'000;
+};
+/// The symmetric Hausdorff distance between two meshes (dense sampling of each + an AABB tree of
+/// the other, CGAL). Throws InputError for an empty mesh.
+HausdorffResult hausdorff_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                   const HausdorffOptions& o = {});
+
+struct RenderView {
+  double azimuth = 35, elevation = 25;  ///< degrees; the camera looks at the bounding box centre
+  int width = 800, height = 800;
+  double point_radius = 0;  ///< sample dots' radius in pixels (0: from the sample spacing)
+};
+/// Parses "AZIMUTH,ELEVATION" (degrees), e.g. "35,25". Throws InputError.
+RenderView parse_view(const std::string& text);
+
+/// A PNG (bytes) of the shaded surface with the samples drawn on it as dark dots, hidden ones not
+/// drawn (ray casting with Embree). samples: n × 3 (may be null with n = 0: surface only).
+std::string render_surface_png(const TriangleMesh& surface, const double* samples, std::size_t n,
+                               const RenderView& view = {});
+
+}  // namespace bbn

@@ -1,0 +1,76 @@
+#pragma once
+// The geometry a surface domain is built from, before any sampling: analytic test surfaces, the
+// normalisation to area 1, refinement to small triangles, and a normal field that is continuous
+// at the sampling scale (so that a crease becomes a lifted wall with area, see
+// docs/ARCHITECTURE.md, "Sharp creases"). Point clouds: normals estimated and oriented when
+// missing (CGAL), the area each point stands for, and the same continuous normal field.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "bbn/core/surface.hpp"
+
+namespace bbn {
+
+/// Table 2's height fields over the unit square and Figure 4's cube.
+///   plane: z = 0;  sine1: z = 0.15·sin(2πfx);  sine2: z = 0.15·sin(2πfx)·sin(2πfy)  (f = 2);
+///   cube: the surface of [0,1]³, each face a resolution × resolution grid.
+enum class AnalyticSurface { Plane, Sine1, Sine2, Cube };
+AnalyticSurface parse_analytic_surface(const std::string& name);  ///< throws InputError
+const char* to_string(AnalyticSurface s);
+/// A triangulation with resolution × resolution quads (two triangles each) per height field or
+/// cube face, consistently oriented (normals outward on the cube, +z-ish on height fields).
+TriangleMesh analytic_surface(AnalyticSurface s, int resolution);
+
+/// Throws InputError naming `name` for an empty mesh, a NaN or infinite coordinate, or a total
+/// area that is zero (or too small to normalise).
+void validate_mesh(const TriangleMesh& mesh, const std::string& name);
+
+/// The similarity to total area `area` = 1: centroid (area-weighted) to the origin, uniform scale.
+SurfaceFrame unit_area_frame(const TriangleMesh& mesh);
+/// Applies a frame in place.
+void apply_frame(const SurfaceFrame& f, TriangleMesh& mesh);
+void apply_frame(const SurfaceFrame& f, PointCloud& cloud);
+
+/// Splits every triangle whose longest edge exceeds max_edge into k² similar triangles
+/// (k = ⌈longest / max_edge⌉, a barycentric grid), so that no edge exceeds max_edge. Vertices are
+/// not shared between split triangles of different k (T-junctions are harmless for sampling: the
+/// normal field below is a function of position, not of connectivity).
+TriangleMesh refine(const TriangleMesh& mesh, double max_edge);
+
+/// Unit area-weighted face normals (zero for zero-area faces).
+std::vector<double> face_normals(const TriangleMesh& mesh);
+
+/// The normal field, continuous at the scale `scale`: at each query point x, the normalised sum
+/// of the face normals of `reference` weighted by face area × a smooth kernel of |x − c_f|/scale
+/// (c_f the face centroid; the kernel falls to 0 at distance `scale`, faces larger than `scale`
+/// are split for the sum). On a flat region it is the face normal; across a crease it turns
+/// smoothly over a band of width ≈ 2·scale. Points where the weighted sum vanishes get their
+/// nearest face's normal. queries: n × 3. Returns n × 3 unit normals.
+std::vector<double> smoothed_normals(const TriangleMesh& reference, const double* queries,
+                                     std::size_t n, double scale);
+
+/// Point clouds. Estimates unit normals by CGAL's jet fitting over k neighbours and orients them
+/// by CGAL's minimum-spanning-tree propagation (points whose orientation could not be propagated
+/// keep the jet normal). Returns the number of points left unoriented.
+std::size_t estimate_normals(PointCloud& cloud, int k = 18);
+/// The area each point stands for: π·r_k²/k with r_k the distance to its k-th nearest neighbour
+/// (a uniform sampling of a plane gives its area within a few %), then scaled so that the total
+/// is the estimated surface area. Returns size() areas.
+std::vector<double> point_areas(const PointCloud& cloud, int k = 12);
+/// Throws InputError for an empty cloud or a NaN coordinate or normal, or a cloud with all
+/// points equal.
+void validate_cloud(const PointCloud& cloud, const std::string& name);
+/// The similarity to total (estimated) area 1 from the point areas.
+SurfaceFrame unit_area_frame(const PointCloud& cloud, const std::vector<double>& areas);
+/// The continuous normal field on a cloud: per point, the normalised area-weighted mean of the
+/// (oriented) normals of the points within `scale`, with the same kernel as smoothed_normals.
+std::vector<double> smoothed_normals(const PointCloud& cloud, const std::vector<double>& areas,
+                                     double scale);
+/// √det(JᵀJ)·σp² per point of a cloud with a (smoothed) normal field n: the tangent-plane
+/// gradient G of n (3×2) by least squares over the neighbours within `scale`, then
+/// √det(I + GᵀG·σp²/σv²) (Eq. 4 with the normal as the feature). Returns size() values ≥ 1.
+std::vector<double> lifted_area_factors(const PointCloud& cloud, const std::vector<double>& normals,
+                                        double scale, double sigma_p, double sigma_v);
+
+}  // namespace bbn

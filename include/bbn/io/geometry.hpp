@@ -1,0 +1,56 @@
+#pragma once
+// Reading and writing surfaces: triangle meshes (OFF, PLY ascii and binary, OBJ) and oriented point
+// clouds (PLY, XYZ, PWN: `x y z [nx ny nz]` per line). Small hand-written readers (one tokenizer,
+// one PLY header parser shared by meshes and point sets) rather than CGAL's: their messages name
+// the file, the line or element and the fix, every count is checked against the bytes actually
+// present before anything is allocated, and they can be fuzzed on their own (tests/fuzz/).
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "bbn/core/surface.hpp"
+
+namespace bbn::io {
+
+enum class GeometryKind { Mesh, PointCloud };
+
+/// What a geometry file held: a mesh (faces present) or a point cloud (vertices only, with or
+/// without normals). A PLY or OFF file with vertices and no faces is a point cloud.
+struct Geometry {
+  GeometryKind kind = GeometryKind::Mesh;
+  TriangleMesh mesh;         ///< kind == Mesh: polygons fan-triangulated
+  PointCloud cloud;          ///< kind == PointCloud
+  std::size_t dropped = 0;   ///< degenerate faces removed (repeated index or zero area), counted
+  std::size_t polygons = 0;  ///< faces with more than 3 corners, fan-triangulated
+};
+
+struct GeometryLimits {
+  std::size_t max_vertices = std::size_t(1) << 28;
+  std::size_t max_faces = std::size_t(1) << 28;
+};
+
+/// Parses a geometry file's bytes; the format comes from `name`'s extension (.off .ply .obj .xyz
+/// .pwn; case-insensitive), PLY and OFF are also recognised by their magic. Throws InputError
+/// naming `name` on anything malformed: a count the bytes cannot hold, an index out of range, a
+/// NaN or infinite coordinate, an empty file, a face with fewer than 3 corners, an unknown
+/// extension.
+Geometry parse_geometry(std::string_view bytes, const std::string& name,
+                        const GeometryLimits& limits = {});
+
+/// Reads and parses a file (io::read_input + parse_geometry).
+Geometry read_geometry(const std::string& path, const GeometryLimits& limits = {});
+
+/// Extensions read_geometry accepts, for messages: ".off, .ply, .obj, .xyz, .pwn".
+const char* geometry_extensions();
+
+/// Oriented points as PLY (`x y z nx ny nz` as doubles; binary little-endian unless ascii) or CSV
+/// (header `x,y,z,nx,ny,nz`, 17 significant digits). normals may be null (positions only).
+std::string points_ply(const double* positions, const double* normals, std::size_t n,
+                       bool ascii = false);
+std::string points_csv(const double* positions, const double* normals, std::size_t n);
+
+/// A triangle mesh as OFF or PLY (binary little-endian unless ascii).
+std::string mesh_off(const TriangleMesh& mesh);
+std::string mesh_ply(const TriangleMesh& mesh, bool ascii = false);
+
+}  // namespace bbn::io
