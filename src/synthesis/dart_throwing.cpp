@@ -40,52 +40,13 @@
 
 #include "bbn/core/error.hpp"
 #include "bbn/core/rng.hpp"
+#include "dart/columns.hpp"
 
 namespace bbn {
 
-ConflictRule parse_conflict_rule(const char* name) {
-  const std::string n(name);
-  if (n == "mean") return ConflictRule::Mean;
-  if (n == "min") return ConflictRule::Min;
-  if (n == "max") return ConflictRule::Max;
-  throw InputError(fmt::format("unknown conflict rule '{}': use mean, min or max", n));
-}
-
-const char* to_string(ConflictRule rule) {
-  switch (rule) {
-    case ConflictRule::Min:
-      return "min";
-    case ConflictRule::Max:
-      return "max";
-    case ConflictRule::Mean:
-      break;
-  }
-  return "mean";
-}
-
 namespace {
 
-// std::vector without value-initialisation: big sample buffers are touched only as they fill.
-template <class T>
-struct NoInit : std::allocator<T> {
-  using value_type = T;
-  template <class U>
-  struct rebind {
-    using other = NoInit<U>;
-  };
-  NoInit() = default;
-  template <class U>
-  NoInit(const NoInit<U>&) {}
-  template <class U, class... A>
-  void construct(U* p, A&&... a) {
-    if constexpr (sizeof...(A) == 0)
-      ::new (static_cast<void*>(p)) U;
-    else
-      ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
-  }
-};
-template <class T>
-using Buffer = std::vector<T, NoInit<T>>;
+using dart::Buffer;
 
 // Everything about a run that does not change while darts are thrown.
 struct Plan {
@@ -231,20 +192,15 @@ void plan_rnear(Plan& P) {
 // One run at a fixed radius. D is the lifted dimension (2 + feature channels in the metric).
 template <int D>
 class Run {
-  static constexpr int kSub = 4;     // chunks per round in the first rounds (see run())
-  static constexpr int kChunk = 32;  // tiles per work item of a step
-  int subs_ = kSub;
-  float rate_ = 1.f;  // darts per unit of live area and round
-  struct Dart {
-    double q[D];
-    double w;
-    float r;
-  };
+  static constexpr int kSub = dart::Pacing::kSub;  // chunks per round in the first rounds
+  static constexpr int kChunk = 32;                // tiles per work item of a step
+  dart::Pacing pace_;
+  using Dart = dart::Dart<D>;
 
  public:
   Run(const Plan& P, std::size_t target, bool parallel) : P_(P), target_(target), par_(parallel) {
     const std::size_t cells = std::size_t(P.nx) * P.ny;
-    if (!(D == 2 && !P.adaptive)) head_.assign(cells, -1);
+    if (!(D == 2 && !P.adaptive)) cols_.init(cells, P.adaptive, P.rule, P.r0);
     fails_.assign(cells, 0);
     // Live quarter-cells (4×4 per cell): darts go only where a sample could still be placed. A
     // sub-cell outside the domain starts dead.
@@ -492,33 +448,11 @@ class Run {
         return false;
       }
       round_start = count_;
-      // A round gives every live cell its darts, in kSub slices: each tile's shuffled cells are
-      // cut into kSub chunks and the four colours take turns per chunk. One colour at a time is
-      // what makes tiles independent, but a whole round per colour would imprint the tile lattice
-      // on the spectrum (peaks at its frequency); per chunk, each colour's turn adds only a small
-      // fraction of the samples and the imprint vanishes.
-      // The first rounds place most samples, so they are the ones sliced finely.
-      // Later rounds add few samples but still visit every live cell; up to four darts' worth of
-      // time per visit there cuts the visits (the same random process, in coarser steps), sized
-      // from the last round's yield so that the final round does not overshoot N by much (the
-      // excess is thrown away).
-      subs_ = round < 4 ? kSub : 1;
-      if (round >= 4) {
-        const double per_rate = double(count_ - prev_start) / double(rate_);
-        const double need = double(target_ - count_);
-        rate_ = per_rate > 0 ? float(std::clamp(1.25 * need / per_rate, 0.25, 16.0)) : 16.f;
-      }
+      // See dart::Pacing for the rounds' slices and rates.
+      pace_.start_round(round, count_, prev_start, target_);
       prev_start = count_;
-      // The round's phases: sub-major, the colours in a shuffled order per sub.
-      const int phases = 4 * subs_;
-      std::array<int, 4 * kSub> colour{};
-      for (int sub = 0; sub < subs_; ++sub) {
-        std::array<int, 4> colours{0, 1, 2, 3};
-        SplitMix order_rng =
-            SplitMix::stream(P_.seed, 0xC0105ULL, std::uint64_t(round) * kSub + sub);
-        for (int i = 3; i > 0; --i) std::swap(colours[i], colours[order_rng.below(i + 1)]);
-        for (int ci = 0; ci < 4; ++ci) colour[std::size_t(sub * 4 + ci)] = colours[ci];
-      }
+      const int phases = 4 * pace_.subs;
+      const std::array<int, 4 * kSub> colour = pace_.phase_colours<4>(P_.seed, round);
       reserve_round();
       round_cells_serial_.clear();
       for (auto& v : round_cells_) v.clear();
@@ -559,20 +493,14 @@ class Run {
 
   std::size_t attempts() const { return attempts_; }
   std::size_t count() const { return count_; }
-  const Buffer<double>& lifted() const { return q_; }
-  const Buffer<float>& radii() const { return r_; }
+  const Buffer<double>& lifted() const { return out_q_; }
+  const Buffer<float>& radii() const { return out_r_; }
 
  private:
   // Room for `more` samples (σv = ∞ stores none: see insert).
   void reserve(std::size_t more) {
     if (fast_) return;
-    const std::size_t need = count_ + more;
-    if (q_.size() < need * D) {
-      const std::size_t cap = std::max(need, count_ + count_ / 2 + 4096);
-      q_.resize(cap * D);
-      node_.resize(cap);
-      if (P_.adaptive) r_.resize(cap);
-    }
+    cols_.reserve(count_ + more, count_);
   }
 
   // The wavefront schedule. Phase p of a round processes the tiles of one colour; a tile reads
@@ -728,11 +656,11 @@ class Run {
     if (n == 0) return 0;
     std::uint32_t* o = order_.data() + std::size_t(k) * P_.t * P_.t;
     const auto un = unsigned(n), us = unsigned(sub);
-    const int first = subs_ == 1 ? 0 : int(un * us / kSub);
-    const int last = subs_ == 1 ? n : int(un * (us + 1) / kSub);
+    const int first = pace_.subs == 1 ? 0 : int(un * us / kSub);
+    const int last = pace_.subs == 1 ? n : int(un * (us + 1) / kSub);
     std::size_t thrown = 0;
     if (first == last && sub != 0) {
-      if (sub == subs_ - 1) compact(k, o, n);
+      if (sub == pace_.subs - 1) compact(k, o, n);
       return 0;
     }
     SplitMix rng = SplitMix::stream(P_.seed, k, std::uint64_t(round) * 16 + order_in_round);
@@ -747,7 +675,7 @@ class Run {
       const float m = unit_mass_ ? 1.f : P_.mass[c];
       // Darts ∝ the live part of the cell: the same process as throwing over the whole cell and
       // rejecting in its covered part, without the wasted darts.
-      const float live = rate_ * m * float(popcount16(mask_[c])) * (1.f / 16.f);
+      const float live = pace_.rate * m * float(popcount16(mask_[c])) * (1.f / 16.f);
       int darts = int(live);
       if (rng.uniform() < live - float(darts)) ++darts;
       for (int d = 0; d < darts && mask_[c]; ++d) {
@@ -771,19 +699,19 @@ class Run {
           fails_[c] = 0;
           if constexpr (D == 2) mask_[c] = 0;  // σv = ∞: a sample covers its cell
         } else {
-          const int limit = std::min(60000, P_.max_failures * std::max(1, int(m)));
+          const int limit = dart::failure_limit(P_.max_failures, m);
           if (++fails_[c] >= limit) {
             mask_[c] = 0;
           } else if (hit >= 0) {
-            const double* qe = &q_[std::size_t(hit) * D];
-            const float re = P_.adaptive ? r_[hit] : float(P_.r0);
+            const double* qe = cols_.q(std::size_t(hit));
+            const float re = P_.adaptive ? cols_.r(std::size_t(hit)) : float(P_.r0);
             const std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
             mask_[c] &= std::uint16_t(~gone);
           }
         }
       }
     }
-    if (sub == subs_ - 1) compact(k, o, n);
+    if (sub == pace_.subs - 1) compact(k, o, n);
     return thrown;
   }
 
@@ -866,38 +794,13 @@ class Run {
     return i + int(double(i) < x);
   }
 
-  double threshold(double ra, double rb) const {
-    return P_.adaptive ? conflict_threshold(P_.rule, ra, rb) : P_.r0;
-  }
-
-  // One column's samples against a dart: the list is sorted by the principal feature coordinate
-  // w (kept as a float next to the link, one load a node; the window is widened by far more than
-  // the float's rounding, so it never skips a sample it should test). T bounds every threshold.
+  // One column's samples against a dart (dart::Columns::walk), seen at the torus shift (sx, sy).
   bool walk_column(std::size_t col, double sx, double sy, const Dart& dart, double T,
                    std::int32_t& hit, double shift[2]) const {
-    const double pad = (std::abs(dart.w) + T) * 1e-6;
-    const double above = dart.w + T + pad, below = dart.w - T - pad;
-    for (std::int32_t e = head_[col]; e >= 0;) {
-      const Node nd = node_[std::size_t(e)];
-      if constexpr (D > 2) {
-        if (nd.w >= above) break;  // sorted by w: nothing further can conflict
-        if (nd.w <= below) {       // below the window
-          e = nd.next;
-          continue;
-        }
-      }
-      const double* qe = &q_[std::size_t(e) * D];
-      const double t = P_.adaptive ? threshold(dart.r, r_[e]) : P_.r0;
-      const double ddx = qe[0] + sx - dart.q[0], ddy = qe[1] + sy - dart.q[1];
-      double d2 = ddx * ddx + ddy * ddy;
-      for (int j = 2; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
-      if (d2 < t * t) {
-        hit = e, shift[0] = sx, shift[1] = sy;
-        return true;
-      }
-      e = nd.next;
-    }
-    return false;
+    const double sh[2] = {sx, sy};
+    if (!cols_.walk(col, sh, dart, T, hit)) return false;
+    shift[0] = sx, shift[1] = sy;
+    return true;
   }
 
   // One radius, with features: the exact test over the sub-cell's reachable columns (see
@@ -1061,14 +964,7 @@ class Run {
     }
     const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
     if (P_.adaptive) cull_around(c, dart);
-    std::memcpy(&q_[idx * D], dart.q, sizeof(double) * D);
-    node_[idx].w = float(dart.w);
-    if (P_.adaptive) r_[idx] = dart.r;
-    std::int32_t* link = &head_[c];
-    while (*link >= 0 && node_[std::size_t(*link)].w <= node_[idx].w)
-      link = &node_[std::size_t(*link)].next;
-    node_[idx].next = *link;
-    *link = std::int32_t(idx);
+    cols_.link(c, idx, dart);
   }
 
   // The output, in cell order (row-major; within a cell, its list order), which does not depend
@@ -1096,18 +992,17 @@ class Run {
         tbb::parallel_for(0, blocks, [&](int blk) {
           const auto [c0, c1] = cell_range(blk);
           for (std::size_t c = c0; c < c1; ++c)
-            for (std::int32_t e = head_[c]; e >= 0; e = node_[std::size_t(e)].next)
+            for (std::int32_t e = cols_.head(c); e >= 0; e = cols_.next(e))
               if (std::size_t(e) >= round_start) per[std::size_t(blk)].push_back(std::uint32_t(e));
         });
         for (const auto& v : per) last.insert(last.end(), v.begin(), v.end());
       }
-      Rng rng = Rng::stream(P_.seed, 0x7121ULL, count_);
-      std::shuffle(last.begin(), last.end(), rng);
-      for (std::size_t i = 0; i < count_ - target_; ++i) {
+      for (std::uint32_t e :
+           dart::choose_excess(std::move(last), count_ - target_, P_.seed, count_)) {
         if (fast_)
-          cellq_[last[i]] = kEmptyCell;
+          cellq_[e] = kEmptyCell;
         else
-          dropped[last[i]] = 1;
+          dropped[e] = 1;
       }
     }
     // Two passes over the blocks: count, then write at the block's prefix offset.
@@ -1118,7 +1013,7 @@ class Run {
         if (fast_) {
           if (cellq_[c] != kEmptyCell) fn(c, std::int32_t(-1));
         } else {
-          for (std::int32_t e = head_[c]; e >= 0; e = node_[std::size_t(e)].next)
+          for (std::int32_t e = cols_.head(c); e >= 0; e = cols_.next(e))
             if (!dropped[std::size_t(e)]) fn(c, e);
         }
       }
@@ -1144,27 +1039,22 @@ class Run {
           const double y = double(c / P_.nx) * P_.cy + double(v >> 16) * qsy_;
           q[i * D] = std::min(x, Wmax), q[i * D + 1] = std::min(y, Hmax);
         } else {
-          std::memcpy(&q[i * D], &q_[std::size_t(e) * D], sizeof(double) * D);
-          if (P_.adaptive) r[i] = r_[std::size_t(e)];
+          std::memcpy(&q[i * D], cols_.q(std::size_t(e)), sizeof(double) * D);
+          if (P_.adaptive) r[i] = cols_.r(std::size_t(e));
         }
         ++i;
       });
     });
-    q_ = std::move(q), r_ = std::move(r);
+    out_q_ = std::move(q), out_r_ = std::move(r);
     count_ = n;
   }
 
   const Plan& P_;
   std::size_t target_;
   bool par_;
-  std::vector<std::int32_t> head_;
-  struct Node {
-    float w;  // the principal feature coordinate (lists are sorted by it)
-    std::int32_t next;
-  };
-  Buffer<Node> node_;
-  Buffer<double> q_;
-  Buffer<float> r_;
+  dart::Columns<D, 2> cols_;
+  Buffer<double> out_q_;  // the output (finish): lifted points and radii in cell order
+  Buffer<float> out_r_;
   std::atomic<std::int64_t> bound_{0};  // darts the live cells can still throw in a round
   tbb::enumerable_thread_specific<std::vector<std::uint32_t>> round_cells_;
   std::vector<std::uint32_t> round_cells_serial_;

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "bbn/core/conflict.hpp"
 #include "bbn/core/metric.hpp"
 #include "bbn/core/progress.hpp"
 #include "bbn/core/raster.hpp"
@@ -13,25 +14,6 @@
 #include "bbn/domain/planar_domain.hpp"
 
 namespace bbn {
-
-/// When do two samples with radii r(s), r(s') conflict? d(s,s') < threshold, where threshold is
-/// (r(s)+r(s'))/2 (mean: the paper's isotropic case and Wei 2008), min(r(s), r(s')) (Kalantari and
-/// Sen 2011) or max(r(s), r(s')).
-enum class ConflictRule { Mean, Min, Max };
-
-inline double conflict_threshold(ConflictRule rule, double ra, double rb) {
-  switch (rule) {
-    case ConflictRule::Min:
-      return ra < rb ? ra : rb;
-    case ConflictRule::Max:
-      return ra > rb ? ra : rb;
-    case ConflictRule::Mean:
-      break;
-  }
-  return 0.5 * (ra + rb);
-}
-ConflictRule parse_conflict_rule(const char* name);
-const char* to_string(ConflictRule rule);
 
 struct DartThrowingOptions {
   std::size_t target_count = 20000;  ///< N: exactly this many samples come out
