@@ -41,6 +41,7 @@
 #include "bbn/core/error.hpp"
 #include "bbn/core/rng.hpp"
 #include "dart/columns.hpp"
+#include "dart/driver.hpp"
 
 namespace bbn {
 
@@ -1112,8 +1113,9 @@ bool run_fixed(const Plan& P, std::size_t target, bool parallel, const ProgressC
 
 }  // namespace
 
-DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace dart {
+
+void validate_options(const DartThrowingOptions& opt) {
   opt.metric.validate();
   if (opt.target_count == 0) throw InputError("the sample count N must be at least 1");
   if (opt.target_count > (std::size_t(1) << 31))
@@ -1124,6 +1126,19 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     throw InputError(fmt::format("rho_target must be in (0, 1), got {}", opt.rho_target));
   if (!(opt.max_radius_ratio >= 1))
     throw InputError(fmt::format("max_radius_ratio must be >= 1, got {}", opt.max_radius_ratio));
+}
+
+int threads() {
+  return int(std::min<std::size_t>(
+      std::size_t(tbb::this_task_arena::max_concurrency()),
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+}
+
+}  // namespace dart
+
+DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  dart::validate_options(opt);
 
   Plan P;
   P.domain = &domain;
@@ -1184,9 +1199,7 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
   const std::size_t N = opt.target_count;
   double r0 = opt.radius > 0 ? opt.radius
                              : opt.rho_target * hexagonal_spacing(result.weighted_area, double(N));
-  result.threads = int(std::min<std::size_t>(
-      std::size_t(tbb::this_task_arena::max_concurrency()),
-      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+  result.threads = dart::threads();
   const bool parallel = result.threads > 1;
   for (;;) {
     P.r0 = r0;

@@ -15,6 +15,8 @@
 
 namespace bbn {
 
+class SurfaceDomain;
+
 struct DartThrowingOptions {
   std::size_t target_count = 20000;  ///< N: exactly this many samples come out
   BilateralMetric metric{};
@@ -55,5 +57,10 @@ struct DartThrowingResult {
 /// of samples is closer (bilateral distance, toroidal where the domain is) than its conflict
 /// threshold.
 DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOptions& options);
+
+/// The same on a surface (a mesh or a point cloud, domain/surface_domain.hpp): positions (x, y, z)
+/// in the domain's unit-area frame and unit normals as features (SampleSet(3, 3)); the distance is
+/// Eq. 1 in the lifted R⁶ (R³ with σv = ∞). Uniform radius only (no importance field yet).
+DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOptions& options);
 
 }  // namespace bbn
