@@ -5,10 +5,48 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <nanoflann.hpp>
 
 #include "bbn/core/error.hpp"
+#include "bbn/core/row_major_cloud.hpp"
 
 namespace bbn {
+
+// The surface's dense positions (its own copy: a DiscreteDomain is copyable and the tree must not
+// point into a vector that a copy's destruction frees) and the k-d tree over them.
+class SurfaceIndex {
+ public:
+  explicit SurfaceIndex(const std::vector<double>& positions)
+      : positions_(positions),
+        cloud_{positions_.data(), positions_.size() / 3, 3},
+        tree_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {
+    tree_.buildIndex();
+  }
+  std::size_t nearest(const double* p) const {
+    std::size_t idx = 0;
+    double d2 = 0;
+    tree_.knnSearch(p, 1, &idx, &d2);
+    return idx;
+  }
+
+ private:
+  using Tree =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, RowMajorCloud>,
+                                          RowMajorCloud, 3, std::size_t>;
+  std::vector<double> positions_;
+  RowMajorCloud cloud_;
+  Tree tree_;
+};
+
+void tangent_frame(const double* n, double* t1, double* t2) {
+  // Duff et al. 2017, Listing 3: branchless, exact for n = ±z, no normalisation needed.
+  const double sign = std::copysign(1.0, n[2]);
+  const double a = -1.0 / (sign + n[2]);
+  const double b = n[0] * n[1] * a;
+  t1[0] = 1.0 + sign * n[0] * n[0] * a, t1[1] = sign * b, t1[2] = -sign * n[0];
+  t2[0] = b, t2[1] = sign + n[1] * n[1] * a, t2[2] = -n[1];
+}
 
 DiscreteDomain DiscreteDomain::from_planar(const PlanarDomain& domain,
                                            const DiscreteDomainOptions& o) {
@@ -161,6 +199,89 @@ DiscreteDomain DiscreteDomain::grid(int width, int height, bool toroidal,
   return d;
 }
 
+DiscreteDomain DiscreteDomain::from_surface(const SurfacePoints& pts,
+                                            const DiscreteDomainOptions& o) {
+  o.metric.validate();
+  const std::size_t n = pts.size();
+  if (n < 2)
+    throw InputError(fmt::format("a surface domain needs at least 2 dense points, got {}", n));
+  if (n >= std::size_t(std::numeric_limits<std::uint32_t>::max()))
+    throw InputError(fmt::format("{} dense points exceed the 32-bit index range", n));
+  if (pts.positions.size() != 3 * n || pts.normals.size() != 3 * n ||
+      (!pts.normal_gradients.empty() && pts.normal_gradients.size() != 6 * n))
+    throw InputError(fmt::format(
+        "surface points: {} areas need {} position and normal values and {} normal-gradient "
+        "values (or none), got {}, {} and {}",
+        n, 3 * n, 6 * n, pts.positions.size(), pts.normals.size(), pts.normal_gradients.size()));
+  if (o.importance)
+    throw InputError(
+        "adaptive sampling (an importance field) is not available on surfaces yet: leave "
+        "DiscreteDomainOptions::importance null");
+  if (o.max_subdivision != 1)
+    throw InputError(fmt::format(
+        "max_subdivision {} has no meaning on a surface (its dense points are given): use 1",
+        o.max_subdivision));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* p = &pts.positions[3 * i];
+    const double* v = &pts.normals[3 * i];
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw InputError(fmt::format("surface point {} has a non-finite position", i));
+    const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (!(std::abs(len - 1) <= 1e-6))
+      throw InputError(fmt::format(
+          "surface point {}: normal ({}, {}, {}) has length {}, not 1: normalise the normals", i,
+          v[0], v[1], v[2], len));
+    if (!(pts.areas[i] > 0) || !std::isfinite(pts.areas[i]))
+      throw InputError(
+          fmt::format("surface point {}: area {} must be positive and finite", i, pts.areas[i]));
+    if (!pts.normal_gradients.empty())
+      for (int c = 0; c < 6; ++c)
+        if (!std::isfinite(pts.normal_gradients[6 * i + c]))
+          throw InputError(fmt::format("surface point {} has a non-finite normal gradient", i));
+  }
+  DiscreteDomain d;
+  d.metric_ = o.metric;
+  d.position_dim_ = 3;
+  d.feature_dim_ = 3;
+  d.width_ = d.height_ = 0;
+  d.position_ = pts.positions;
+  d.feature_ = pts.normals;
+  d.weight_ = pts.areas;
+  d.gradient_ = pts.normal_gradients;
+  if (d.gradient_.empty()) d.gradient_.assign(6 * n, 0.0);
+  d.frame_.resize(9 * n);
+  d.jtj_.resize(3 * n);
+  const double ip2 = o.metric.inv_sigma_p() * o.metric.inv_sigma_p();
+  const double iv2 = o.metric.inv_sigma_v() * o.metric.inv_sigma_v();
+  double pad = 0;
+  for (int k = 0; k < 3; ++k) d.box_[k] = d.box_[3 + k] = d.position_[k];
+  for (std::size_t i = 0; i < n; ++i) {
+    double* F = &d.frame_[9 * i];
+    const double* v = &d.feature_[3 * i];
+    tangent_frame(v, F, F + 3);
+    F[6] = v[0], F[7] = v[1], F[8] = v[2];
+    // Eq. 4 in the tangent basis: I/σp² + GᵀG/σv², G = ∂n/∂(t1, t2).
+    const double* G = &d.gradient_[6 * i];
+    double a = ip2, b = 0, c = ip2;
+    for (int ch = 0; ch < 3 && iv2 > 0; ++ch) {
+      a += G[2 * ch] * G[2 * ch] * iv2;
+      b += G[2 * ch] * G[2 * ch + 1] * iv2;
+      c += G[2 * ch + 1] * G[2 * ch + 1] * iv2;
+    }
+    d.jtj_[3 * i] = a, d.jtj_[3 * i + 1] = b, d.jtj_[3 * i + 2] = c;
+    for (int k = 0; k < 3; ++k) {
+      d.box_[k] = std::min(d.box_[k], d.position_[3 * i + k]);
+      d.box_[3 + k] = std::max(d.box_[3 + k], d.position_[3 * i + k]);
+    }
+    pad = std::max(pad, std::sqrt(d.weight_[i]));
+  }
+  for (int k = 0; k < 3; ++k) d.box_[k] -= pad, d.box_[3 + k] += pad;
+  d.adjacency_start_.assign(n + 1, 0);
+  d.index_ = std::make_shared<const SurfaceIndex>(d.position_);
+  d.finish(nullptr, o.max_radius_ratio);
+  return d;
+}
+
 // The rectangles of the dense points tile the domain; two points are neighbours when their
 // rectangles share a stretch of edge: inside a pixel the sub-grid's 4-neighbours, across a pixel
 // border the sub-points of the two facing columns (rows) whose intervals overlap.
@@ -268,7 +389,38 @@ void DiscreteDomain::finish(const Raster* importance, double max_radius_ratio) {
   }
 }
 
+double DiscreteDomain::surface_distance2(std::size_t i, const double* site_p,
+                                         const double* site_v) const {
+  const double* x = &position_[3 * i];
+  const double dx = x[0] - site_p[0], dy = x[1] - site_p[1], dz = x[2] - site_p[2];
+  const double ip = metric_.inv_sigma_p(), iv = metric_.inv_sigma_v();
+  double d2 = (dx * dx + dy * dy + dz * dz) * ip * ip;  // Euclidean in R³ (Eq. 1)
+  if (iv > 0) {
+    const double* v = feature(i);
+    double sv = 0;
+    for (int c = 0; c < 3; ++c) sv += (v[c] - site_v[c]) * (v[c] - site_v[c]);
+    d2 += sv * iv * iv;
+  }
+  return d2;
+}
+
+std::size_t DiscreteDomain::nearest(const double* p) const {
+  if (!index_)
+    throw InputError(
+        "DiscreteDomain::nearest is for surface domains (from_surface); a planar domain's "
+        "nearest dense point is its pixel");
+  return index_->nearest(p);
+}
+
 void DiscreteDomain::project(double* p) const {
+  if (position_dim_ == 3) {
+    const std::size_t k = index_->nearest(p);
+    const double* x = &position_[3 * k];
+    const double* nk = &frame_[9 * k + 6];
+    const double h = (p[0] - x[0]) * nk[0] + (p[1] - x[1]) * nk[1] + (p[2] - x[2]) * nk[2];
+    for (int c = 0; c < 3; ++c) p[c] -= h * nk[c];
+    return;
+  }
   if (toroidal_) {
     p[0] -= width_ * std::floor(p[0] / width_);
     p[1] -= height_ * std::floor(p[1] / height_);
@@ -281,6 +433,11 @@ void DiscreteDomain::project(double* p) const {
 }
 
 void DiscreteDomain::feature_at(const double* p, double* v) const {
+  if (position_dim_ == 3) {
+    const double* nk = feature(index_->nearest(p));
+    v[0] = nk[0], v[1] = nk[1], v[2] = nk[2];
+    return;
+  }
   if (planar_ && feature_dim_ > 0) planar_->feature(p[0], p[1], v);
 }
 

@@ -1232,7 +1232,18 @@ struct Ccvt {
   }
 };
 
+// Every step here reads positions as (x, y) on the plane or torus (cells clipped to rectangles,
+// Eq. 8 solved in the plane): a surface domain would be read wrongly, not just slowly.
+void require_planar(const DiscreteDomain& d, const char* what) {
+  if (d.position_dim() != 2)
+    throw InputError(fmt::format(
+        "relaxation on surfaces is not available yet (issue #13): {} needs a planar domain "
+        "(DiscreteDomain::from_planar or grid), got one with {}-D positions",
+        what, d.position_dim()));
+}
+
 void validate_sites(const DiscreteDomain& d, const SampleSet& s, const RelaxationOptions& o) {
+  require_planar(d, "relax()");
   if (s.position_dim != 2)
     throw InputError(fmt::format("relaxation needs 2-D positions, got {}-D", s.position_dim));
   if (s.empty()) throw InputError("relaxation needs at least one site");
@@ -1275,11 +1286,13 @@ void validate_sites(const DiscreteDomain& d, const SampleSet& s, const Relaxatio
 
 std::vector<Index> voronoi_assign(const DiscreteDomain& d, const SampleSet& sites,
                                   std::span<const Index> hint, double* energy) {
+  require_planar(d, "voronoi_assign()");
   return assign(d, sites, {}, hint, energy);
 }
 
 double bilateral_energy(const DiscreteDomain& d, const SampleSet& sites,
                         std::span<const Index> owner) {
+  require_planar(d, "bilateral_energy()");
   if (owner.size() != d.size())
     throw InputError("bilateral_energy: one owner per dense point expected");
   const std::size_t M = d.size(), blocks = (M + kBlock - 1) / kBlock;
@@ -1296,6 +1309,7 @@ double bilateral_energy(const DiscreteDomain& d, const SampleSet& sites,
 
 bool jacobian_centroid(const DiscreteDomain& d, const SampleSet& sites,
                        std::span<const Index> owner, std::size_t site, double* m) {
+  require_planar(d, "jacobian_centroid()");
   const double* s = &sites.positions[2 * site];
   double a = 0, b = 0, c = 0, bx = 0, by = 0;
   for (std::size_t k = 0; k < owner.size(); ++k) {

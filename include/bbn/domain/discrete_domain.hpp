@@ -1,8 +1,14 @@
 #pragma once
-// A discrete sampling domain: a dense set of points (the pixels of an image; later the dense points
-// of a surface or a point cloud), each with a position, a feature, an area weight and the local
+// A discrete sampling domain: a dense set of points (the pixels of an image, or the dense points of
+// a surface or a point cloud in R³), each with a position, a feature, an area weight and the local
 // metric JᵀJ of Eq. 4. Relaxation (Section 4.2) integrates over these points: the Voronoi step
 // assigns each to its nearest site (Eq. 6), the centroid step sums JᵀJ over them (Eq. 8).
+//
+// Surfaces (Section 6.2). A dense point of a surface has a 3-D position, a tangent frame (t1, t2,
+// n) and the unit normal n as its feature (3 channels). JᵀJ is written in the tangent basis
+// (t1, t2): with G = ∂n/∂(t1, t2) (3×2), JᵀJ = I/σp² + GᵀG/σv² (Eq. 4 with the local tangent
+// coordinates as the parameters: the spatial part stays I/σp² because t1, t2 are orthonormal), so
+// everything that reads JᵀJ as a 2×2 metric (masses, Eq. 8's centroid) reads it in that basis.
 //
 // Measure. The integrals of Eqs. 5, 7 and 8 run over the lifted manifold M (uniform on M is the
 // target), so a dense point x stands for the lifted area μ(x) = w(x)·√det(JᵀJ(x)), w being its
@@ -22,10 +28,32 @@
 
 namespace bbn {
 
+class SurfaceIndex;  // the k-d tree over a surface's dense points (discrete_domain.cpp)
+
+/// Dense points of a surface for DiscreteDomain::from_surface: positions, unit normals (the
+/// feature v), the spatial area each point stands for, and the normal's derivative along the
+/// point's tangent frame tangent_frame(n) — e.g. from surface_geometry's smoothed normal field.
+struct SurfacePoints {
+  std::vector<double> positions;  ///< size() × 3, row-major
+  std::vector<double> normals;    ///< size() × 3 unit normals
+  std::vector<double> areas;      ///< size() spatial areas w(x) > 0
+  /// size() × (3×2) row-major: entry [c][a] = ∂n_c/∂t_a, t_a from tangent_frame(n). Empty: zero
+  /// (a flat surface, or a normal field taken as piecewise constant).
+  std::vector<double> normal_gradients;
+  std::size_t size() const { return areas.size(); }
+};
+
+/// The tangent frame every surface dense point gets from its unit normal n: t1, t2 orthonormal and
+/// t1 × t2 = n, continuous except where n crosses n_z = 0 from above to below (Duff et al. 2017,
+/// "Building an orthonormal basis, revisited"); n = (0, 0, 1) gives t1 = x, t2 = y, so a plane
+/// z = 0 has the planar domain's coordinates. Writes 3 values to each of t1 and t2.
+void tangent_frame(const double* n, double* t1, double* t2);
+
 struct DiscreteDomainOptions {
   BilateralMetric metric{};
   /// Adaptive r(s): importance ≥ 0 on the domain's pixel grid (nullptr = uniform). As in dart
-  /// throwing, r(x) = r_min / √(importance(x)/max), capped at max_radius_ratio · r_min.
+  /// throwing, r(x) = r_min / √(importance(x)/max), capped at max_radius_ratio · r_min. Planar
+  /// domains only (from_surface refuses it).
   const Raster* importance = nullptr;
   double max_radius_ratio = 8;
   /// Supersampling of steep pixels (from_planar only). A pixel whose lifted extent along x,
@@ -35,7 +63,8 @@ struct DiscreteDomainOptions {
   /// own position, feature, JᵀJ and area. A one-pixel edge is a wall many sample spacings tall in
   /// the lifted space: one dense point per pixel leaves gaps of several spacings between the
   /// points on it, so that Voronoi and CCVT cells there are a handful of far-apart points and
-  /// their centroids collapse onto the same rows. 1 = one dense point per pixel.
+  /// their centroids collapse onto the same rows. 1 = one dense point per pixel (from_surface
+  /// takes only 1: its dense points are given).
   int max_subdivision = 1;
   double subpixel_spacing = 1.0;
 };
@@ -50,8 +79,17 @@ class DiscreteDomain {
   /// uniform domain, e.g. 1024×1024 on the torus.
   static DiscreteDomain grid(int width, int height, bool toroidal,
                              const DiscreteDomainOptions& o = {});
+  /// The dense points of a surface in R³ (position_dim() = 3, feature_dim() = 3: the normal).
+  /// Throws InputError for mismatched array sizes, fewer than 2 points, a non-finite value, a
+  /// normal that is not unit length (within 1e-6), a non-positive area, or options that only a
+  /// planar domain has (importance, max_subdivision > 1). No pixel grid (grid_width() = 0), no
+  /// neighbour graph yet (neighbours() is empty; issue #13 adds one), not toroidal.
+  static DiscreteDomain from_surface(const SurfacePoints& points,
+                                     const DiscreteDomainOptions& o = {});
 
   std::size_t size() const { return weight_.size(); }
+  /// 2 for the planar domains, 3 for a surface.
+  int position_dim() const { return position_dim_; }
   int feature_dim() const { return feature_dim_; }
   const BilateralMetric& metric() const { return metric_; }
   bool toroidal() const { return toroidal_; }
@@ -71,19 +109,27 @@ class DiscreteDomain {
   /// True if some pixel has more than one dense point.
   bool supersampled() const { return !first_.empty(); }
   /// The dense points sharing an edge of their rectangles with point i (wrapped on the torus).
+  /// Empty on a surface (for now).
   std::span<const std::uint32_t> neighbours(std::size_t i) const {
     return {adjacency_.data() + adjacency_start_[i], adjacency_start_[i + 1] - adjacency_start_[i]};
   }
-  /// Side lengths (x, y) of the rectangle dense point i stands for (centred at its position).
-  const double* extent(std::size_t i) const { return &extent_[2 * i]; }
-  /// ∂v/∂p at dense point i, feature_dim()×2 row-major (empty without features).
+  /// Side lengths (x, y) of the rectangle dense point i stands for (centred at its position);
+  /// nullptr on a surface.
+  const double* extent(std::size_t i) const { return extent_.empty() ? nullptr : &extent_[2 * i]; }
+  /// ∂v/∂p at dense point i, feature_dim()×2 row-major (empty without features); on a surface
+  /// ∂n/∂(t1, t2), 3×2.
   const double* gradient(std::size_t i) const { return gradient_.data() + i * 2 * feature_dim_; }
 
-  const double* position(std::size_t i) const { return &position_[2 * i]; }
+  /// position_dim() coordinates.
+  const double* position(std::size_t i) const { return position_.data() + i * position_dim_; }
+  /// The tangent frame of surface point i: t1, t2, n (3 values each, orthonormal, t1 × t2 = n);
+  /// nullptr on a planar domain.
+  const double* frame(std::size_t i) const { return frame_.empty() ? nullptr : &frame_[9 * i]; }
   const double* feature(std::size_t i) const { return feature_.data() + i * feature_dim_; }
   /// Spatial area w(x) of the dense point.
   double weight(std::size_t i) const { return weight_[i]; }
-  /// JᵀJ(x) (Eq. 4) as its three distinct entries (xx, xy, yy), not scaled by 1/r².
+  /// JᵀJ(x) (Eq. 4) as its three distinct entries (xx, xy, yy), not scaled by 1/r²; on a surface
+  /// in the tangent basis (t1, t2) of frame(i).
   const double* jtj(std::size_t i) const { return &jtj_[3 * i]; }
   /// 1/r(x)² relative to the smallest radius (1 without adaptivity).
   double density(std::size_t i) const { return density_.empty() ? 1.0 : density_[i]; }
@@ -104,18 +150,32 @@ class DiscreteDomain {
     return periodic_delta(a, b, toroidal_ ? height_ : 0.0);
   }
   /// Projection of a moved position back onto the domain: wrapped on the torus, clamped to the
-  /// rectangle otherwise.
+  /// rectangle otherwise. On a surface: onto the tangent plane of the nearest dense point,
+  /// p ← p − ((p − x)·n) n — exact on flat regions and within O(h²·κ) of the surface elsewhere
+  /// (h the dense spacing, κ the curvature); a projection onto the surface itself comes with
+  /// issue #13.
   void project(double* p) const;
+  /// Inside the rectangle; on a surface, inside the dense points' bounding box widened by the
+  /// largest point's √area (a cheap necessary test, not a distance to the surface).
   bool contains(const double* p) const {
+    if (position_dim_ == 3) {
+      for (int k = 0; k < 3; ++k)
+        if (!(p[k] >= box_[k] && p[k] <= box_[3 + k])) return false;
+      return true;
+    }
     return p[0] >= 0 && p[1] >= 0 && p[0] <= width_ && p[1] <= height_;
   }
   /// The feature at a (projected) position, re-read from the underlying field. Writes
-  /// feature_dim() values.
+  /// feature_dim() values. On a surface: the normal of the nearest dense point.
   void feature_at(const double* p, double* v) const;
+  /// The dense point nearest to p (Euclidean in R³; k-d tree). Surfaces only (InputError on a
+  /// planar domain).
+  std::size_t nearest(const double* p) const;
 
   /// d²(x, s) between dense point i and a site (Eq. 1, toroidal where the domain is); the 1/r²
   /// factor is in energy_weight().
   double distance2(std::size_t i, const double* site_p, const double* site_v) const {
+    if (position_dim_ == 3) return surface_distance2(i, site_p, site_v);
     const double dx = delta_x(position_[2 * i], site_p[0]);
     const double dy = delta_y(position_[2 * i + 1], site_p[1]);
     const double ip = metric_.inv_sigma_p(), iv = metric_.inv_sigma_v();
@@ -130,6 +190,7 @@ class DiscreteDomain {
   }
 
  private:
+  double surface_distance2(std::size_t i, const double* site_p, const double* site_v) const;
   void finish(const Raster* importance, double max_radius_ratio);
   void build_adjacency(const std::vector<int>& sx, const std::vector<int>& sy);
 
@@ -137,9 +198,12 @@ class DiscreteDomain {
   std::shared_ptr<const PlanarDomain> planar_;  // feature re-read (null: featureless grid)
   bool toroidal_ = false, adaptive_ = false;
   double width_ = 1, height_ = 1;
-  int grid_w_ = 0, grid_h_ = 0, feature_dim_ = 0;
+  int grid_w_ = 0, grid_h_ = 0, feature_dim_ = 0, position_dim_ = 2;
   std::vector<double> position_, feature_, weight_, jtj_, density_, mass_, energy_weight_;
   std::vector<double> extent_, gradient_;
+  std::vector<double> frame_;                  // surfaces: per point t1, t2, n
+  double box_[6] = {0, 0, 0, 0, 0, 0};         // surfaces: padded bounding box (lo, hi)
+  std::shared_ptr<const SurfaceIndex> index_;  // surfaces: k-d tree over the positions
   std::vector<std::size_t> first_;  // per pixel (+1), empty when every pixel has one point
   std::vector<std::size_t> adjacency_start_;
   std::vector<std::uint32_t> adjacency_;
