@@ -56,6 +56,16 @@ WithGhosts add_ghosts(const std::vector<double>& p, int dim, const Periodicity& 
   return g;
 }
 
+// The torus is a planar notion: its box wraps the first two lifted coordinates, which are x and y
+// only for 2-D positions.
+void check_periodicity(const SampleSet& s, const Periodicity& periodic) {
+  if (periodic.toroidal && s.position_dim != 2)
+    throw InputError(fmt::format(
+        "a toroidal domain wraps 2-D positions; these samples have {}-D positions (a surface's "
+        "samples are measured without periodicity)",
+        s.position_dim));
+}
+
 }  // namespace
 
 std::vector<double> lift_samples(const SampleSet& s, const BilateralMetric& m) {
@@ -108,6 +118,7 @@ NearestNeighbours nearest_neighbours(const std::vector<double>& points, int dim,
 
 SpacingReport spacing(const SampleSet& s, const BilateralMetric& metric, double area,
                       const Periodicity& periodic) {
+  check_periodicity(s, periodic);
   const int D = metric.lifted_dim(s.position_dim, s.feature_dim);
   Periodicity per = periodic;
   per.width /= metric.sigma_p, per.height /= metric.sigma_p;
@@ -181,6 +192,7 @@ SpacingReport spacing(const std::vector<double>& points, int dim, int manifold_d
 
 std::size_t count_conflicts(const SampleSet& s, const BilateralMetric& metric, double radius,
                             ConflictRule rule, const Periodicity& periodic) {
+  check_periodicity(s, periodic);
   const int D = metric.lifted_dim(s.position_dim, s.feature_dim);
   const std::size_t n = s.size();
   const std::vector<double> q = lift_samples(s, metric);

@@ -2,6 +2,13 @@
 // Spatial uniformity: the minimum spacing ρ = d_min / d_max (Lagae and Dutré 2008) and the mean
 // nearest-neighbour distance, under the spatial or the bilateral metric, by k-d tree (nanoflann):
 // O(N log N).
+//
+// Surfaces (Section 6.2): a SampleSet with position_dim 3 and the unit normal as its feature
+// (feature_dim 3) is measured the same way: the spatial ρ with Euclidean distances in R³ (the
+// chord, within a relative O((κd)²) of the geodesic at the nearest-neighbour scale d), the
+// bilateral ρ in the lifted R⁶ (Eq. 2). Both are ρ of a 2-manifold, so d_max is hexagonal_spacing()
+// of its area: 1 for a surface normalised to unit area, A_M for the bilateral ρ. Only planar sets
+// wrap.
 #include <cstddef>
 #include <vector>
 
@@ -11,7 +18,8 @@
 
 namespace bbn {
 
-/// The periodic box of a toroidal domain, or none. Only the spatial coordinates wrap.
+/// The periodic box of a toroidal domain, or none. Only the spatial coordinates wrap, and only for
+/// 2-D positions (a toroidal box with 3-D samples is refused).
 struct Periodicity {
   bool toroidal = false;
   double width = 1, height = 1;  ///< in the units of the points' spatial coordinates
