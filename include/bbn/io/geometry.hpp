@@ -18,9 +18,11 @@ enum class GeometryKind { Mesh, PointCloud };
 /// without normals). A PLY or OFF file with vertices and no faces is a point cloud.
 struct Geometry {
   GeometryKind kind = GeometryKind::Mesh;
-  TriangleMesh mesh;         ///< kind == Mesh: polygons fan-triangulated
-  PointCloud cloud;          ///< kind == PointCloud
-  std::size_t dropped = 0;   ///< degenerate faces removed (repeated index or zero area), counted
+  TriangleMesh mesh;  ///< kind == Mesh: polygons fan-triangulated
+  PointCloud cloud;   ///< kind == PointCloud
+  /// Degenerate triangles removed (a repeated index, or exactly zero area), counted after fan
+  /// triangulation: a documented repair, not an error.
+  std::size_t dropped = 0;
   std::size_t polygons = 0;  ///< faces with more than 3 corners, fan-triangulated
 };
 
@@ -30,10 +32,14 @@ struct GeometryLimits {
 };
 
 /// Parses a geometry file's bytes; the format comes from `name`'s extension (.off .ply .obj .xyz
-/// .pwn; case-insensitive), PLY and OFF are also recognised by their magic. Throws InputError
-/// naming `name` on anything malformed: a count the bytes cannot hold, an index out of range, a
-/// NaN or infinite coordinate, an empty file, a face with fewer than 3 corners, an unknown
-/// extension.
+/// .pwn; case-insensitive), PLY and OFF are also recognised by their magic (which wins). Throws
+/// InputError naming `name` (and the line, vertex or face) on anything malformed: a count the
+/// bytes cannot hold ("declares 1000 vertices but the data ends after 12"), an index out of
+/// range, a NaN or infinite coordinate or normal, a zero normal, an empty file, no vertices, a
+/// face with fewer than 3 corners, a mesh whose every face is degenerate, a count over `limits`,
+/// an unknown extension. Given normals are normalised (one already unit length to 1e-14 is kept
+/// as it is, so that what the writers below write reads back bit for bit); a mesh's vertex
+/// normals are not kept. Non-manifold faces are kept: sampling needs no manifold.
 Geometry parse_geometry(std::string_view bytes, const std::string& name,
                         const GeometryLimits& limits = {});
 
@@ -44,12 +50,14 @@ Geometry read_geometry(const std::string& path, const GeometryLimits& limits = {
 const char* geometry_extensions();
 
 /// Oriented points as PLY (`x y z nx ny nz` as doubles; binary little-endian unless ascii) or CSV
-/// (header `x,y,z,nx,ny,nz`, 17 significant digits). normals may be null (positions only).
+/// (header `x,y,z,nx,ny,nz`). Text holds the shortest digits that read back to the same double
+/// (at most 17 significant). normals may be null (positions only: `x y z`, header `x,y,z`).
 std::string points_ply(const double* positions, const double* normals, std::size_t n,
                        bool ascii = false);
 std::string points_csv(const double* positions, const double* normals, std::size_t n);
 
-/// A triangle mesh as OFF or PLY (binary little-endian unless ascii).
+/// A triangle mesh as OFF or PLY (binary little-endian unless ascii; doubles, faces as
+/// `list uchar int vertex_indices`).
 std::string mesh_off(const TriangleMesh& mesh);
 std::string mesh_ply(const TriangleMesh& mesh, bool ascii = false);
 
