@@ -1,8 +1,12 @@
 // bbn analyze: quality measures of point sets: ρ (spatial and bilateral), the Fourier power
 // spectrum, the differential domain analysis (uniform, adaptive, bilateral), their radial means
-// and anisotropy, and the pictures (see docs/ARCHITECTURE.md, "Analysis").
+// and anisotropy, and the pictures (see docs/ARCHITECTURE.md, "Analysis"). Samples on a surface
+// (.ply: x y z [nx ny nz], as bbn mesh writes them) get the spatial ρ in R³ over the surface's
+// area and, with normals, the bilateral ρ in the lifted R⁶ over A_M; the spectrum and the DDA are
+// planar measures and are refused for them.
 #include <fmt/format.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -12,6 +16,7 @@
 #include "bbn/analysis/spectrum.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
+#include "bbn/io/geometry.hpp"
 #include "bbn/io/image.hpp"
 #include "bbn/io/output.hpp"
 #include "bbn/io/plot.hpp"
@@ -31,7 +36,105 @@ struct AnalyzeArgs {
   double dda_range = 4.0;
   int dda_resolution = 161;
   int threads = 0;
+  double area = 1, lifted_area = 0;  // surface samples (.ply): A and A_M (0: not given)
 };
+
+bool is_ply(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  return ext == ".ply";
+}
+
+// True when the inputs are surface samples (.ply), false for points.csv; a mix is refused.
+bool surface_inputs(const AnalyzeArgs& a) {
+  std::size_t ply = 0;
+  for (const auto& p : a.inputs) ply += is_ply(p);
+  if (ply != 0 && ply != a.inputs.size())
+    throw InputError(
+        "bbn analyze takes either planar points (.csv) or surface samples (.ply), not both in one "
+        "run: analyze them separately");
+  return ply != 0;
+}
+
+// The surface-only options and the planar-only ones, checked before anything is read. Returns the
+// metric: σv = ∞ when no --lifted-area was given and --sigma-v was left at its default (the
+// spatial ρ only, and the report says so with sigma_v "inf").
+BilateralMetric check_surface(const AnalyzeArgs& a, const CLI::App& c, bool surface) {
+  no_effect_unless(c, "--area", surface, "for planar points (.csv): the domain gives the area");
+  no_effect_unless(c, "--lifted-area", surface,
+                   "for planar points (.csv): the domain gives the lifted area");
+  BilateralMetric metric{1.0, parse_sigma_v(a.sigma_v)};
+  if (!surface) return metric;
+  for (const char* opt : {"--spectrum", "--dda", "--radial", "--overview"})
+    if (c.count(opt))
+      throw InputError(fmt::format(
+          "{} is a planar measure: the .ply inputs are samples on a surface in R³ (only ρ is "
+          "measured on surfaces); drop {}",
+          opt, opt));
+  for (const char* opt : {"--domain", "--feature", "--resolution", "--max-pixels", "--downscale"})
+    no_effect_unless(c, opt, false,
+                     "for surface samples (.ply): their domain is the surface, of area --area");
+  if (!(std::isfinite(a.area) && a.area > 0))
+    throw InputError(fmt::format(
+        "--area must be a positive surface area (1 for bbn mesh's unit-area output), got {}",
+        a.area));
+  if (c.count("--lifted-area") && !(std::isfinite(a.lifted_area) && a.lifted_area > 0))
+    throw InputError(
+        fmt::format("--lifted-area must be a positive lifted area A_M (bbn mesh's report prints "
+                    "lifted_area), got {}",
+                    a.lifted_area));
+  if (c.count("--lifted-area") && metric.spatial_only())
+    throw InputError(
+        "--lifted-area has no effect with --sigma-v inf: it is the area of the bilateral ρ; give "
+        "the --sigma-v the samples were made with");
+  if (!c.count("--lifted-area") && !metric.spatial_only()) {
+    if (c.count("--sigma-v"))
+      throw InputError(fmt::format(
+          "the bilateral ρ on a surface (--sigma-v {}) needs its lifted area: pass --lifted-area "
+          "A_M (bbn mesh's report prints lifted_area), or --sigma-v inf for the spatial ρ only",
+          a.sigma_v));
+    metric = BilateralMetric::spatial();
+  }
+  return metric;
+}
+
+// Surface samples from a PLY point file: positions x y z and, when present, the normals as the
+// feature (Section 6.2).
+SampleSet read_surface_samples(const std::string& path) {
+  io::Geometry g = io::read_geometry(path);
+  if (g.kind != io::GeometryKind::PointCloud)
+    throw InputError(fmt::format(
+        "'{}' is a mesh of {} triangle{}, not a sample file: bbn analyze reads the points bbn "
+        "mesh writes (vertices x y z nx ny nz, no faces)",
+        path, g.mesh.triangle_count(), g.mesh.triangle_count() == 1 ? "" : "s"));
+  SampleSet s(3, g.cloud.has_normals() ? 3 : 0);
+  s.positions = std::move(g.cloud.positions);
+  s.features = std::move(g.cloud.normals);
+  return s;
+}
+
+// ρ spatial over the surface's area and, with normals and a lifted area, the bilateral ρ over
+// A_M: both of a 2-manifold (d_max = √(2A/(√3 N)); analysis/spacing.hpp).
+void add_surface_spacing(nlohmann::json& report, const SampleSet& s, const AnalyzeArgs& a,
+                         const BilateralMetric& metric, const std::string& path) {
+  const SpacingReport spatial = spacing(s, BilateralMetric::spatial(), a.area);
+  report["rho_spatial"] = spatial.rho;
+  report["rho_mean_nn_spatial"] = spatial.rho_mean_nn;
+  if (metric.spatial_only()) {
+    report["rho"] = spatial.rho;
+    report["rho_mean_nn"] = spatial.rho_mean_nn;
+    return;
+  }
+  if (s.feature_dim != 3)
+    throw InputError(fmt::format(
+        "'{}' has no normals (nx ny nz): the bilateral ρ needs them as the feature; pass "
+        "--sigma-v inf for the spatial ρ only",
+        path));
+  const SpacingReport b = spacing(s, metric, a.lifted_area);
+  report["rho"] = b.rho;
+  report["rho_mean_nn"] = b.rho_mean_nn;
+}
 
 nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
@@ -162,18 +265,31 @@ Raster fit(const Raster& img, int size) {  // nearest-neighbour resize to `size`
 }
 
 void run(const AnalyzeArgs& a, const CLI::App& c) {
-  a.domain.check(c);
-  const BilateralMetric metric{1.0, parse_sigma_v(a.sigma_v)};
+  const bool surface = surface_inputs(a);
+  const BilateralMetric metric = check_surface(a, c, surface);
+  if (!surface) a.domain.check(c);
   io::OutputSet out;
   const AnalyzeOutputs plan = plan_outputs(a, c, out);
   if (validate_only()) return;
   const auto limit = limit_threads(a.threads);
   const auto t0 = std::chrono::steady_clock::now();
-  const LoadedDomain d = load_domain(a.domain);
+  const LoadedDomain d = surface ? LoadedDomain{} : load_domain(a.domain);
   nlohmann::json files = nlohmann::json::array();
   std::vector<SampleSet> sets;
   std::size_t total = 0;
   for (const auto& path : a.inputs) {
+    if (surface) {
+      SampleSet s = read_surface_samples(path);
+      if (s.size() < 2) throw InputError(fmt::format("'{}' has fewer than 2 points", path));
+      nlohmann::json j;
+      j["file"] = path;
+      j["n"] = s.size();
+      add_surface_spacing(j, s, a, metric, path);
+      files.push_back(j);
+      total += s.size();
+      sets.push_back(std::move(s));
+      continue;
+    }
     SampleSet s = io::read_points(path);
     if (s.size() < 2) throw InputError(fmt::format("'{}' has fewer than 2 points", path));
     if (s.position_dim != 2)
@@ -316,8 +432,17 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   j["files"] = files;
   add_run_keys(j, "analyze", total, secs, metric, nullptr, thread_count());
-  j["domain"] = d.kind;
-  j["feature"] = d.feature;
+  if (surface) {
+    j["domain"] = "surface";
+    bool normals = true;
+    for (const auto& s : sets) normals = normals && s.feature_dim == 3;
+    j["feature"] = normals ? "normal" : "none";
+    j["area"] = a.area;
+    j["lifted_area"] = metric.spatial_only() ? nlohmann::json() : nlohmann::json(a.lifted_area);
+  } else {
+    j["domain"] = d.kind;
+    j["feature"] = d.feature;
+  }
   if (!a.report.empty()) out.put(a.report, io::Format::Json, report_bytes(j));
   out.commit();
   if (out.uses_stdout()) return;
@@ -345,10 +470,16 @@ void register_analyze(CLI::App& app) {
       "  bbn analyze a.csv b.csv --spectrum s.png --radial r.csv --overview o.png\n"
       "  bbn analyze pts.csv --domain image:data/camera.png --sigma-v 9 --dda d.png --overview "
       "o.png\n"
+      "  bbn analyze samples.ply --sigma-v 9 --lifted-area 1.37 --report r.json\n"
       "ρ = d_min / d_max, d_max = √(2A/(√3 N)); A is the lifted area A_M for the bilateral ρ.\n"
+      "Surface samples (.ply, x y z [nx ny nz]): ρ in R³ over --area (default 1: bbn mesh's\n"
+      "unit-area output) and, with normals and a finite --sigma-v, the bilateral ρ in the lifted\n"
+      "R⁶ over --lifted-area A_M (required then; the sampler's report prints lifted_area). The\n"
+      "spectrum, DDA and pictures are planar only.\n"
       "--radial r.csv also writes r_mean.png and r_anisotropy.png; with both --spectrum and --dda\n"
       "the DDA's go to r_dda.csv, r_dda_mean.png, r_dda_anisotropy.png.");
-  c->add_option("points", a->inputs, "points.csv files (spectra and DDAs are averaged)")
+  c->add_option("points", a->inputs,
+                "points.csv files (spectra and DDAs are averaged), or surface samples .ply")
       ->required();
   a->domain.add_to(*c, false);
   c->add_option("--sigma-v", a->sigma_v, "feature weight σv of the bilateral ρ and DDA")
@@ -372,6 +503,11 @@ void register_analyze(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--dda-resolution", a->dda_resolution, "DDA bins per side (odd)")
       ->capture_default_str();
+  c->add_option("--area", a->area, "surface samples (.ply): the surface's area A")
+      ->capture_default_str();
+  c->add_option("--lifted-area", a->lifted_area,
+                "surface samples (.ply): the lifted area A_M of the bilateral ρ (bbn mesh's "
+                "report: lifted_area)");
   c->add_option("--report", a->report, "JSON report to write ('-': standard output)");
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
   c->callback([a, c] { run(*a, *c); });
