@@ -99,6 +99,7 @@ Geometry GeometryBuilder::finish(bool has_faces) {
   // triangle by its (lifted) area and never walks the mesh's connectivity, so it does not need
   // a manifold.
   std::size_t kept = 0;
+  double total = 0;
   const std::size_t n = triangles_.size() / 3;
   for (std::size_t t = 0; t < n; ++t) {
     const std::uint32_t* v = &triangles_[3 * t];
@@ -109,13 +110,17 @@ Geometry GeometryBuilder::finish(bool has_faces) {
     const double w[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
     const double cx = u[1] * w[2] - u[2] * w[1], cy = u[2] * w[0] - u[0] * w[2],
                  cz = u[0] * w[1] - u[1] * w[0];
-    if (!std::isfinite(cx) || !std::isfinite(cy) || !std::isfinite(cz))
+    // The area as TriangleMesh::area computes it, so that "zero area" means what it will see:
+    // tiny triangles whose squared cross product underflows are zero, huge ones are refused.
+    const double a = 0.5 * std::sqrt(cx * cx + cy * cy + cz * cz);
+    total += a;
+    if (!std::isfinite(a) || !std::isfinite(total))
       throw InputError(fmt::format(
-          "'{}': the triangle on vertices {}, {}, {} has an area beyond a double's range "
-          "(coordinates near 1e154 or more): rescale the model",
+          "'{}': the triangle on vertices {}, {}, {} takes the area beyond a double's range "
+          "(coordinates near 1e77 or more): rescale the model",
           name_, v[0] + std::uint64_t(first_), v[1] + std::uint64_t(first_),
           v[2] + std::uint64_t(first_)));
-    if (cx == 0 && cy == 0 && cz == 0) {
+    if (a == 0) {
       ++dropped_;
       continue;
     }

@@ -291,7 +291,9 @@ TEST(GeometryBadInput, EachIsRefusedWithItsReason) {
       {"OFF\n3 1 0\n0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "v2.off", "vertex 0 has 2 numbers, expected 3"},
       {"NOFF\n1 0 0\n1 2 3 0 0 0\n", "zn.off", "vertex 0 has a zero-length normal"},
       {"OFF\n3 1 0\n0 0 0\n1e200 0 0\n0 1e200 0\n3 0 1 2\n", "big.off",
-       "has an area beyond a double's range"},
+       "takes the area beyond a double's range"},
+      {"OFF\n3 1 0\n0 0 0\n1e100 0 0\n0 1e100 0\n3 0 1 2\n", "big2.off",
+       "takes the area beyond a double's range"},
       {"ply\nformat ascii 1.0\nelement vertex 1\n", "h.ply", "has no end_header line"},
       {"OFF\n", "o.ply", "does not start with a 'ply' line"},
       {"ply\nformat binary_middle_endian 1.0\nend_header\n", "f.ply", "unknown format"},
@@ -516,6 +518,36 @@ TEST(GeometryCgalDemo, MeshesAndPointCloudsHaveTheirHeadersCounts) {
   const io::Geometry pwn = io::read_geometry(dir + "/data/points_3/oni.pwn");
   ASSERT_EQ(pwn.cloud.size(), n);
   EXPECT_NEAR(pwn.cloud.positions[0], g.cloud.positions[0], 1e-5);
+}
+
+}  // namespace bbn
+
+namespace bbn {
+
+// The reproducers of fuzz_geometry's findings (tests/fuzz/regressions/fuzz_geometry/), read as
+// the fuzz target reads them (the first byte picks the extension): each is refused with an
+// InputError, or reads into a mesh of finite positive area / a cloud of finite points.
+TEST(GeometryFuzzRegressions, ReproducersAreRefusedOrReadConsistently) {
+  const std::filesystem::path dir = test::source_path("tests/fuzz/regressions/fuzz_geometry");
+  static const char* const kNames[] = {"fuzz.off", "fuzz.ply", "fuzz.obj",
+                                       "fuzz.xyz", "fuzz.pwn", "fuzz"};
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string bytes = test::read_file(entry.path().string());
+    ASSERT_FALSE(bytes.empty()) << entry.path();
+    ++files;
+    const std::string name = kNames[static_cast<unsigned char>(bytes[0]) % 6];
+    try {
+      const io::Geometry g = io::parse_geometry(std::string_view(bytes).substr(1), name);
+      if (g.kind == GeometryKind::Mesh) {
+        EXPECT_TRUE(std::isfinite(g.mesh.area()) && g.mesh.area() > 0) << entry.path();
+      } else {
+        for (double x : g.cloud.positions) ASSERT_TRUE(std::isfinite(x)) << entry.path();
+      }
+    } catch (const InputError&) {
+    }
+  }
+  EXPECT_GE(files, 1);
 }
 
 }  // namespace bbn
