@@ -60,8 +60,8 @@ void GeometryBuilder::add_vertex(const double* p, const double* normal, std::siz
     throw InputError(fmt::format(
         "{}: vertex {} has a zero-length normal: give a unit normal, or no normals at all",
         where(line), i + first_));
-  const double s = std::abs(len - 1) <= 1e-14 ? 1 : 1 / len;
-  for (int k = 0; k < 3; ++k) normals_.push_back(s == 1 ? normal[k] : normal[k] / len);
+  const bool unit = std::abs(len - 1) <= 1e-14;
+  for (int k = 0; k < 3; ++k) normals_.push_back(unit ? normal[k] : normal[k] / len);
 }
 
 void GeometryBuilder::add_polygon(const std::uint32_t* c, std::size_t k, std::uint64_t face,
@@ -94,8 +94,8 @@ Geometry GeometryBuilder::finish(bool has_faces) {
     g.cloud.normals = std::move(normals_);
     return g;
   }
-  // Zero-area triangles (collinear corners, to the bit) have no surface to sample and no normal:
-  // dropped and counted. Non-manifold edges and vertices are kept: sampling draws darts on each
+  // Zero-area triangles (collinear corners) have no surface to sample and no normal: dropped and
+  // counted. Non-manifold edges and vertices are kept: sampling draws darts on each
   // triangle by its (lifted) area and never walks the mesh's connectivity, so it does not need
   // a manifold.
   std::size_t kept = 0;
