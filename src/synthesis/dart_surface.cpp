@@ -8,18 +8,20 @@
 //   neighbours of each looked up once). Each cube is split into 4×4×4 sub-cubes whose live bits
 //   (a 64-bit mask) say where a sample could still go, as the plane's 4×4 sub-squares do.
 // * Pieces. The domain's pieces (small triangles of the refined mesh, or the points of a cloud)
-//   are listed in every cube their bounding box meets. A cube draws a dart by picking one of its
-//   pieces ∝ the piece's whole lifted mass, a point on it uniformly (barycentric: uniform on the
-//   piecewise-linear lifted triangle, Eq. 2) and keeping it only if it falls in this cube and in a
-//   live sub-cube. A piece of lifted mass m thus sends darts into each cube it meets at the rate
-//   ∝ m × (the share of it inside that cube): overall, darts are uniform on the lifted manifold,
-//   with no clipping of triangles against cubes. The cube's darts per round are its pieces' mass
-//   × the live share of its sub-cubes.
+//   each belong to one cube, the one holding the centre of its box; cubes are at least as wide as
+//   any piece, so a piece lies within its owner and the owner's 26 neighbours. A cube draws its
+//   darts from its own pieces: one ∝ its lifted mass, a point on it uniformly (barycentric:
+//   uniform on the piecewise-linear lifted triangle, Eq. 2), kept if the sub-cube it lands in —
+//   in the owner or a neighbour — is live. Every piece is drawn from by exactly one cube at the
+//   rate of its mass, so the darts are uniform on the lifted manifold with no clipping of
+//   triangles against cubes; the sample is stored in the cube it lies in. Tiles are 3 cubes wide
+//   so that what a tile's darts read (2 cubes around it) and write (1 around it) never meets
+//   what another tile of its colour touches.
 // * Culling: after a failed dart, the sub-cubes whose every point (corners, and the cube's whole
 //   range of normals) lies inside the conflicting sample's ball are dead: an exact bound, so
 //   culling never removes a place a sample could still go.
-// * Parallelism: tiles of 2×2×2 cubes, eight parity colours; tiles of one colour are at least one
-//   tile (2c ≥ r) apart and never interact, so each phase processes one colour's tiles
+// * Parallelism: tiles of 3×3×3 cubes, eight parity colours; tiles of one colour are at least one
+//   tile apart and never interact, so each phase processes one colour's tiles
 //   concurrently. Every random draw comes from a stream seeded by (seed, round, phase, tile) and
 //   the output is in cube order: the result does not depend on the number of threads.
 #include <fmt/format.h>
@@ -49,7 +51,8 @@ namespace {
 
 constexpr int kP = 3;        // position coordinates
 constexpr int kNbr = 27;     // a cube and its 26 neighbours
-constexpr int kTile = 2;     // cubes per tile side
+constexpr int kTile = 3;     // cubes per tile side
+constexpr int kSlots = 32;   // key = tile · kSlots + slot (27 used)
 constexpr int kColours = 8;  // tile parities
 
 // Everything about a run at one radius that does not change while darts are thrown.
@@ -66,12 +69,13 @@ struct SurfacePlan {
   // Pieces.
   std::vector<double> piece_mass;
   // Cubes, in tile-major order (the output order).
-  std::vector<std::uint64_t> key;               // tile · 8 + local slot
+  std::vector<std::uint64_t> key;               // tile · kSlots + local slot
   std::vector<std::array<std::int32_t, 3>> at;  // integer coordinates
-  std::vector<std::uint32_t> first;             // per cube (+1): its pieces in `pieces`
-  std::vector<std::uint32_t> pieces;            // piece indices
-  std::vector<double> cdf;                      // per listed piece: cumulative mass in its cube
-  std::vector<float> mass;                      // per cube: darts a round (mass / c²)
+  std::vector<std::uint32_t> first;             // per cube (+1): the pieces it owns, in `pieces`
+  std::vector<std::uint32_t> pieces;            // piece indices, by owner
+  std::vector<double> cdf;                      // per owned piece: cumulative mass in its owner
+  std::vector<float> geometry;                  // per owned piece: 3 corners, 3 corner normals
+  std::vector<float> mass;                      // per cube: darts a round (owned mass / c²)
   std::vector<std::uint64_t> mask0;             // per cube: sub-cubes the pieces meet
   std::vector<float> fbound;                    // per cube, per normal component: lo, hi of n/σv
   std::vector<std::int32_t> nbr;                // per cube: kNbr neighbour cubes (−1: none)
@@ -83,7 +87,7 @@ std::uint64_t tile_key(const SurfacePlan& P, std::int64_t x, std::int64_t y, std
   const std::int64_t tx = x / kTile, ty = y / kTile, tz = z / kTile;
   const std::int64_t tile = (tz * P.nt[1] + ty) * P.nt[0] + tx;
   const int slot = int(((z % kTile) * kTile + (y % kTile)) * kTile + (x % kTile));
-  return std::uint64_t(tile) * 8 + std::uint64_t(slot);
+  return std::uint64_t(tile) * kSlots + std::uint64_t(slot);
 }
 
 // The cubes the pieces meet, each piece listed in all of them; the cube's masses, sub-cube masks,
@@ -137,16 +141,42 @@ void plan_cubes(SurfacePlan& P) {
   tbb::parallel_sort(pairs.begin(), pairs.end());
   // Cubes: the distinct keys.
   P.key.clear();
-  P.first.clear();
+  std::vector<std::uint32_t> touched;  // per cube (+1): the pieces whose box meets it, in `pairs`
   for (std::size_t i = 0; i < pairs.size(); ++i)
     if (i == 0 || pairs[i].first != pairs[i - 1].first) {
       P.key.push_back(pairs[i].first);
-      P.first.push_back(std::uint32_t(i));
+      touched.push_back(std::uint32_t(i));
     }
-  P.first.push_back(std::uint32_t(pairs.size()));
+  touched.push_back(std::uint32_t(pairs.size()));
   const std::size_t nc = P.key.size();
-  P.pieces.resize(pairs.size());
-  P.cdf.resize(pairs.size());
+  // Owners: each piece belongs to the cube of its box's centre, which draws all of its darts.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> owned;  // (cube, piece)
+  owned.reserve(np);
+  for (std::size_t i = 0; i < np; ++i) {
+    if (!(P.piece_mass[i] > 0)) continue;
+    const auto& b = box[i];
+    // The centre's cube: the box spans at most two cubes per axis (c ≥ the pieces' extent).
+    std::int64_t x[3];
+    for (int k = 0; k < 3; ++k) {
+      double lo = std::numeric_limits<double>::max(), hi = -lo;
+      for (int j = 0; j < corners; ++j) {
+        const double v = dom.corner(i, j)[k] * ip;
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+      x[k] = std::clamp<std::int64_t>(std::int64_t(std::floor((0.5 * (lo + hi) - P.lo[k]) * ic)),
+                                      b[std::size_t(k)], b[std::size_t(k) + 3]);
+    }
+    const std::uint64_t k = tile_key(P, x[0], x[1], x[2]);
+    owned.push_back({std::uint32_t(std::lower_bound(P.key.begin(), P.key.end(), k) - P.key.begin()),
+                     std::uint32_t(i)});
+  }
+  std::sort(owned.begin(), owned.end());
+  P.first.assign(nc + 1, 0);
+  for (const auto& o : owned) ++P.first[o.first + 1];
+  for (std::size_t c = 0; c < nc; ++c) P.first[c + 1] += P.first[c];
+  P.pieces.resize(owned.size());
+  P.cdf.resize(owned.size());
+  P.geometry.resize(owned.size() * 18);
   P.at.resize(nc);
   P.mass.resize(nc);
   P.mask0.resize(nc);
@@ -154,24 +184,35 @@ void plan_cubes(SurfacePlan& P) {
   P.fbound.assign(nc * std::size_t(2 * nf), 0.f);
   const double iv = P.metric.inv_sigma_v();
   tbb::parallel_for(std::size_t(0), nc, [&](std::size_t c) {
-    const std::uint64_t tile = P.key[c] / 8;
-    const int slot = int(P.key[c] % 8);
+    const std::uint64_t tile = P.key[c] / kSlots;
+    const int slot = int(P.key[c] % kSlots);
     const std::int64_t tx = std::int64_t(tile % std::uint64_t(P.nt[0]));
     const std::int64_t ty = std::int64_t(tile / std::uint64_t(P.nt[0]) % std::uint64_t(P.nt[1]));
     const std::int64_t tz = std::int64_t(tile / std::uint64_t(P.nt[0] * P.nt[1]));
-    const std::array<std::int32_t, 3> a{std::int32_t(tx * kTile + (slot & 1)),
-                                        std::int32_t(ty * kTile + (slot >> 1 & 1)),
-                                        std::int32_t(tz * kTile + (slot >> 2))};
+    const std::array<std::int32_t, 3> a{std::int32_t(tx * kTile + slot % kTile),
+                                        std::int32_t(ty * kTile + slot / kTile % kTile),
+                                        std::int32_t(tz * kTile + slot / (kTile * kTile))};
     P.at[c] = a;
     double m = 0;
     std::uint64_t mask = 0;
     float flo[3] = {2, 2, 2}, fhi[3] = {-2, -2, -2};
     const double cube[3] = {P.lo[0] + a[0] * P.c, P.lo[1] + a[1] * P.c, P.lo[2] + a[2] * P.c};
+    // The owned pieces: their cumulative mass, and a copy of their corners and corner normals in
+    // this order (the darts read them in cube order, not scattered over the whole mesh).
     for (std::uint32_t j = P.first[c]; j < P.first[c + 1]; ++j) {
-      const std::uint32_t i = pairs[j].second;
+      const std::uint32_t i = owned[j].second;
       P.pieces[j] = i;
       m += P.piece_mass[i];
       P.cdf[j] = m;
+      float* g = &P.geometry[std::size_t(j) * 18];
+      for (int q = 0; q < 3; ++q)
+        for (int k = 0; k < 3; ++k) {
+          g[3 * q + k] = dom.corner(i, corners == 1 ? 0 : q)[k];
+          g[9 + 3 * q + k] = dom.corner_normal(i, corners == 1 ? 0 : q)[k];
+        }
+    }
+    for (std::uint32_t j = touched[c]; j < touched[c + 1]; ++j) {
+      const std::uint32_t i = pairs[j].second;
       // Sub-cubes the piece's box meets.
       int s0[3], s1[3];
       for (int k = 0; k < 3; ++k) {
@@ -219,9 +260,9 @@ void plan_cubes(SurfacePlan& P) {
   // Tiles by colour.
   for (auto& t : P.tiles) t.clear();
   for (std::size_t c = 0; c < nc;) {
-    const std::uint64_t tile = P.key[c] / 8;
+    const std::uint64_t tile = P.key[c] / kSlots;
     std::size_t e = c;
-    while (e < nc && P.key[e] / 8 == tile) ++e;
+    while (e < nc && P.key[e] / kSlots == tile) ++e;
     const auto& a = P.at[c];
     const int colour = ((a[0] / kTile) & 1) | ((a[1] / kTile) & 1) << 1 | ((a[2] / kTile) & 1) << 2;
     P.tiles[std::size_t(colour)].push_back({std::uint32_t(c), std::uint32_t(e - c)});
@@ -233,6 +274,7 @@ template <int D>
 class SurfaceRun {
   static constexpr int kSub = dart::Pacing::kSub;
   using Dart = dart::Dart<D>;
+  static constexpr std::uint16_t kDead = 0xFFFF;  // fails_: the cube draws no more
 
  public:
   SurfaceRun(const SurfacePlan& P, std::size_t target, bool parallel)
@@ -242,14 +284,20 @@ class SurfaceRun {
     mask_ = P.mask0;
     fails_.assign(nc, 0);
     pop0_.resize(nc);
-    for (std::size_t c = 0; c < nc; ++c) pop0_[c] = std::uint8_t(std::popcount(mask_[c]));
+    for (std::size_t c = 0; c < nc; ++c)
+      pop0_[c] = std::uint8_t(std::max(1, std::popcount(mask_[c])));
+    // A tile's drawing cubes (those owning pieces) first in its slice of order_.
     order_.resize(nc);
-    for (std::size_t c = 0; c < nc; ++c) order_[c] = std::uint32_t(c);
     live_.assign(nc, 0);
     for (const auto& list : P.tiles)
       for (const auto& t : list) {
-        live_[t[0]] = std::int32_t(t[1]);
-        live_total_ += t[1];
+        int n = 0;
+        for (std::uint32_t c = t[0]; c < t[0] + t[1]; ++c)
+          if (P.first[c + 1] > P.first[c]) order_[t[0] + std::uint32_t(n++)] = c;
+        for (std::uint32_t c = t[0], k = std::uint32_t(n); c < t[0] + t[1]; ++c)
+          if (P.first[c + 1] == P.first[c]) order_[t[0] + k++] = c;
+        live_[t[0]] = n;
+        live_total_ += n;
       }
     if constexpr (D > kP) axis_.fill(1 / std::sqrt(double(D - kP)));
     setup_columns();
@@ -352,33 +400,41 @@ class SurfaceRun {
       if (sub == pace_.subs - 1) compact(t, o, n);
       return 0;
     }
-    SplitMix rng =
-        SplitMix::stream(P_.seed, P_.key[t[0]] / 8, std::uint64_t(round) * 64 + order_in_round);
+    SplitMix rng = SplitMix::stream(P_.seed, P_.key[t[0]] / kSlots,
+                                    std::uint64_t(round) * 64 + order_in_round);
     if (sub == 0)
       for (int i = n - 1; i > 0; --i) std::swap(o[i], o[rng.below(std::uint64_t(i) + 1)]);
     for (int i = first; i < last; ++i) {
       const std::uint32_t c = o[i];
-      if (!mask_[c]) continue;
+      if (fails_[c] == kDead) continue;
       const float m = P_.mass[c];
-      const float live = pace_.rate * m * float(std::popcount(mask_[c])) / float(pop0_[c]);
+      // Darts ∝ the owned pieces' mass × the live share of the cube's sub-cubes (at least 1/16,
+      // so that a cube whose own sub-cubes are covered still reaches its pieces' overhang).
+      const float share = std::max(1.f / 16, float(std::popcount(mask_[c])) / float(pop0_[c]));
+      const float live = pace_.rate * m * share;
       int darts = int(live);
       if (rng.uniform() < live - float(darts)) ++darts;
-      for (int d = 0; d < darts && mask_[c]; ++d) {
+      const int limit = dart::failure_limit(P_.max_failures, m);
+      for (int d = 0; d < darts; ++d) {
         ++thrown;
         Dart dart;
         double normal[3];
         int s = 0;
-        if (!draw(c, rng, dart, normal, s)) continue;
-        std::int32_t hit = -1;
-        if (accept(c, s, dart, hit)) {
-          insert(c, dart, normal);
+        std::int32_t g = -1, hit = -1;
+        if (draw(c, rng, dart, normal, g, s) && accept(std::uint32_t(g), s, dart, hit)) {
+          insert(std::uint32_t(g), dart, normal);
           ++placed;
           fails_[c] = 0;
-        } else if (++fails_[c] >= dart::failure_limit(P_.max_failures, m)) {
-          mask_[c] = 0;
-        } else if (hit >= 0) {
-          mask_[c] &= ~covered_mask(c, cols_.q(std::size_t(hit)));
+          continue;
         }
+        // No live place found in a few tries fails too: a cube whose pieces only reach covered
+        // places dies after a run of them.
+        if (++fails_[c] >= limit) {
+          fails_[c] = kDead;
+          break;
+        }
+        if (hit >= 0)
+          mask_[std::size_t(g)] &= ~covered_mask(std::uint32_t(g), cols_.q(std::size_t(hit)));
       }
     }
     if (sub == pace_.subs - 1) compact(t, o, n);
@@ -390,7 +446,7 @@ class SurfaceRun {
   void compact(const std::array<std::uint32_t, 2>& t, std::uint32_t* o, int n) {
     int kept = 0;
     for (int i = 0; i < n; ++i)
-      if (mask_[o[i]]) o[kept++] = o[i];
+      if (fails_[o[i]] != kDead) o[kept++] = o[i];
     if (kept == n) return;
     live_[t[0]] = kept;
     if (par_)
@@ -399,45 +455,57 @@ class SurfaceRun {
       live_total_ -= n - kept;
   }
 
-  // A dart on one of the cube's pieces ∝ lifted mass, kept if it lies in this cube and in a live
-  // sub-cube (see the file comment).
-  bool draw(std::uint32_t c, SplitMix& rng, Dart& dart, double* normal, int& sub) const {
-    const SurfaceDomain& dom = *P_.domain;
-    const std::uint32_t b = P_.first[c], e = P_.first[c + 1];
-    const double total = P_.cdf[e - 1];
-    const double ip = P_.metric.inv_sigma_p(), ic4 = 4 / P_.c;
-    const auto& a = P_.at[c];
-    for (int tries = 0; tries < 64; ++tries) {
-      const double u = rng.uniform() * total;
-      std::uint32_t j = b;
-      while (j + 1 < e && P_.cdf[j] <= u) ++j;
-      double s = rng.uniform(), t = rng.uniform();
-      if (s + t > 1) s = 1 - s, t = 1 - t;
-      double p[3];
-      dom.point_on(P_.pieces[j], s, t, p, normal);
-      int si[3];
-      bool inside = true;
-      for (int k = 0; k < 3; ++k) {
-        dart.q[k] = p[k] * ip;
-        const double f = (dart.q[k] - P_.lo[k]) * ic4 - 4.0 * a[std::size_t(k)];
-        inside = inside && f >= 0 && f < 4;
-        si[k] = int(f);
-      }
-      if (!inside) continue;
-      sub = (si[2] * 4 + si[1]) * 4 + si[0];
-      if (!(mask_[c] >> sub & 1)) continue;
-      dart.w = 0;
-      if constexpr (D > kP) {
-        const double iv = P_.metric.inv_sigma_v();
-        for (int k = 0; k < 3; ++k) {
-          dart.q[kP + k] = normal[k] * iv;
-          dart.w += axis_[std::size_t(k)] * dart.q[kP + k];
-        }
-      }
-      dart.r = float(P_.r0);
-      return true;
-    }
+  // A dart on one of cube c's pieces ∝ lifted mass: its lifted point, its normal, the cube g it
+  // lies in (c or a neighbour) and its sub-cube there; false if that sub-cube is dead.
+  bool draw(std::uint32_t c, SplitMix& rng, Dart& dart, double* normal, std::int32_t& g,
+            int& sub) const {
+    // Rejection: the first try that lands in a live sub-cube (uniform over the live places the
+    // cube's pieces reach).
+    for (int tries = 0; tries < 16; ++tries)
+      if (draw_once(c, rng, dart, normal, g, sub)) return true;
     return false;
+  }
+  bool draw_once(std::uint32_t c, SplitMix& rng, Dart& dart, double* normal, std::int32_t& g,
+                 int& sub) const {
+    const std::uint32_t b = P_.first[c], e = P_.first[c + 1];
+    const double u = rng.uniform() * P_.cdf[e - 1];
+    std::uint32_t j = b;
+    while (j + 1 < e && P_.cdf[j] <= u) ++j;
+    double s = rng.uniform(), t = rng.uniform();
+    if (s + t > 1) s = 1 - s, t = 1 - t;
+    const float* x = &P_.geometry[std::size_t(j) * 18];
+    const float* m = x + 9;
+    const double ip = P_.metric.inv_sigma_p(), ic = 1 / P_.c;
+    double len = 0;
+    int off[3], si[3];
+    const auto& a = P_.at[c];
+    for (int k = 0; k < 3; ++k) {
+      const double p = x[k] + s * (double(x[3 + k]) - x[k]) + t * (double(x[6 + k]) - x[k]);
+      normal[k] = m[k] + s * (double(m[3 + k]) - m[k]) + t * (double(m[6 + k]) - m[k]);
+      len += normal[k] * normal[k];
+      dart.q[k] = p * ip;
+      const double f = (dart.q[k] - P_.lo[k]) * ic;
+      const double cell = std::floor(f);
+      off[k] = int(cell) - a[std::size_t(k)];
+      if (off[k] < -1 || off[k] > 1) return false;  // (cannot happen: c ≥ the pieces' extent)
+      si[k] = std::min(3, int((f - cell) * 4));
+    }
+    g = P_.nbr[std::size_t(c) * kNbr +
+               std::size_t((off[2] + 1) * 9 + (off[1] + 1) * 3 + off[0] + 1)];
+    sub = (si[2] * 4 + si[1]) * 4 + si[0];
+    if (g < 0 || !(mask_[std::size_t(g)] >> sub & 1)) return false;
+    len = 1 / std::sqrt(len);
+    for (int k = 0; k < 3; ++k) normal[k] *= len;
+    dart.w = 0;
+    if constexpr (D > kP) {
+      const double iv = P_.metric.inv_sigma_v();
+      for (int k = 0; k < 3; ++k) {
+        dart.q[kP + k] = normal[k] * iv;
+        dart.w += axis_[std::size_t(k)] * dart.q[kP + k];
+      }
+    }
+    dart.r = float(P_.r0);
+    return true;
   }
 
   bool accept(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit) const {
@@ -529,7 +597,7 @@ class SurfaceRun {
   dart::Buffer<double> normals_, out_q_, out_n_;
   std::vector<std::uint64_t> mask_;
   std::vector<std::uint16_t> fails_;
-  std::vector<std::uint8_t> pop0_;
+  std::vector<std::uint8_t> pop0_;  // live sub-cubes at the start
   std::vector<std::uint32_t> order_;
   std::vector<std::int32_t> live_;  // per tile, at its first cube: its live cubes (order_'s head)
   std::array<std::vector<std::uint8_t>, 64> reach_;
@@ -580,25 +648,32 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
   double lo[3], hi[3];
   for (int k = 0; k < 3; ++k) lo[k] = std::numeric_limits<double>::max(), hi[k] = -lo[k];
   const int corners = domain.is_cloud() ? 1 : 3;
+  double extent = 0;  // the largest side of a piece's box: cubes are at least this wide
   for (std::size_t i = 0; i < domain.piece_count(); ++i)
-    for (int j = 0; j < corners; ++j)
-      for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 3; ++k) {
+      double a = std::numeric_limits<double>::max(), b = -a;
+      for (int j = 0; j < corners; ++j) {
         const double x = domain.corner(i, j)[k] * opt.metric.inv_sigma_p();
-        lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+        a = std::min(a, x), b = std::max(b, x);
       }
+      lo[k] = std::min(lo[k], a), hi[k] = std::max(hi[k], b);
+      extent = std::max(extent, b - a);
+    }
   const std::size_t N = opt.target_count;
   double r0 = opt.radius > 0 ? opt.radius
                              : opt.rho_target * hexagonal_spacing(result.weighted_area, double(N));
   result.threads = dart::threads();
   for (;;) {
     P.r0 = r0;
-    P.c = r0;
+    // A cube holds the conflicts of a dart in the 27 cubes around it (c ≥ r), and a piece lies
+    // within one cube of its owner (c ≥ its extent).
+    P.c = std::max(r0, extent * (1 + 1e-9));
     for (int k = 0; k < 3; ++k) {
       P.lo[k] = lo[k] - 1e-9 * r0;
       P.n[k] = std::max<std::int64_t>(1, std::int64_t(std::floor((hi[k] - P.lo[k]) / P.c)) + 1);
       P.nt[k] = (P.n[k] + kTile - 1) / kTile;
     }
-    if (double(P.nt[0]) * double(P.nt[1]) * double(P.nt[2]) * 8 > 1.8e19)
+    if (double(P.nt[0]) * double(P.nt[1]) * double(P.nt[2]) * kSlots > 1.8e19)
       throw InputError(fmt::format("radius {} is too small for this surface", r0));
     plan_cubes(P);
     const bool reached = P.features

@@ -28,7 +28,7 @@ struct SurfaceDomainOptions {
   /// The normal field's smoothing radius, in spacings.
   double normal_scale = 1.0;
   /// Longest edge of the refined mesh, in spacings.
-  double refine = 0.5;
+  double refine = 1.0;
   /// Point clouds without normals: neighbours of the normal estimate.
   int normal_neighbours = 18;
   /// Point clouds: neighbours of the area estimate.
