@@ -397,33 +397,50 @@ std::vector<double> point_areas(const PointCloud& cloud, int k) {
   // keeps the mean), then the whole is scaled back to the raw total Σ π·r_k²/k, the estimate of
   // the surface area. Biased upward near a boundary of an open surface (half the disc is
   // missing there): by about (perimeter · r_k · ⅓)/area.
-  const RowMajorCloud data{cloud.positions.data(), n, 3};
+  // The points in a spatially coherent order (cells of 1/128 of the box) for the tree and the
+  // queries: on a cloud in scan or random order the k-d tree's memory accesses would be random
+  // (measured 5.8 → 1.5 CPU-s on 10⁶ random points of a sphere).
+  double lo[3], hi[3];
+  for (int d = 0; d < 3; ++d) lo[d] = hi[d] = cloud.positions[d];
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], cloud.positions[3 * i + d]);
+      hi[d] = std::max(hi[d], cloud.positions[3 * i + d]);
+    }
+  }
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  const CellGrid order(cloud.positions.data(), n, extent > 0 ? extent / 128 : 1.0);
+  std::vector<double> sorted(3 * n);
+  for (std::size_t j = 0; j < n; ++j) {
+    for (int d = 0; d < 3; ++d)
+      sorted[3 * j + d] = cloud.positions[3 * order.original(Index(j)) + d];
+  }
+  const RowMajorCloud data{sorted.data(), n, 3};
   const Tree tree(3, data, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   const std::size_t m = kk + 1;  // the point itself comes with its neighbours
   std::vector<Index> nbr(m * n);
-  std::vector<double> raw(n);
+  std::vector<double> raw(n);  // in the sorted order, as everything below
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       std::vector<double> d2(m);
                       for (std::size_t i = r.begin(); i != r.end(); ++i) {
                         nanoflann::KNNResultSet<double, Index> rs(m);
                         rs.init(&nbr[m * i], d2.data());
-                        tree.findNeighbors(rs, &cloud.positions[3 * i], nanoflann::SearchParams());
+                        tree.findNeighbors(rs, &sorted[3 * i], nanoflann::SearchParams());
                         raw[i] = std::numbers::pi * d2[kk] / static_cast<double>(kk);
                       }
                     });
-  std::vector<double> areas(n);
+  std::vector<double> smooth(n);
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     double s = 0;
     for (std::size_t j = 0; j < m; ++j) s += raw[nbr[m * i + j]];
-    areas[i] = s / static_cast<double>(m);
+    smooth[i] = s / static_cast<double>(m);
   });
   double total_raw = 0, total = 0;
-  for (std::size_t i = 0; i < n; ++i) total_raw += raw[i], total += areas[i];
-  if (total > 0) {
-    const double f = total_raw / total;
-    for (double& a : areas) a *= f;
-  }
+  for (std::size_t i = 0; i < n; ++i) total_raw += raw[i], total += smooth[i];
+  const double f = total > 0 ? total_raw / total : 1;
+  std::vector<double> areas(n);
+  for (std::size_t j = 0; j < n; ++j) areas[order.original(Index(j))] = f * smooth[j];
   return areas;
 }
 
@@ -443,10 +460,11 @@ std::vector<double> lifted_area_factors(const PointCloud& cloud, const std::vect
   std::vector<double> factor(n, 1.0);
   if (n == 0 || ratio2 == 0) return factor;
   const CellGrid grid(cloud.positions.data(), n, scale);
-  std::vector<double> sorted(3 * n);  // positions in the grid's order
+  std::vector<double> sorted(3 * n), sorted_n(3 * n);  // positions and normals in the grid's order
   for (std::size_t j = 0; j < n; ++j) {
-    for (int k = 0; k < 3; ++k)
-      sorted[3 * j + k] = cloud.positions[3 * grid.original(Index(j)) + k];
+    const Index o = grid.original(Index(j));
+    for (int k = 0; k < 3; ++k) sorted[3 * j + k] = cloud.positions[3 * o + k];
+    for (int k = 0; k < 3; ++k) sorted_n[3 * j + k] = normals[3 * o + k];
   }
   const double s2 = scale * scale, inv_s2 = 1 / s2;
   auto fit = [&](Index i, const CellGrid::Range* r, int nr) {
@@ -471,7 +489,7 @@ std::vector<double> lifted_area_factors(const PointCloud& cloud, const std::vect
         const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (d2 >= s2) continue;
         const double w = kernel(d2, inv_s2);
-        const double* nj = &normals[3 * grid.original(j)];
+        const double* nj = &sorted_n[3 * j];
         const double dn[3] = {nj[0] - ni[0], nj[1] - ni[1], nj[2] - ni[2]};
         const double u = d[0] * t1[0] + d[1] * t1[1] + d[2] * t1[2];
         const double v = d[0] * t2[0] + d[1] * t2[1] + d[2] * t2[2];

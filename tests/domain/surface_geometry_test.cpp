@@ -348,17 +348,22 @@ TEST(SurfaceGeometry, SmoothedNormalsConvergeUnderRefinementOfTheReference) {
   }
 }
 
-TEST(SurfaceGeometry, SmoothedNormalsDoNotDependOnTheThreadCount) {
+TEST(SurfaceGeometry, NormalFieldAndAreasDoNotDependOnTheThreadCount) {
   const TriangleMesh cube = analytic_surface(AnalyticSurface::Cube, 10);
   const TriangleMesh fine = refine(cube, 0.03);
   const std::vector<double> many =
       smoothed_normals(cube, fine.positions.data(), fine.vertex_count(), 0.07);
-  std::vector<double> one;
+  const PointCloud pc = sphere_cloud(20000, 0.5, {0, 0, 0}, 2);
+  const std::vector<double> areas = point_areas(pc);
+  const std::vector<double> cloud_n = smoothed_normals(pc, areas, 0.05);
+  const std::vector<double> factors = lifted_area_factors(pc, cloud_n, 0.05, 1, 3);
   {
     tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
-    one = smoothed_normals(cube, fine.positions.data(), fine.vertex_count(), 0.07);
+    EXPECT_EQ(smoothed_normals(cube, fine.positions.data(), fine.vertex_count(), 0.07), many);
+    EXPECT_EQ(point_areas(pc), areas);
+    EXPECT_EQ(smoothed_normals(pc, areas, 0.05), cloud_n);
+    EXPECT_EQ(lifted_area_factors(pc, cloud_n, 0.05, 1, 3), factors);
   }
-  EXPECT_EQ(many, one);
 }
 
 TEST(SurfaceGeometry, PointAreasSumToTheSurfaceArea) {

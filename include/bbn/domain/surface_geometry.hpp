@@ -42,26 +42,35 @@ TriangleMesh refine(const TriangleMesh& mesh, double max_edge);
 std::vector<double> face_normals(const TriangleMesh& mesh);
 
 /// The normal field, continuous at the scale `scale`: at each query point x, the normalised sum
-/// of the face normals of `reference` weighted by face area × a smooth kernel of |x − c_f|/scale
-/// (c_f the face centroid; the kernel falls to 0 at distance `scale`, faces larger than `scale`
-/// are split for the sum). On a flat region it is the face normal; across a crease it turns
-/// smoothly over a band of width ≈ 2·scale. Points where the weighted sum vanishes get their
-/// nearest face's normal. queries: n × 3. Returns n × 3 unit normals.
+/// of the face normals of `reference` weighted by face area × w(|x − c|/scale), w(t) = (1 − t²)²
+/// for t < 1 (compact, C¹), c running over quadrature points (the centroids of a regular
+/// subdivision of each face into triangles no longer than ⅔·scale). On a flat region it is the
+/// face normal exactly; across a crease it turns monotonically over a band of width 2·scale
+/// (exactly the bisector on a symmetric crease). Points where the weighted sum vanishes (out of
+/// reach of every face, or cancelling normals) get the normal of the face of the nearest
+/// quadrature point. Deterministic whatever the thread count. queries: n × 3. Returns n × 3
+/// unit normals. Cost: ~0.5 µs per query at ~10⁶ quadrature points per unit area (see
+/// normal_field.cpp).
 std::vector<double> smoothed_normals(const TriangleMesh& reference, const double* queries,
                                      std::size_t n, double scale);
 
 /// Point clouds. Estimates unit normals by CGAL's jet fitting over k neighbours and orients them
-/// by CGAL's minimum-spanning-tree propagation (points whose orientation could not be propagated
-/// keep the jet normal). Returns the number of points left unoriented.
+/// by CGAL's minimum-spanning-tree propagation, seeded at the highest point with its normal
+/// turned to +z (so outward on closed surfaces, upward on height fields; no further global flip).
+/// Points whose orientation could not be propagated keep the jet normal. Returns the number of
+/// points left unoriented. Throws InputError for fewer than 4 points.
 std::size_t estimate_normals(PointCloud& cloud, int k = 18);
 /// The area each point stands for: π·r_k²/k with r_k the distance to its k-th nearest neighbour
-/// (a uniform sampling of a plane gives its area within a few %), then scaled so that the total
-/// is the estimated surface area. Returns size() areas.
+/// (unbiased for uniform points, see normal_field.cpp), averaged over the point and its k
+/// neighbours to lower its spread, then scaled so that the total is the raw Σ π·r_k²/k, the
+/// estimate of the surface area (measured: 0.03% low on a sphere, 1.5% high on an open unit
+/// square, 40,000 uniform points). Returns size() areas.
 std::vector<double> point_areas(const PointCloud& cloud, int k = 12);
 /// Throws InputError for an empty cloud or a NaN coordinate or normal, or a cloud with all
 /// points equal.
 void validate_cloud(const PointCloud& cloud, const std::string& name);
-/// The similarity to total (estimated) area 1 from the point areas.
+/// The similarity to total (estimated) area 1 from the point areas (after apply_frame, the areas
+/// scale by frame.scale²).
 SurfaceFrame unit_area_frame(const PointCloud& cloud, const std::vector<double>& areas);
 /// The continuous normal field on a cloud: per point, the normalised area-weighted mean of the
 /// (oriented) normals of the points within `scale`, with the same kernel as smoothed_normals.
