@@ -321,6 +321,31 @@ TEST(SurfaceGeometry, SmoothedNormalsTurnContinuouslyAcrossACubeEdge) {
   }
 }
 
+TEST(SurfaceGeometry, SmoothedNormalsAreTheBisectorOnEveryCubeEdge) {
+  // At the midpoint of each of the 12 edges (away from the corners), the two faces mirror each
+  // other across the edge (the criss-cross triangulation, even resolution), so the field is
+  // (n1 + n2)/|n1 + n2| to rounding, whatever the faces' triangle orientation.
+  const double s = 0.1;
+  for (int res : {6, 12}) {
+    const TriangleMesh cube = analytic_surface(AnalyticSurface::Cube, res);
+    std::vector<double> q, expect;
+    for (int a = 0; a < 3; ++a) {
+      for (int hb = 0; hb < 2; ++hb) {
+        for (int hc = 0; hc < 2; ++hc) {
+          const int b = (a + 1) % 3, c = (a + 2) % 3;
+          double p[3], n[3] = {0, 0, 0};
+          p[a] = 0.43, p[b] = hb, p[c] = hc;
+          n[b] = (hb ? 1 : -1) * std::sqrt(0.5), n[c] = (hc ? 1 : -1) * std::sqrt(0.5);
+          q.insert(q.end(), p, p + 3);
+          expect.insert(expect.end(), n, n + 3);
+        }
+      }
+    }
+    const std::vector<double> n = smoothed_normals(cube, q.data(), q.size() / 3, s);
+    for (std::size_t i = 0; i < n.size(); ++i) EXPECT_NEAR(n[i], expect[i], 1e-12) << i / 3;
+  }
+}
+
 TEST(SurfaceGeometry, SmoothedNormalsConvergeUnderRefinementOfTheReference) {
   // The quadrature of coarse faces (larger than the scale, or about it) against the same field
   // summed over a reference refined far below the scale: the same field within a fraction of a
