@@ -18,10 +18,13 @@
 // mirror-symmetric meshes give mirror-symmetric fields.
 //
 // Neighbour search: a uniform grid of cells of side s (points radix-sorted by cell, the occupied
-// cells' keys sorted). The queries are sorted by cell as well and each cell's 27-cell
-// neighbourhood (9 contiguous rows of 3 cells) is looked up once for all its queries; every
-// query's sum runs over the same ranges in the same order, so the results do not depend on the
-// number of threads.
+// cells' keys sorted). The queries are sorted by blocks of side s/2 and each block's 27-cell
+// neighbourhood (9 contiguous rows of 3 cells) is looked up and filtered once for all its
+// queries; a query's sum runs over its block's candidates in the grid's order, so the results
+// depend neither on the number of threads nor on the other queries. Measured (CPU seconds, all
+// threads, on a loaded machine): a unit-area cube of 10⁵ triangles at s = 0.003 (2.6·10⁶
+// quadrature points) takes 0.23 s to set up and ~0.4 µs per query (0.29 s for its 5·10⁴
+// vertices, 2.2 s for the 5.2·10⁶ vertices of its refinement to s/4).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -133,28 +136,64 @@ class CellGrid {
   /// The original index of the j-th point in the grid's order.
   Index original(Index j) const { return order_[j]; }
 
-  /// Calls visit(queries_of_a_cell, count, ranges, range_count) for the queries of each cell, in
-  /// parallel; the ranges (of the grid's order) cover every point within one cell of them.
+  /// Groups the queries by blocks of side cell/sub (sub = 1 or 2) and calls
+  /// visit(queries_of_the_block, count, ranges, range_count, box_lo, box_hi) for each block, in
+  /// parallel: box is the block dilated by one cell, the ranges (of the grid's order) cover every
+  /// point in the box (the 27 cells around the block's cell).
   template <class Visit>
-  void for_each_cell(const double* queries, std::size_t n, Visit&& visit) const {
+  void for_each_block(const double* queries, std::size_t n, int sub, Visit&& visit) const {
+    // Block coordinates b (cell ⌊b/sub⌋) in [−sub, sub·(cells + 1)), offset by 2·sub.
+    std::int64_t size[3];
+    double total = 1;
+    for (int k = 0; k < 3; ++k) size[k] = sub * (cells_[k] + 4), total *= double(size[k]);
+    const int bits = static_cast<int>(std::ceil(std::log2(total + 1)));
+    const std::uint64_t none = (std::uint64_t(1) << bits) - 1;
+    const double inv = inv_ * sub;
     std::vector<std::uint64_t> key(n);
     std::vector<Index> ids(n);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
-      key[i] = key_of(&queries[3 * i]);
       ids[i] = static_cast<Index>(i);
+      std::uint64_t kk = 0, stride = 1;
+      for (int d = 0; d < 3; ++d) {
+        const double f = std::floor((queries[3 * i + d] - lo_[d]) * inv);
+        if (!(f >= -sub && f < double(sub * (cells_[d] + 1)))) {
+          kk = none;
+          break;
+        }
+        kk += stride * static_cast<std::uint64_t>(static_cast<std::int64_t>(f) + 2 * sub);
+        stride *= static_cast<std::uint64_t>(size[d]);
+      }
+      key[i] = kk;
     });
-    radix_sort(key, ids, bits_);
-    std::vector<std::size_t> runs;  // starts of runs of queries in one cell
+    radix_sort(key, ids, bits);
+    std::vector<std::size_t> runs;  // starts of runs of queries in one block
     for (std::size_t i = 0; i < n; ++i) {
       if (i == 0 || key[i] != key[i - 1]) runs.push_back(i);
     }
     runs.push_back(n);
+    const double side = 1 / inv;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, runs.size() - 1, 4),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         Range ranges[9];
                         for (std::size_t run = r.begin(); run != r.end(); ++run) {
-                          const int nr = neighbourhood(key[runs[run]], ranges);
-                          visit(&ids[runs[run]], runs[run + 1] - runs[run], ranges, nr);
+                          const std::uint64_t kk = key[runs[run]];
+                          if (kk == none) {
+                            visit(&ids[runs[run]], runs[run + 1] - runs[run], ranges, 0, lo_, lo_);
+                            continue;
+                          }
+                          std::int64_t b[3], c[3];
+                          b[0] = std::int64_t(kk % size[0]) - 2 * sub;
+                          b[1] = std::int64_t((kk / size[0]) % size[1]) - 2 * sub;
+                          b[2] = std::int64_t(kk / (size[0] * size[1])) - 2 * sub;
+                          double box_lo[3], box_hi[3];
+                          for (int d = 0; d < 3; ++d) {
+                            c[d] = (b[d] + 2 * sub) / sub - 2;  // ⌊b/sub⌋ (b + 2·sub ≥ 0)
+                            box_lo[d] = lo_[d] + double(b[d]) * side - 1 / inv_;
+                            box_hi[d] = lo_[d] + double(b[d] + 1) * side + 1 / inv_;
+                          }
+                          const int nr = neighbourhood(pack(c[0], c[1], c[2]), ranges);
+                          visit(&ids[runs[run]], runs[run + 1] - runs[run], ranges, nr, box_lo,
+                                box_hi);
                         }
                       });
   }
@@ -225,8 +264,8 @@ std::vector<double> kernel_average(const double* points, const double* payload, 
                                    const double* queries, std::size_t nq, double scale,
                                    Fallback&& fallback) {
   const CellGrid grid(points, np, scale);
-  // Columns in the grid's order: x, y, z, the payload, its length (the point's area).
-  Eigen::ArrayXXd c(static_cast<Eigen::Index>(np), 7);
+  // Rows in the grid's order: x, y, z, the payload, its length (the point's area).
+  Eigen::Array<double, Eigen::Dynamic, 7, Eigen::RowMajor> c(static_cast<Eigen::Index>(np), 7);
   tbb::parallel_for(std::size_t(0), np, [&](std::size_t j) {
     const Index o = grid.original(static_cast<Index>(j));
     const double* l = &payload[3 * o];
@@ -240,36 +279,56 @@ std::vector<double> kernel_average(const double* points, const double* payload, 
   // Each query: a vectorised (Eigen) pass over each of its ≤ 9 contiguous ranges; candidates out
   // of reach get the weight max(0, ·)² = 0. The ranges and their order depend on the query only,
   // so the sums are the same whatever the thread.
-  tbb::enumerable_thread_specific<Eigen::ArrayXd> scratch;
-  grid.for_each_cell(queries, nq,
-                     [&](const Index* ids, std::size_t count, const CellGrid::Range* r, int nr) {
-                       Eigen::ArrayXd& w = scratch.local();
-                       for (std::size_t k = 0; k < count; ++k) {
-                         const Index i = ids[k];
-                         const double* x = &queries[3 * i];
-                         double s[3] = {0, 0, 0}, mass = 0;
-                         for (int q = 0; q < nr; ++q) {
-                           const Eigen::Index b = r[q].begin, len = r[q].end - r[q].begin;
-                           if (w.size() < len) w.resize(2 * len);
-                           auto wq = w.head(len);
-                           wq = (1 - ((c.col(0).segment(b, len) - x[0]).square() +
-                                      (c.col(1).segment(b, len) - x[1]).square() +
-                                      (c.col(2).segment(b, len) - x[2]).square()) *
-                                         inv_s2)
-                                    .max(0)
-                                    .square();
-                           for (int d = 0; d < 3; ++d)
-                             s[d] += (wq * c.col(3 + d).segment(b, len)).sum();
-                           mass += (wq * c.col(6).segment(b, len)).sum();
-                         }
-                         const double norm = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-                         if (!(norm > 1e-9 * mass) || !(mass > 0)) {
-                           lost[i] = 1;
-                           continue;
-                         }
-                         for (int d = 0; d < 3; ++d) out[3 * i + d] = s[d] / norm;
-                       }
-                     });
+  // Queries grouped by blocks of side s/2: the candidates of a block (the points of its 27-cell
+  // neighbourhood inside the block dilated by s, ~4/9 of them on a surface) are gathered once
+  // into columns, then each query is one vectorised (Eigen) pass over them. Candidates out of
+  // reach get the weight max(0, ·)² = 0. A query's candidates and their order depend on its block
+  // only, so its sum does not depend on the threads or on the other queries.
+  struct Scratch {
+    Eigen::ArrayXXd c;
+    Eigen::ArrayXd w;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  grid.for_each_block(queries, nq, 2,
+                      [&](const Index* ids, std::size_t count, const CellGrid::Range* r, int nr,
+                          const double* box_lo, const double* box_hi) {
+                        std::size_t m = 0;
+                        for (int q = 0; q < nr; ++q) m += r[q].end - r[q].begin;
+                        Scratch& t = scratch.local();
+                        if (std::size_t(t.c.rows()) < m)
+                          t.c.resize(Eigen::Index(m + m / 2), 7), t.w.resize(t.c.rows());
+                        Eigen::Index len = 0;
+                        for (int q = 0; q < nr; ++q) {
+                          for (Index j = r[q].begin; j < r[q].end; ++j) {
+                            const auto row = c.row(j);
+                            if (row(0) < box_lo[0] || row(0) > box_hi[0] || row(1) < box_lo[1] ||
+                                row(1) > box_hi[1] || row(2) < box_lo[2] || row(2) > box_hi[2]) {
+                              continue;
+                            }
+                            t.c.row(len++) = row;
+                          }
+                        }
+                        auto w = t.w.head(len);
+                        for (std::size_t k = 0; k < count; ++k) {
+                          const Index i = ids[k];
+                          const double* x = &queries[3 * i];
+                          w = (1 - ((t.c.col(0).head(len) - x[0]).square() +
+                                    (t.c.col(1).head(len) - x[1]).square() +
+                                    (t.c.col(2).head(len) - x[2]).square()) *
+                                       inv_s2)
+                                  .max(0)
+                                  .square();
+                          double s[3];
+                          for (int d = 0; d < 3; ++d) s[d] = (w * t.c.col(3 + d).head(len)).sum();
+                          const double mass = (w * t.c.col(6).head(len)).sum();
+                          const double norm = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+                          if (!(norm > 1e-9 * mass) || !(mass > 0)) {
+                            lost[i] = 1;
+                            continue;
+                          }
+                          for (int d = 0; d < 3; ++d) out[3 * i + d] = s[d] / norm;
+                        }
+                      });
   for (std::size_t i = 0; i < nq; ++i) {
     if (lost[i]) fallback(i, &out[3 * i]);
   }
@@ -510,10 +569,11 @@ std::vector<double> lifted_area_factors(const PointCloud& cloud, const std::vect
     const double c01 = ratio2 * (g00 * g01 + g10 * g11);
     factor[i] = std::sqrt(std::max(1.0, c00 * c11 - c01 * c01));
   };
-  grid.for_each_cell(cloud.positions.data(), n,
-                     [&](const Index* ids, std::size_t count, const CellGrid::Range* r, int nr) {
-                       for (std::size_t k = 0; k < count; ++k) fit(ids[k], r, nr);
-                     });
+  grid.for_each_block(cloud.positions.data(), n, 1,
+                      [&](const Index* ids, std::size_t count, const CellGrid::Range* r, int nr,
+                          const double*, const double*) {
+                        for (std::size_t k = 0; k < count; ++k) fit(ids[k], r, nr);
+                      });
   return factor;
 }
 
