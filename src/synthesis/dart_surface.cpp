@@ -644,6 +644,11 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
   for (double m : P.piece_mass) result.lifted_area += m;
   result.weighted_area = result.lifted_area;
   if (!(result.lifted_area > 0)) throw InputError("the surface has no area to sample");
+  if (domain.is_cloud() && opt.target_count > domain.piece_count())
+    throw InputError(fmt::format(
+        "the point cloud has {} points: it cannot give {} samples (subsampling keeps blue noise "
+        "well below a quarter of the points)",
+        domain.piece_count(), opt.target_count));
   // The lifted bounding box of the positions.
   double lo[3], hi[3];
   for (int k = 0; k < 3; ++k) lo[k] = std::numeric_limits<double>::max(), hi[k] = -lo[k];

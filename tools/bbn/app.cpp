@@ -16,7 +16,8 @@ namespace bbn::cli {
 
 namespace {
 
-constexpr std::array<const char*, 4> kCommands = {"sample", "stipple", "analyze", "compare"};
+constexpr std::array<const char*, 5> kCommands = {"sample", "stipple", "mesh", "analyze",
+                                                  "compare"};
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -45,12 +46,12 @@ bool check_command_word(int argc, const char* const* argv) {
       if (edit_distance(w, c) <= 2) near = c;
     std::fprintf(stderr,
                  "bbn: error: unknown command '%s'%s; the commands are sample, stipple, "
-                 "analyze and compare (see --help)\n",
+                 "mesh, analyze and compare (see --help)\n",
                  w.c_str(), near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near).c_str());
     return false;
   }
   std::fprintf(stderr,
-               "bbn: error: a command is needed: sample, stipple, analyze or compare (see "
+               "bbn: error: a command is needed: sample, stipple, mesh, analyze or compare (see "
                "--help)\n");
   return false;
 }
@@ -83,6 +84,7 @@ int run_command_line(int argc, const char* const* argv, bool validate) {
       ->each([](const std::string&) { set_validate_only(true); });
   register_sample(app);
   register_stipple(app);
+  register_mesh(app);
   register_analyze(app);
   register_compare(app);
   if (!check_command_word(argc, argv)) return 2;

@@ -113,6 +113,7 @@ void add_spacing(nlohmann::json& report, const SampleSet& s, const LoadedDomain&
 // Subcommands: each registers itself and its callback.
 void register_sample(CLI::App& app);
 void register_stipple(CLI::App& app);
+void register_mesh(CLI::App& app);
 void register_analyze(CLI::App& app);
 void register_compare(CLI::App& app);
 
