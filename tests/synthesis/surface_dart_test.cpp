@@ -180,5 +180,77 @@ TEST(SurfaceDart, CloudSubsamplingKeepsInputPointsExactN) {
   }
 }
 
+// Uniform on the lifted manifold, measured: on the cube at σv = 9 the samples' share within a
+// band along the edges equals the band's share of the lifted area, the oracle computed here
+// independently of the sampler's pieces (no refinement, no piecewise-linear lift): the area
+// element √det(I + GᵀG/σv²) of the smoothed normal field, G its derivatives by central
+// differences, integrated by the midpoint rule over one face (the six are alike).
+TEST(SurfaceDart, CubeBilateralBandShareMatchesLiftedAreaShare) {
+  const std::size_t n = 6000;
+  const TriangleMesh cube = analytic_surface(AnalyticSurface::Cube, 16);
+  SurfaceDomainOptions so;
+  so.spacing = hexagonal_spacing(1.0, double(n));
+  const SurfaceDomain d = SurfaceDomain::from_mesh(cube, so, "cube");
+  const BilateralMetric m{1.0, 9.0};
+  const double L = 1 / std::sqrt(6.0), band = 0.6 * so.spacing;
+  // The oracle, on the face x = +L/2 of the unit-area cube (centred at the origin).
+  TriangleMesh unit = cube;
+  apply_frame(unit_area_frame(cube), unit);
+  const int g = 300;
+  const double h = L / g, e = 1e-3 * h;
+  std::vector<double> q;
+  for (int j = 0; j < g; ++j)
+    for (int i = 0; i < g; ++i) {
+      const double y = -L / 2 + (i + 0.5) * h, z = -L / 2 + (j + 0.5) * h;
+      for (const auto& o : {std::array{0.0, 0.0}, {e, 0.0}, {-e, 0.0}, {0.0, e}, {0.0, -e}})
+        q.insert(q.end(), {L / 2, y + o[0], z + o[1]});
+    }
+  const std::vector<double> nn = smoothed_normals(unit, q.data(), q.size() / 3, d.scale());
+  double total = 0, in_band = 0;
+  for (int j = 0; j < g; ++j)
+    for (int i = 0; i < g; ++i) {
+      const double* b = &nn[15 * (std::size_t(j) * g + i)];
+      double gy[3], gz[3];
+      for (int k = 0; k < 3; ++k)
+        gy[k] = (b[3 + k] - b[6 + k]) / (2 * e), gz[k] = (b[9 + k] - b[12 + k]) / (2 * e);
+      const double iv2 = 1 / 81.0;
+      double a = 1, c = 1, bb = 0;
+      for (int k = 0; k < 3; ++k)
+        a += gy[k] * gy[k] * iv2, c += gz[k] * gz[k] * iv2, bb += gy[k] * gz[k] * iv2;
+      const double da = std::sqrt(a * c - bb * bb) * h * h;
+      const double y = -L / 2 + (i + 0.5) * h, z = -L / 2 + (j + 0.5) * h;
+      total += da;
+      if (L / 2 - std::max(std::abs(y), std::abs(z)) < band) in_band += da;
+    }
+  const double expected = in_band / total;
+  // The sampler's A_M (piecewise-linear lifted triangles at one per spacing) is below the smooth
+  // field's: across the edge's band the interpolation straightens the normal's angle profile and
+  // ∫√(1 + θ'²/σv²) shrinks (measured 3.1 %; splitting the band's triangles to corners ≤ 0.2 rad
+  // apart gave 1.5 % for 3× the pieces, see docs/ARCHITECTURE.md).
+  const double ratio = d.lifted_area(m) / (6 * total);
+  EXPECT_GT(ratio, 0.96);
+  EXPECT_LT(ratio, 1.0);
+  DartThrowingOptions o;
+  o.target_count = n;
+  o.metric = m;
+  std::size_t hits = 0, runs = 0;
+  for (std::uint64_t seed : {1, 2}) {
+    o.seed = seed;
+    const DartThrowingResult r = throw_darts(d, o);
+    for (std::size_t i = 0; i < r.samples.size(); ++i) {
+      double a[3];
+      for (int k = 0; k < 3; ++k) a[k] = std::abs(r.samples.positions[3 * i + k]);
+      std::sort(a, a + 3);  // a[2] = L/2 (its face); the distance to an edge: L/2 − a[1]
+      hits += L / 2 - a[1] < band;
+    }
+    runs += r.samples.size();
+  }
+  const double share = double(hits) / double(runs);
+  EXPECT_NEAR(share, expected, 0.02) << "band share of the lifted area " << expected;
+  // The oracle differs from the spatial share: the wall draws samples to the edges.
+  const double spatial = 1 - std::pow(1 - 2 * band / L, 2);
+  EXPECT_GT(expected, spatial + 0.05);
+}
+
 }  // namespace
 }  // namespace bbn

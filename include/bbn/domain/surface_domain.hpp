@@ -51,6 +51,8 @@ class SurfaceDomain {
   std::size_t input_points() const { return input_points_; }
   bool normals_estimated() const { return normals_estimated_; }
   std::size_t unoriented_normals() const { return unoriented_; }
+  /// The normal field's smoothing radius (0: none).
+  double scale() const { return scale_; }
   /// The input mesh in the unit frame (empty for a cloud).
   const TriangleMesh& surface() const { return surface_; }
 
