@@ -17,18 +17,27 @@ namespace bbn {
 TriangleMesh reconstruct_surface(const double* points, std::size_t n);
 
 struct HausdorffResult {
-  double distance = 0;  ///< symmetric Hausdorff distance max(h(A,B), h(B,A))
-  double a_to_b = 0, b_to_a = 0;
-  double sampling_error = 0;  ///< a bound on how much the estimate can be below the true value
-  std::size_t points = 0;     ///< points sampled on each surface
+  double distance = 0;            ///< symmetric Hausdorff distance max(h(A,B), h(B,A))
+  double a_to_b = 0, b_to_a = 0;  ///< the one-sided distances h(A,B) = sup over A of d(·, B)
+  /// Bounds on how far each estimate can be below the true value (never above it: every
+  /// estimate is a distance actually attained by a point of the surface): the true h(A,B) lies
+  /// in [a_to_b, a_to_b + a_to_b_error], the true distance in [distance, distance +
+  /// sampling_error].
+  double sampling_error = 0;
+  double a_to_b_error = 0, b_to_a_error = 0;
+  std::size_t points = 0;  ///< closest-point queries made, both directions together
 };
 struct HausdorffOptions {
-  /// Points sampled on each surface: the estimate is exact up to the spacing of these points
-  /// (sampling_error), which must be well below the distances reported.
-  std::size_t samples_per_unit_area = 4'000'000;
+  /// The sampling error asked for (absolute, in the meshes' units): each surface is refined
+  /// until a bound proves the estimate within it. On meshes of area 1 the distances reported
+  /// are 1e-5 .. 1e-2, hence the default. The cost grows where the distance is near its maximum
+  /// over large stretches (coplanar or concentric surfaces): a coarser tolerance is faster.
+  double tolerance = 1e-6;
 };
-/// The symmetric Hausdorff distance between two meshes (dense sampling of each + an AABB tree of
-/// the other, CGAL). Throws InputError for an empty mesh.
+/// The symmetric Hausdorff distance between two meshes: each triangle of one surface is refined
+/// (branch and bound) against an AABB tree of the other's triangles (CGAL) until its largest
+/// distance is known within `tolerance`. Throws InputError for an empty or zero-area mesh, a
+/// triangle index out of range or a non-finite coordinate.
 HausdorffResult hausdorff_distance(const TriangleMesh& a, const TriangleMesh& b,
                                    const HausdorffOptions& o = {});
 
