@@ -61,9 +61,28 @@ bool is_closed(const TriangleMesh& m) {
   return true;
 }
 
+// CGAL's priority (its reconstruction_surface_mesh example): the smallest Delaunay sphere radius
+// as usual, but a face whose perimeter exceeds the bound is never added. Without it the front
+// closes an open sheet (a height field) with long faces under it, far from any surface.
+struct PerimeterBound {
+  double bound = 0;
+  template <typename AdvancingFront, typename Cell_handle>
+  double operator()(const AdvancingFront& adv, Cell_handle& c, const int& index) const {
+    if (bound > 0) {
+      double d = 0;
+      for (int k = 1; k <= 3; ++k) {
+        d += std::sqrt(CGAL::squared_distance(c->vertex((index + k) % 4)->point(),
+                                              c->vertex((index + k % 3 + 1) % 4)->point()));
+        if (d > bound) return adv.infinity();
+      }
+    }
+    return adv.smallest_radius_delaunay_sphere(c, index);
+  }
+};
+
 }  // namespace
 
-TriangleMesh reconstruct_surface(const double* points, std::size_t n) {
+TriangleMesh reconstruct_surface(const double* points, std::size_t n, double max_perimeter) {
   if (n < 4 || points == nullptr)
     throw InputError(fmt::format(
         "surface reconstruction needs at least 4 samples, got {}: ask for more samples (-n)", n));
@@ -86,7 +105,8 @@ TriangleMesh reconstruct_surface(const double* points, std::size_t n) {
         "surface reconstruction: the {} samples lie on one line, which bounds no surface", n));
 
   std::vector<std::array<std::size_t, 3>> faces;
-  CGAL::advancing_front_surface_reconstruction(p.begin(), p.end(), std::back_inserter(faces));
+  CGAL::advancing_front_surface_reconstruction(p.begin(), p.end(), std::back_inserter(faces),
+                                               PerimeterBound{max_perimeter});
   if (faces.empty())
     throw InputError(fmt::format(
         "surface reconstruction: CGAL's advancing front found no surface through the {} samples",

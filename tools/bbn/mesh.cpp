@@ -26,8 +26,9 @@ struct MeshArgs {
   std::string sigma_v = "9", seed = "1", method = "dart";
   std::string output, png, png_reconstruction, reconstruct, report, view = "35,25";
   bool evaluate = false, ascii = false;
-  double rho_target = 0.75, normal_scale = 1.0, refine = 1.0;
+  double rho_target = 0, normal_scale = 1.0, refine = 1.0;  // rho_target 0: by σv (see --help)
   int png_size = 800;
+  double hausdorff_tolerance = 1e-5;
   int threads = 0;
   SampleLimitArgs limits;
 };
@@ -68,6 +69,7 @@ void check(const MeshArgs& a, const CLI::App& c, io::OutputSet& out) {
                    "without -o or --reconstruct (it selects ASCII PLY)");
   no_effect_unless(c, "--view", !a.png.empty() || !a.png_reconstruction.empty(),
                    "without --png or --png-reconstruction");
+  no_effect_unless(c, "--hausdorff-tolerance", a.evaluate, "without --evaluate");
   no_effect_unless(c, "--png-size", !a.png.empty() || !a.png_reconstruction.empty(),
                    "without --png or --png-reconstruction");
   out.add_input(a.input);
@@ -143,7 +145,9 @@ void run(const MeshArgs& a, const CLI::App& c) {
   o.target_count = std::size_t(a.n);
   o.metric = metric;
   o.seed = parse_seed(a.seed);
-  o.rho_target = a.rho_target;
+  // Bilateral sets on curved surfaces saturate near ρ = 0.735 (docs/ARCHITECTURE.md, "Saturation
+  // on curved meshes"): 0.73 spares them a restart at r × 0.97.
+  o.rho_target = a.rho_target > 0 ? a.rho_target : metric.spatial_only() ? 0.75 : 0.73;
   o.progress = progress_bar("sampling");
   const DartThrowingResult r = throw_darts(d, o);
   end_progress();
@@ -160,7 +164,8 @@ void run(const MeshArgs& a, const CLI::App& c) {
   double recon_seconds = 0;
   if (need_recon) {
     const auto t = std::chrono::steady_clock::now();
-    recon = reconstruct_surface(r.samples.positions.data(), n);
+    recon =
+        reconstruct_surface(r.samples.positions.data(), n, 10 * hexagonal_spacing(1.0, double(n)));
     recon_seconds = seconds_since(t);
   }
   HausdorffResult h;
@@ -172,9 +177,12 @@ void run(const MeshArgs& a, const CLI::App& c) {
       std::vector<double> dense(3 * d.piece_count());
       for (std::size_t i = 0; i < d.piece_count(); ++i)
         for (int k = 0; k < 3; ++k) dense[3 * i + std::size_t(k)] = d.corner(i, 0)[k];
-      reference = reconstruct_surface(dense.data(), d.piece_count());
+      reference = reconstruct_surface(dense.data(), d.piece_count(),
+                                      10 * hexagonal_spacing(1.0, double(d.piece_count())));
     }
-    h = hausdorff_distance(recon, reference);
+    HausdorffOptions ho;
+    ho.tolerance = a.hausdorff_tolerance;
+    h = hausdorff_distance(recon, reference, ho);
     eval_seconds = seconds_since(t);
   }
   if (!a.output.empty()) {
@@ -189,7 +197,9 @@ void run(const MeshArgs& a, const CLI::App& c) {
   view.width = view.height = a.png_size;
   if (!a.png.empty()) {
     // A cloud has no surface of its own to show: its samples' reconstruction stands for it.
-    if (cloud && recon.empty()) recon = reconstruct_surface(r.samples.positions.data(), n);
+    if (cloud && recon.empty())
+      recon = reconstruct_surface(r.samples.positions.data(), n,
+                                  10 * hexagonal_spacing(1.0, double(n)));
     out.put(a.png, io::Format::Png,
             render_surface_png(cloud ? recon : d.surface(), r.samples.positions.data(), n, view),
             "--png");
@@ -292,8 +302,9 @@ void register_mesh(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--method", a->method, "sampling method: dart (bilateral dart throwing)")
       ->capture_default_str();
-  c->add_option("--rho-target", a->rho_target, "ρ the radius derived from N aims at")
-      ->capture_default_str()
+  c->add_option("--rho-target", a->rho_target,
+                "ρ the radius derived from N aims at (default: 0.75 with --sigma-v inf, 0.73 "
+                "otherwise: bilateral sets on curved surfaces saturate near 0.735)")
       ->check(CLI::Range(0.05, 0.95));
   c->add_option("--normal-scale", a->normal_scale,
                 "radius of the normal field's smoothing, in sample spacings")
@@ -322,6 +333,11 @@ void register_mesh(CLI::App& app) {
   c->add_flag("--evaluate", a->evaluate,
               "measure the symmetric Hausdorff distance between the reconstruction and the input "
               "surface (both at area 1): the report's hausdorff");
+  c->add_option("--hausdorff-tolerance", a->hausdorff_tolerance,
+                "--evaluate: the Hausdorff distance is proven within this of the truth (at area "
+                "1; the report's hausdorff_error is the bound reached)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-9, 1.0));
   c->add_option("--report", a->report, "JSON report to write ('-': standard output)");
   a->limits.add_to(*c);
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();

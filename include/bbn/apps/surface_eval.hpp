@@ -14,7 +14,9 @@ namespace bbn {
 /// CGAL's advancing-front surface reconstruction, which (like the paper's Tight-Cocone)
 /// interpolates the samples: every output vertex is a sample. points: n × 3. Throws InputError
 /// when fewer than 4 points or when all lie on a line.
-TriangleMesh reconstruct_surface(const double* points, std::size_t n);
+/// max_perimeter > 0: no face longer around than that (an open surface is otherwise closed by
+/// long faces under it; bbn mesh passes 10 × the samples' mean spacing).
+TriangleMesh reconstruct_surface(const double* points, std::size_t n, double max_perimeter = 0);
 
 struct HausdorffResult {
   double distance = 0;            ///< symmetric Hausdorff distance max(h(A,B), h(B,A))
