@@ -76,13 +76,7 @@ DiscreteDomain DiscreteDomain::from_planar(const PlanarDomain& domain,
   // Eq. 4 at p: JᵀJ = I/σp² + ∇vᵀ∇v/σv², written as (xx, xy, yy); G receives ∇v.
   auto jtj_at = [&](double x, double y, double* G, double* J) {
     domain.gradient(x, y, G);
-    double a = ip2, b = 0, c = ip2;
-    for (int ch = 0; ch < nv && iv2 > 0; ++ch) {
-      a += G[2 * ch] * G[2 * ch] * iv2;
-      b += G[2 * ch] * G[2 * ch + 1] * iv2;
-      c += G[2 * ch + 1] * G[2 * ch + 1] * iv2;
-    }
-    J[0] = a, J[1] = b, J[2] = c;
+    o.metric.jtj(G, nv, J);
   };
   // Subdivision per pixel: the lifted extent of the pixel along each axis (largest over its centre
   // and corners, in pixels of flat spacing σp), over the wanted spacing.
@@ -251,8 +245,6 @@ DiscreteDomain DiscreteDomain::from_surface(const SurfacePoints& pts,
   if (d.gradient_.empty()) d.gradient_.assign(6 * n, 0.0);
   d.frame_.resize(9 * n);
   d.jtj_.resize(3 * n);
-  const double ip2 = o.metric.inv_sigma_p() * o.metric.inv_sigma_p();
-  const double iv2 = o.metric.inv_sigma_v() * o.metric.inv_sigma_v();
   double pad = 0;
   for (int k = 0; k < 3; ++k) d.box_[k] = d.box_[3 + k] = d.position_[k];
   for (std::size_t i = 0; i < n; ++i) {
@@ -261,14 +253,7 @@ DiscreteDomain DiscreteDomain::from_surface(const SurfacePoints& pts,
     tangent_frame(v, F, F + 3);
     F[6] = v[0], F[7] = v[1], F[8] = v[2];
     // Eq. 4 in the tangent basis: I/σp² + GᵀG/σv², G = ∂n/∂(t1, t2).
-    const double* G = &d.gradient_[6 * i];
-    double a = ip2, b = 0, c = ip2;
-    for (int ch = 0; ch < 3 && iv2 > 0; ++ch) {
-      a += G[2 * ch] * G[2 * ch] * iv2;
-      b += G[2 * ch] * G[2 * ch + 1] * iv2;
-      c += G[2 * ch + 1] * G[2 * ch + 1] * iv2;
-    }
-    d.jtj_[3 * i] = a, d.jtj_[3 * i + 1] = b, d.jtj_[3 * i + 2] = c;
+    o.metric.jtj(&d.gradient_[6 * i], 3, &d.jtj_[3 * i]);
     for (int k = 0; k < 3; ++k) {
       d.box_[k] = std::min(d.box_[k], d.position_[3 * i + k]);
       d.box_[3 + k] = std::max(d.box_[3 + k], d.position_[3 * i + k]);

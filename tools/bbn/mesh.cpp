@@ -3,6 +3,7 @@
 // samples as PLY or CSV, a render, a reconstruction and its Hausdorff distance to the input.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -91,6 +92,19 @@ void check(const MeshArgs& a, const CLI::App& c, io::OutputSet& out) {
   if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
 }
 
+// The reconstruction's face bound: 8 × the 99th percentile of the samples' nearest-neighbour
+// distances (an equilateral face of 2.7 such spacings). Long enough for the sparsest region of a
+// bilateral set (the faces of a cube at σv = 2), too short for the faces the advancing front would
+// otherwise lay under an open sheet, across its troughs.
+double face_bound(const double* points, std::size_t n) {
+  std::vector<double> p(points, points + 3 * n);
+  std::vector<double> d = nearest_neighbours(p, 3).distance;
+  if (d.empty()) return 0;
+  const std::size_t k = std::min(d.size() - 1, std::size_t(0.99 * double(d.size())));
+  std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
+  return 8 * d[k];
+}
+
 // The samples back in the input's coordinates.
 std::vector<double> to_input(const SurfaceDomain& d, const SampleSet& s) {
   std::vector<double> p = s.positions;
@@ -164,8 +178,8 @@ void run(const MeshArgs& a, const CLI::App& c) {
   double recon_seconds = 0;
   if (need_recon) {
     const auto t = std::chrono::steady_clock::now();
-    recon =
-        reconstruct_surface(r.samples.positions.data(), n, 10 * hexagonal_spacing(1.0, double(n)));
+    recon = reconstruct_surface(r.samples.positions.data(), n,
+                                face_bound(r.samples.positions.data(), n));
     recon_seconds = seconds_since(t);
   }
   HausdorffResult h;
@@ -178,7 +192,7 @@ void run(const MeshArgs& a, const CLI::App& c) {
       for (std::size_t i = 0; i < d.piece_count(); ++i)
         for (int k = 0; k < 3; ++k) dense[3 * i + std::size_t(k)] = d.corner(i, 0)[k];
       reference = reconstruct_surface(dense.data(), d.piece_count(),
-                                      10 * hexagonal_spacing(1.0, double(d.piece_count())));
+                                      face_bound(dense.data(), d.piece_count()));
     }
     HausdorffOptions ho;
     ho.tolerance = a.hausdorff_tolerance;
@@ -199,7 +213,7 @@ void run(const MeshArgs& a, const CLI::App& c) {
     // A cloud has no surface of its own to show: its samples' reconstruction stands for it.
     if (cloud && recon.empty())
       recon = reconstruct_surface(r.samples.positions.data(), n,
-                                  10 * hexagonal_spacing(1.0, double(n)));
+                                  face_bound(r.samples.positions.data(), n));
     out.put(a.png, io::Format::Png,
             render_surface_png(cloud ? recon : d.surface(), r.samples.positions.data(), n, view),
             "--png");

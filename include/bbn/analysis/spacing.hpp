@@ -14,7 +14,7 @@
 
 #include "bbn/core/metric.hpp"
 #include "bbn/core/sample_set.hpp"
-#include "bbn/synthesis/dart_throwing.hpp"
+#include "bbn/core/conflict.hpp"
 
 namespace bbn {
 

@@ -15,7 +15,8 @@ namespace bbn {
 /// interpolates the samples: every output vertex is a sample. points: n × 3. Throws InputError
 /// when fewer than 4 points or when all lie on a line.
 /// max_perimeter > 0: no face longer around than that (an open surface is otherwise closed by
-/// long faces under it; bbn mesh passes 10 × the samples' mean spacing).
+/// long faces under it; bbn mesh passes 8 × the 99th percentile of the
+/// samples' nearest-neighbour distances).
 TriangleMesh reconstruct_surface(const double* points, std::size_t n, double max_perimeter = 0);
 
 struct HausdorffResult {

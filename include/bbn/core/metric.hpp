@@ -54,8 +54,9 @@ struct BilateralMetric {
     if (!spatial_only() && G.size() > 0) m += G.transpose() * G * (inv_sigma_v() * inv_sigma_v());
     return m;
   }
-  /// √det(JᵀJ) from a row-major nv×2 gradient, without allocation (the hot-loop form of jtj()).
-  double area_element(const double* G, int nv) const {
+  /// Eq. 4 from a row-major nv×2 gradient (in any orthonormal 2-D basis: the plane's x, y or a
+  /// surface's tangent frame), without allocation: J = (xx, xy, yy) of JᵀJ.
+  void jtj(const double* G, int nv, double* J) const {
     const double ip2 = inv_sigma_p() * inv_sigma_p();
     double a = ip2, b = 0, c = ip2;
     if (!spatial_only()) {
@@ -67,7 +68,13 @@ struct BilateralMetric {
         c += gy * gy * iv2;
       }
     }
-    return std::sqrt(std::max(0.0, a * c - b * b));
+    J[0] = a, J[1] = b, J[2] = c;
+  }
+  /// √det(JᵀJ) from a row-major nv×2 gradient (the hot-loop form of jtj()).
+  double area_element(const double* G, int nv) const {
+    double J[3];
+    jtj(G, nv, J);
+    return std::sqrt(std::max(0.0, J[0] * J[2] - J[1] * J[1]));
   }
 };
 
