@@ -328,33 +328,19 @@ class SurfaceRun {
   }
 
   bool run(const ProgressCallback& progress, int& rounds_out) {
-    std::size_t round_start = 0, prev_start = 0;
-    for (int round = 0;; ++round) {
-      if (live_total_ == 0 || round >= 4000) {
-        rounds_out = round;
-        finish(count_);
-        return false;
-      }
-      round_start = count_;
-      pace_.start_round(round, count_, prev_start, target_);
-      prev_start = count_;
-      const int phases = kColours * pace_.subs;
-      const auto colour = pace_.phase_colours<kColours>(P_.seed, round);
-      // Room for every dart of the round to succeed.
+    auto round = [&](int r, int phases, const std::array<int, kColours * kSub>& colour) {
+      // Room for every dart of the round to succeed (a cube throws at most ⌊rate·mass⌋ + 1).
       std::size_t bound = 0;
-      for (std::size_t c = 0; c < mask_.size(); ++c)
-        if (mask_[c]) bound += std::size_t(P_.mass[c] * pace_.rate) + 1;
+      for (std::size_t c = 0; c < fails_.size(); ++c)
+        if (fails_[c] != kDead && P_.first[c + 1] > P_.first[c])
+          bound += std::size_t(P_.mass[c] * pace_.rate) + 1;
       cols_.reserve(count_ + bound, count_);
       normals_.resize(std::max(normals_.size(), 3 * (count_ + bound)));
-      for (int p = 0; p < phases; ++p) phase(round, p, colour[std::size_t(p)]);
-      report(progress, std::min(1.0, double(count_) / double(target_)));
-      if (count_ >= target_) {
-        rounds_out = round + 1;
-        break;
-      }
-    }
-    finish(round_start);
-    return true;
+      for (int p = 0; p < phases; ++p) phase(r, p, colour[std::size_t(p)]);
+    };
+    return dart::run_rounds<kColours>(
+        pace_, P_.seed, target_, count_, live_total_, round,
+        [&](std::size_t start) { finish(start); }, progress, rounds_out);
   }
 
   std::size_t attempts() const { return attempts_; }

@@ -441,36 +441,20 @@ class Run {
 
   // Returns false if the domain saturated (no live cell left) before `target` samples.
   bool run(const ProgressCallback& progress, int& rounds_out) {
-    std::size_t round_start = 0, prev_start = 0;
-    for (int round = 0;; ++round) {
-      if (live_total_ == 0 || round >= 4000) {
-        rounds_out = round;
-        finish(count_);
-        return false;
-      }
-      round_start = count_;
-      // See dart::Pacing for the rounds' slices and rates.
-      pace_.start_round(round, count_, prev_start, target_);
-      prev_start = count_;
-      const int phases = 4 * pace_.subs;
-      const std::array<int, 4 * kSub> colour = pace_.phase_colours<4>(P_.seed, round);
+    auto round = [&](int r, int phases, const std::array<int, 4 * kSub>& colour) {
       reserve_round();
       round_cells_serial_.clear();
       for (auto& v : round_cells_) v.clear();
       if (par_ && bands_ >= 4) {
-        graph_round(round, phases, colour);
+        graph_round(r, phases, colour);
       } else {
         const int steps = step_count(phases);
-        for (int s = 0; s < steps; ++s) step(round, s, phases, colour);
+        for (int s = 0; s < steps; ++s) step(r, s, phases, colour);
       }
-      report(progress, std::min(1.0, double(count_) / double(target_)));
-      if (count_ >= target_) {
-        rounds_out = round + 1;
-        break;
-      }
-    }
-    finish(round_start);
-    return true;
+    };
+    return dart::run_rounds<4>(
+        pace_, P_.seed, target_, count_, live_total_, round,
+        [&](std::size_t start) { finish(start); }, progress, rounds_out);
   }
 
   std::int64_t dart_bound(std::uint32_t c) const { return std::int64_t(P_.mass[c]) + 1; }

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bbn/core/conflict.hpp"
+#include "bbn/core/progress.hpp"
 #include "bbn/core/rng.hpp"
 
 namespace bbn::dart {
@@ -186,6 +187,36 @@ struct Pacing {
     return colour;
   }
 };
+
+/// The rounds of a run, the same on every lattice: each round gives every live cell its darts
+/// (`round(round, phases, colours)`: kColours × pace.subs phases, the colour of each), until N
+/// samples are placed (`count`, updated by the rounds) or no cell is live (`live`); then
+/// `finish(first sample of the last round)` trims the excess and writes the output in cell order.
+/// Returns false if the domain saturated first.
+template <int kColours, class Round, class Finish>
+bool run_rounds(Pacing& pace, std::uint64_t seed, std::size_t target, const std::size_t& count,
+                const std::int64_t& live, Round&& round, Finish&& finish,
+                const ProgressCallback& progress, int& rounds_out) {
+  std::size_t round_start = 0, prev_start = 0;
+  for (int r = 0;; ++r) {
+    if (live == 0 || r >= 4000) {
+      rounds_out = r;
+      finish(count);
+      return false;
+    }
+    round_start = count;
+    pace.start_round(r, count, prev_start, target);
+    prev_start = count;
+    round(r, kColours * pace.subs, pace.template phase_colours<kColours>(seed, r));
+    report(progress, std::min(1.0, double(count) / double(target)));
+    if (count >= target) {
+      rounds_out = r + 1;
+      break;
+    }
+  }
+  finish(round_start);
+  return true;
+}
 
 /// A run of failed darts in a row after which a cell is taken as covered (× its darts a round).
 inline int failure_limit(int max_failures, float mass) {
