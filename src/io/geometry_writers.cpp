@@ -76,10 +76,8 @@ std::string points_csv(const double* positions, const double* normals, std::size
   return fmt::to_string(b);
 }
 
-std::string mesh_off(const TriangleMesh& mesh) {
-  fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "OFF\n{} {} 0\n", mesh.vertex_count(),
-                 mesh.triangle_count());
+// The body OFF and ASCII PLY share: a line per vertex, then "3 i j k" per triangle.
+static void append_ascii_mesh(fmt::memory_buffer& b, const TriangleMesh& mesh) {
   for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
     const double* p = mesh.vertex(i);
     fmt::format_to(std::back_inserter(b), "{} {} {}\n", p[0], p[1], p[2]);
@@ -88,6 +86,13 @@ std::string mesh_off(const TriangleMesh& mesh) {
     const std::uint32_t* v = &mesh.triangles[3 * t];
     fmt::format_to(std::back_inserter(b), "3 {} {} {}\n", v[0], v[1], v[2]);
   }
+}
+
+std::string mesh_off(const TriangleMesh& mesh) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "OFF\n{} {} 0\n", mesh.vertex_count(),
+                 mesh.triangle_count());
+  append_ascii_mesh(b, mesh);
   return fmt::to_string(b);
 }
 
@@ -105,14 +110,7 @@ std::string mesh_ply(const TriangleMesh& mesh, bool ascii) {
   out += "end_header\n";
   if (ascii) {
     fmt::memory_buffer b;
-    for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
-      const double* p = mesh.vertex(i);
-      fmt::format_to(std::back_inserter(b), "{} {} {}\n", p[0], p[1], p[2]);
-    }
-    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
-      const std::uint32_t* v = &mesh.triangles[3 * t];
-      fmt::format_to(std::back_inserter(b), "3 {} {} {}\n", v[0], v[1], v[2]);
-    }
+    append_ascii_mesh(b, mesh);
     out.append(b.data(), b.size());
     return out;
   }
