@@ -624,7 +624,12 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
   P.metric = opt.metric;
   P.features = !opt.metric.spatial_only();
   P.seed = opt.seed;
-  P.max_failures = std::max(1, opt.max_failures);
+  // A cube's tries include those that land in covered sub-cubes of its neighbours (its pieces
+  // overhang them) and count as failures, where the plane's cells draw only in their live
+  // sub-cells: with the plane's limit, cubes around the last live slivers died early and curved
+  // meshes saturated near ρ 0.71–0.73 (bunny00, head, elephant at N = 10⁴: one restart each); 4×
+  // fills them (no restart at ρ 0.73, fewer darts in all).
+  P.max_failures = 4 * std::max(1, opt.max_failures);
   P.piece_mass = domain.lifted_masses(opt.metric);
   DartThrowingResult result;
   for (double m : P.piece_mass) result.lifted_area += m;

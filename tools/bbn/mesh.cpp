@@ -159,8 +159,8 @@ void run(const MeshArgs& a, const CLI::App& c) {
   o.target_count = std::size_t(a.n);
   o.metric = metric;
   o.seed = parse_seed(a.seed);
-  // Bilateral sets on curved surfaces saturate near ρ = 0.735 (docs/ARCHITECTURE.md, "Saturation
-  // on curved meshes"): 0.73 spares them a restart at r × 0.97.
+  // Bilateral sets on curved surfaces reach ρ = 0.75 only with many times the darts, some not at
+  // all (docs/ARCHITECTURE.md, "Saturation on curved meshes"): 0.73 spares them a restart.
   o.rho_target = a.rho_target > 0 ? a.rho_target : metric.spatial_only() ? 0.75 : 0.73;
   o.progress = progress_bar("sampling");
   const DartThrowingResult r = throw_darts(d, o);
@@ -316,9 +316,10 @@ void register_mesh(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--method", a->method, "sampling method: dart (bilateral dart throwing)")
       ->capture_default_str();
-  c->add_option("--rho-target", a->rho_target,
-                "ρ the radius derived from N aims at (default: 0.75 with --sigma-v inf, 0.73 "
-                "otherwise: bilateral sets on curved surfaces saturate near 0.735)")
+  c->add_option(
+       "--rho-target", a->rho_target,
+       "ρ the radius derived from N aims at (default: 0.75 with --sigma-v inf, 0.73 "
+       "otherwise: bilateral sets on curved surfaces reach 0.75 only with many times the darts)")
       ->check(CLI::Range(0.05, 0.95));
   c->add_option("--normal-scale", a->normal_scale,
                 "radius of the normal field's smoothing, in sample spacings")
