@@ -66,8 +66,10 @@ struct SurfacePlan {
   std::int64_t nt[3] = {0, 0, 0};  // tiles per axis
   std::uint64_t seed = 1;
   int max_failures = 48;
-  // Pieces.
+  // Pieces: their lifted masses and boxes (lo x, y, z, hi x, y, z in lifted units), computed once
+  // for every radius a run tries.
   std::vector<double> piece_mass;
+  std::vector<std::array<double, 6>> piece_box;
   // Cubes, in tile-major order (the output order).
   std::vector<std::uint64_t> key;               // tile · kSlots + local slot
   std::vector<std::array<std::int32_t, 3>> at;  // integer coordinates
@@ -95,7 +97,7 @@ std::uint64_t tile_key(const SurfacePlan& P, std::int64_t x, std::int64_t y, std
 void plan_cubes(SurfacePlan& P) {
   const SurfaceDomain& dom = *P.domain;
   const std::size_t np = dom.piece_count();
-  const double ip = P.metric.inv_sigma_p(), ic = 1 / P.c;
+  const double ic = 1 / P.c;
   const int corners = dom.is_cloud() ? 1 : 3;
   // Per piece, its box of cubes.
   std::vector<std::array<std::int32_t, 6>> box(np);
@@ -103,11 +105,7 @@ void plan_cubes(SurfacePlan& P) {
   tbb::parallel_for(std::size_t(0), np, [&](std::size_t i) {
     std::array<std::int32_t, 6> b{};
     for (int k = 0; k < 3; ++k) {
-      double lo = std::numeric_limits<double>::max(), hi = -lo;
-      for (int j = 0; j < corners; ++j) {
-        const double x = dom.corner(i, j)[k] * ip;
-        lo = std::min(lo, x), hi = std::max(hi, x);
-      }
+      const double lo = P.piece_box[i][std::size_t(k)], hi = P.piece_box[i][std::size_t(k) + 3];
       b[std::size_t(k)] = std::int32_t(std::floor((lo - P.lo[k]) * ic));
       b[std::size_t(k) + 3] = std::int32_t(std::floor((hi - P.lo[k]) * ic));
       b[std::size_t(k)] = std::clamp<std::int32_t>(b[std::size_t(k)], 0, std::int32_t(P.n[k] - 1));
@@ -158,11 +156,7 @@ void plan_cubes(SurfacePlan& P) {
     // The centre's cube: the box spans at most two cubes per axis (c ≥ the pieces' extent).
     std::int64_t x[3];
     for (int k = 0; k < 3; ++k) {
-      double lo = std::numeric_limits<double>::max(), hi = -lo;
-      for (int j = 0; j < corners; ++j) {
-        const double v = dom.corner(i, j)[k] * ip;
-        lo = std::min(lo, v), hi = std::max(hi, v);
-      }
+      const double lo = P.piece_box[i][std::size_t(k)], hi = P.piece_box[i][std::size_t(k) + 3];
       x[k] = std::clamp<std::int64_t>(std::int64_t(std::floor((0.5 * (lo + hi) - P.lo[k]) * ic)),
                                       b[std::size_t(k)], b[std::size_t(k) + 3]);
     }
@@ -216,11 +210,7 @@ void plan_cubes(SurfacePlan& P) {
       // Sub-cubes the piece's box meets.
       int s0[3], s1[3];
       for (int k = 0; k < 3; ++k) {
-        double lo = std::numeric_limits<double>::max(), hi = -lo;
-        for (int q = 0; q < corners; ++q) {
-          const double x = dom.corner(i, q)[k] * ip;
-          lo = std::min(lo, x), hi = std::max(hi, x);
-        }
+        const double lo = P.piece_box[i][std::size_t(k)], hi = P.piece_box[i][std::size_t(k) + 3];
         s0[k] = std::clamp(int(std::floor((lo - cube[k]) * 4 * ic)), 0, 3);
         s1[k] = std::clamp(int(std::floor((hi - cube[k]) * 4 * ic)), 0, 3);
       }
@@ -644,16 +634,24 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
   double lo[3], hi[3];
   for (int k = 0; k < 3; ++k) lo[k] = std::numeric_limits<double>::max(), hi[k] = -lo[k];
   const int corners = domain.is_cloud() ? 1 : 3;
-  double extent = 0;  // the largest side of a piece's box: cubes are at least this wide
-  for (std::size_t i = 0; i < domain.piece_count(); ++i)
+  P.piece_box.resize(domain.piece_count());
+  tbb::parallel_for(std::size_t(0), domain.piece_count(), [&](std::size_t i) {
+    auto& b = P.piece_box[i];
     for (int k = 0; k < 3; ++k) {
-      double a = std::numeric_limits<double>::max(), b = -a;
+      b[std::size_t(k)] = std::numeric_limits<double>::max(),
+      b[std::size_t(k) + 3] = -b[std::size_t(k)];
       for (int j = 0; j < corners; ++j) {
         const double x = domain.corner(i, j)[k] * opt.metric.inv_sigma_p();
-        a = std::min(a, x), b = std::max(b, x);
+        b[std::size_t(k)] = std::min(b[std::size_t(k)], x);
+        b[std::size_t(k) + 3] = std::max(b[std::size_t(k) + 3], x);
       }
-      lo[k] = std::min(lo[k], a), hi[k] = std::max(hi[k], b);
-      extent = std::max(extent, b - a);
+    }
+  });
+  double extent = 0;  // the largest side of a piece's box: cubes are at least this wide
+  for (const auto& b : P.piece_box)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], b[std::size_t(k)]), hi[k] = std::max(hi[k], b[std::size_t(k) + 3]);
+      extent = std::max(extent, b[std::size_t(k) + 3] - b[std::size_t(k)]);
     }
   const std::size_t N = opt.target_count;
   double r0 = opt.radius > 0 ? opt.radius

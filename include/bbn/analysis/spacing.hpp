@@ -12,9 +12,9 @@
 #include <cstddef>
 #include <vector>
 
+#include "bbn/core/conflict.hpp"
 #include "bbn/core/metric.hpp"
 #include "bbn/core/sample_set.hpp"
-#include "bbn/core/conflict.hpp"
 
 namespace bbn {
 
