@@ -1,0 +1,124 @@
+// The planar lattice's planners (see planar_plan.hpp).
+#include "planar_plan.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace bbn::dart {
+
+// A cell's darts per round: ∫ density over the cell (clipped to the domain) / cell area.
+void plan_cells(Plan& P) {
+  const std::size_t cells = std::size_t(P.nx) * P.ny;
+  P.mass.assign(cells, 0.f);
+  if (P.density) P.maxd.assign(cells, 0.f);
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      const double x0 = ix * P.cx, y0 = iy * P.cy;
+      const double x1 = std::min(x0 + P.cx, P.W), y1 = std::min(y0 + P.cy, P.H);
+      double m = 0, mx = 0;
+      if (x1 > x0 && y1 > y0) {
+        if (!P.density) {
+          m = (x1 - x0) * (y1 - y0), mx = 1;
+        } else {
+          const double h = 1.0 / P.to_pixel;
+          const int i0 = int(x0 * P.to_pixel), i1 = std::min(P.pw - 1, int(x1 * P.to_pixel));
+          const int j0 = int(y0 * P.to_pixel), j1 = std::min(P.ph - 1, int(y1 * P.to_pixel));
+          for (int j = j0; j <= j1; ++j) {
+            const double oy = std::min(y1, (j + 1) * h) - std::max(y0, j * h);
+            if (oy <= 0) continue;
+            for (int i = i0; i <= i1; ++i) {
+              const double ox = std::min(x1, (i + 1) * h) - std::max(x0, i * h);
+              if (ox <= 0) continue;
+              const double d = P.density[std::size_t(j) * P.pw + i];
+              m += ox * oy * d, mx = std::max(mx, d);
+            }
+          }
+        }
+      }
+      const std::size_t c = std::size_t(iy) * P.nx + ix;
+      P.mass[c] = float(m / (P.cx * P.cy));
+      if (P.density) P.maxd[c] = float(mx);
+    }
+  });
+}
+
+// With features: the range of each lifted feature coordinate over each cell (over the pixels its
+// bilinear interpolation reads), the exact bound the culling tests use (Run::covered_mask,
+// Run::cull_around).
+void plan_feature_bounds(Plan& P) {
+  const Raster& v = P.domain->feature_raster();
+  const std::size_t cells = std::size_t(P.nx) * P.ny;
+  const int nv = P.nv_lift;
+  P.fbound.assign(cells * 2 * nv, 0.f);
+  const float iv = float(P.metric.inv_sigma_v());
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      const std::size_t c = std::size_t(iy) * P.nx + ix;
+      const int i0 = int(std::floor(ix * P.cx * P.to_pixel - 0.5));
+      const int i1 = int(std::floor((ix + 1) * P.cx * P.to_pixel + 0.5));
+      const int j0 = int(std::floor(iy * P.cy * P.to_pixel - 0.5));
+      const int j1 = int(std::floor((iy + 1) * P.cy * P.to_pixel + 0.5));
+      for (int k = 0; k < nv; ++k) {
+        float lo = std::numeric_limits<float>::max(), hi = -lo;
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const int ii = P.torus ? Raster::wrap(i, v.width) : std::clamp(i, 0, v.width - 1);
+            const int jj = P.torus ? Raster::wrap(j, v.height) : std::clamp(j, 0, v.height - 1);
+            const float x = v.at(ii, jj, k);
+            lo = std::min(lo, x), hi = std::max(hi, x);
+          }
+        P.fbound[(c * nv + k) * 2] = lo * iv;
+        P.fbound[(c * nv + k) * 2 + 1] = hi * iv;
+      }
+    }
+  });
+}
+
+// Adaptive radius: the largest r(s) any sample within r_max of a cell can have (a max filter over
+// the cells), so that a dart's neighbour search only reaches as far as its neighbourhood needs.
+void plan_rnear(Plan& P) {
+  const std::size_t cells = std::size_t(P.nx) * P.ny;
+  std::vector<float> rc(cells, 0.f);
+  P.rmin.assign(cells, float(P.r0));
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      const std::size_t c = std::size_t(iy) * P.nx + ix;
+      if (P.mass[c] <= 0) continue;
+      // The cell's largest radius: sample its corners and centre (radius is per pixel).
+      float r = 0, rlo = std::numeric_limits<float>::max();
+      for (double fy : {0.0, 0.5, 0.999})
+        for (double fx : {0.0, 0.5, 0.999}) {
+          const double X = std::min((ix + fx) * P.cx, P.W * 0.999999);
+          const double Y = std::min((iy + fy) * P.cy, P.H * 0.999999);
+          const float rp = P.r_pixel[P.pixel_index(X, Y)];
+          r = std::max(r, rp), rlo = std::min(rlo, rp);
+        }
+      rc[c] = r;
+      P.rmin[c] = rlo;  // for culling only (an estimate is enough there)
+    }
+  });
+  const int kx = int(std::ceil(P.r_max / P.cx)) + 1, ky = int(std::ceil(P.r_max / P.cy)) + 1;
+  std::vector<float> tmp(cells, 0.f);
+  auto wrapx = [&](int i) { return P.torus ? Raster::wrap(i, P.nx) : std::clamp(i, 0, P.nx - 1); };
+  auto wrapy = [&](int j) { return P.torus ? Raster::wrap(j, P.ny) : std::clamp(j, 0, P.ny - 1); };
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      float m = 0;
+      for (int d = -kx; d <= kx; ++d) m = std::max(m, rc[std::size_t(iy) * P.nx + wrapx(ix + d)]);
+      tmp[std::size_t(iy) * P.nx + ix] = m;
+    }
+  });
+  P.rnear.assign(cells, 0.f);
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      float m = 0;
+      for (int d = -ky; d <= ky; ++d) m = std::max(m, tmp[std::size_t(wrapy(iy + d)) * P.nx + ix]);
+      P.rnear[std::size_t(iy) * P.nx + ix] = m;
+    }
+  });
+}
+
+}  // namespace bbn::dart

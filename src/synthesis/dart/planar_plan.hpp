@@ -1,0 +1,51 @@
+#pragma once
+// The planar lattice's plan: everything about a dart-throwing run on a PlanarDomain that does not
+// change while darts are thrown (cells and tiles, per-cell dart masses, feature bounds for the
+// exact culling, adaptive radii nearby), made once per radius by the planners below.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "bbn/core/conflict.hpp"
+#include "bbn/core/metric.hpp"
+#include "bbn/domain/planar_domain.hpp"
+
+namespace bbn::dart {
+
+// Everything about a run that does not change while darts are thrown.
+struct Plan {
+  const PlanarDomain* domain = nullptr;
+  BilateralMetric metric;
+  ConflictRule rule = ConflictRule::Mean;
+  bool torus = false, adaptive = false;
+  int nv = 0;           // feature channels of the domain
+  int nv_lift = 0;      // feature channels in the lifted point (0 when σv = ∞)
+  double W = 1, H = 1;  // domain extent in lifted units (position / σp)
+  double r0 = 0, r_max = 0;
+  double cx = 0, cy = 0;  // cell sides
+  int nx = 0, ny = 0, t = 2, ntx = 0, nty = 0;
+  double to_pixel = 0;             // lifted spatial unit → pixels
+  const float* density = nullptr;  // per pixel: importance_eff · √det(JᵀJ)·σp² (nullptr: flat 1)
+  const float* r_pixel = nullptr;  // per pixel: r(s) (adaptive only)
+  int pw = 0, ph = 0;
+  std::vector<float> mass, maxd, rnear, rmin;  // per cell: darts per round, max density, max r
+                                               // of samples nearby, smallest r(s) in the cell
+  std::vector<float> fbound;  // with features: per cell, per channel, (min, max) of v/σv
+  std::uint64_t seed = 1;
+  int max_failures = 48;
+
+  std::size_t pixel_index(double X, double Y) const {
+    int i = int(X * to_pixel), j = int(Y * to_pixel);
+    i = std::clamp(i, 0, pw - 1), j = std::clamp(j, 0, ph - 1);
+    return std::size_t(j) * pw + i;
+  }
+};
+
+/// A cell's darts per round (∫ density over the cell / cell area) and its largest density.
+void plan_cells(Plan& P);
+/// With features: each cell's range of every lifted feature coordinate (the culling's bound).
+void plan_feature_bounds(Plan& P);
+/// Adaptive radius: the largest r(s) any sample near a cell can have, and the cell's smallest.
+void plan_rnear(Plan& P);
+
+}  // namespace bbn::dart

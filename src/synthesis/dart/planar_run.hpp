@@ -1,0 +1,914 @@
+#pragma once
+// The planar lattice's run at one radius: darts thrown per cell of the plan in rounds over tiles
+// of four parity colours, the σv = ∞ fast path (positions kept in the cells, cover table), the
+// wavefront schedule, culling and the output in cell order. See dart_throwing.cpp's comment and
+// docs/ARCHITECTURE.md, "Dart throwing".
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+#include <tbb/task_group.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <tuple>
+#include <vector>
+
+#include "bbn/core/progress.hpp"
+#include "bbn/core/raster.hpp"
+#include "bbn/core/rng.hpp"
+#include "columns.hpp"
+#include "planar_plan.hpp"
+
+namespace bbn::dart {
+
+// One run at a fixed radius. D is the lifted dimension (2 + feature channels in the metric).
+template <int D>
+class Run {
+  static constexpr int kSub = dart::Pacing::kSub;  // chunks per round in the first rounds
+  static constexpr int kChunk = 32;                // tiles per work item of a step
+  dart::Pacing pace_;
+  using Dart = dart::Dart<D>;
+
+ public:
+  Run(const Plan& P, std::size_t target, bool parallel) : P_(P), target_(target), par_(parallel) {
+    const std::size_t cells = std::size_t(P.nx) * P.ny;
+    if (!(D == 2 && !P.adaptive)) cols_.init(cells, P.adaptive, P.rule, P.r0);
+    fails_.assign(cells, 0);
+    // Live quarter-cells (4×4 per cell): darts go only where a sample could still be placed. A
+    // sub-cell outside the domain starts dead.
+    mask_.resize(cells);
+    std::atomic<bool> unit{!P.density};
+    tbb::parallel_for(0, P.ny, [&](int iy) {
+      bool row_unit = true;
+      for (int ix = 0; ix < P.nx; ++ix) {
+        const std::size_t c = std::size_t(iy) * P.nx + ix;
+        std::uint16_t m = 0xFFFF;
+        if ((ix + 1) * P.cx > P.W || (iy + 1) * P.cy > P.H) {
+          m = 0;
+          for (int b = 0; b < 16; ++b)
+            if ((ix + (b & 3) / 4.0) * P.cx < P.W && (iy + (b >> 2) / 4.0) * P.cy < P.H)
+              m |= std::uint16_t(1u << b);
+        }
+        if (!(P.mass[c] > 0)) m = 0;  // a cell is live while it has a live sub-cell
+        row_unit = row_unit && P.mass[c] == 1.f;
+        mask_[c] = m;
+      }
+      if (!row_unit) unit.store(false, std::memory_order_relaxed);
+    });
+    unit_mass_ = unit.load();
+    // Tile-major order of the live cells: tile k owns order_[k·t², (k+1)·t²), live_[k] of them.
+    const int t = P.t;
+    order_.resize(std::size_t(P.ntx) * P.nty * t * t);
+    live_.assign(std::size_t(P.ntx) * P.nty, 0);
+    std::vector<std::array<std::int64_t, 2>> rows(std::size_t(P.nty));  // dart bound, live cells
+    tbb::parallel_for(0, P.nty, [&](int ty) {
+      auto& acc = rows[std::size_t(ty)];
+      acc.fill(0);
+      for (int tx = 0; tx < P.ntx; ++tx) {
+        const std::size_t k = std::size_t(ty) * P.ntx + tx;
+        std::uint32_t* o = order_.data() + k * t * t;
+        int n = 0;
+        for (int ly = 0; ly < t; ++ly)
+          for (int lx = 0; lx < t; ++lx) {
+            const int ix = tx * t + lx, iy = ty * t + ly;
+            if (ix >= P.nx || iy >= P.ny) continue;
+            const std::size_t c = std::size_t(iy) * P.nx + ix;
+            if (mask_[c]) {
+              o[n++] = std::uint32_t(c);
+              acc[0] += dart_bound(std::uint32_t(c));
+            }
+          }
+        live_[k] = std::uint32_t(n);
+        acc[1] += n;
+      }
+    });
+    for (const auto& acc : rows) {
+      bound_ += acc[0];
+      live_total_ += acc[1];
+    }
+    if (D > 2) {
+      const double a = 1.0 / std::sqrt(double(D - 2));
+      axis_.fill(a);
+    }
+    if (!P.adaptive) setup_columns();
+    if (D == 2 && !P.adaptive) setup_fast();
+    setup_bands();
+  }
+
+  // σv = ∞ with one radius: a cell holds at most one sample, so the sample's position lives in the
+  // cell itself and a dart tests only the columns its sub-cell can reach (about 14 of the 5×5).
+  void setup_fast() {
+    fast_ = true;
+    cellq_.assign(std::size_t(P_.nx) * P_.ny, kEmptyCell);
+    qsx_ = P_.cx / kQuant, qsy_ = P_.cy / kQuant;
+    // A 16-bit offset is off by at most half a quantum (c/65534) per coordinate, a bit more at the
+    // clamp. Testing against r + 4 quanta keeps the guarantee exact for the double output
+    // positions, at the price of refusing darts within 4e-5·r of the radius.
+    const double err = 4 * std::max(qsx_, qsy_);
+    guard2_ = (P_.r0 + err) * (P_.r0 + err);
+    setup_cover_table();
+    setup_neighbours();
+  }
+
+  // One radius: per sub-cell, the columns a dart there can reach (their nearest point closer than
+  // r), nearest first, so the test never visits the ~half of the 5×5 neighbourhood that is out of
+  // reach, and most failing darts stop at the first columns.
+  void setup_columns() {
+    reach_ = int(std::ceil(P_.r0 / std::min(P_.cx, P_.cy)));
+    const double r2 = P_.r0 * P_.r0;
+    std::vector<std::tuple<double, int, int>> order;
+    for (int sub = 0; sub < 16; ++sub) {
+      const double sx0 = (sub & 3) * 0.25 * P_.cx, sx1 = sx0 + 0.25 * P_.cx;
+      const double sy0 = (sub >> 2) * 0.25 * P_.cy, sy1 = sy0 + 0.25 * P_.cy;
+      for (int dy = -reach_; dy <= reach_; ++dy)
+        for (int dx = -reach_; dx <= reach_; ++dx) {
+          const double bx0 = dx * P_.cx, bx1 = bx0 + P_.cx, by0 = dy * P_.cy, by1 = by0 + P_.cy;
+          const double gx = std::max({0.0, bx0 - sx1, sx0 - bx1});
+          const double gy = std::max({0.0, by0 - sy1, sy0 - by1});
+          // A margin: a dart's float-rounded position may lie a rounding step outside its sub-cell.
+          if (gx * gx + gy * gy < r2 * (1 + 1e-6)) order.push_back({gx * gx + gy * gy, dx, dy});
+        }
+      // Nearest columns first: most darts fail, and they fail sooner.
+      std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+        return std::get<0>(a) < std::get<0>(b);
+      });
+      for (const auto& [g, dx, dy] : order) {
+        offsets_[sub].push_back({dx, dy});
+        linear_[sub].push_back({std::ptrdiff_t(dy) * P_.nx + dx, dx * P_.cx, dy * P_.cy});
+      }
+      order.clear();
+    }
+  }
+
+  // σv = ∞ with one radius: which sub-cells a conflicting sample covers depends only on where it
+  // lies relative to the cell, so it is tabulated once over bins of 1/kLutRes of a sub-cell.
+  // An entry holds the sub-cells covered for *every* position in its bin (the farthest corners of
+  // the bin and the sub-cell within r): conservative, so culling still never removes a place a
+  // sample could go. One lookup instead of the 25 corner tests of covered_mask().
+  static constexpr int kLutRes = 16;
+  void setup_cover_table() {
+    // Samples up to reach_ cells away from the cell (every cell a sample can cover a part of).
+    const int reach = 4 * reach_;  // in sub-cell units
+    lut_lo_ = -reach;
+    lut_n_ = (4 + 2 * reach) * kLutRes;
+    cover_lut_.assign(std::size_t(lut_n_) * lut_n_, 0);
+    // Separable: the farthest x distance between bin column bx and sub-cell column gx, squared.
+    const double r2 = P_.r0 * P_.r0;
+    auto far2 = [&](double side) {
+      std::vector<std::array<double, 4>> f(static_cast<std::size_t>(lut_n_));
+      for (int b = 0; b < lut_n_; ++b) {
+        const double b0 = lut_lo_ + double(b) / kLutRes, b1 = b0 + 1.0 / kLutRes;
+        for (int g = 0; g < 4; ++g) {
+          const double d = std::max(std::abs(g + 1 - b0), std::abs(b1 - g)) * side / 4;
+          f[std::size_t(b)][std::size_t(g)] = d * d;
+        }
+      }
+      return f;
+    };
+    const auto fx = far2(P_.cx), fy = far2(P_.cy);
+    tbb::parallel_for(0, lut_n_, [&](int by) {
+      for (int bx = 0; bx < lut_n_; ++bx) {
+        std::uint16_t m = 0;
+        for (int b = 0; b < 16; ++b)
+          m |= std::uint16_t((fx[std::size_t(bx)][b & 3] + fy[std::size_t(by)][b >> 2] < r2) << b);
+        cover_lut_[std::size_t(by) * lut_n_ + bx] = m;
+      }
+    });
+  }
+  // A new sample's cover, applied at once to every cell around it (in place of each of them
+  // finding out with darts of its own): one table lookup per neighbouring cell, the table index
+  // shifting by a constant per cell offset. Same-colour tiles are at least r apart, so concurrent
+  // tiles can only meet in a cell between them, where the AND is atomic (and commutes: the result
+  // does not depend on the order).
+  void setup_neighbours() {
+    for (int dy = -reach_; dy <= reach_; ++dy)
+      for (int dx = -reach_; dx <= reach_; ++dx)
+        if (dx != 0 || dy != 0)
+          neighbours_.push_back({dx, dy, std::ptrdiff_t(dy) * P_.nx + dx,
+                                 std::ptrdiff_t(4 * kLutRes) * (std::ptrdiff_t(dy) * lut_n_ + dx)});
+  }
+  void cover_neighbours(std::uint32_t c, const double* q) {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    // The sample lies in its own cell: bins [4·reach_, 4·reach_ + 4)·kLutRes per axis.
+    const int lo = 4 * reach_ * kLutRes, hi = lo + 4 * kLutRes - 1;
+    const int bx = std::clamp(int(((q[0] - ix * P_.cx) * (4 / P_.cx) - lut_lo_) * kLutRes), lo, hi);
+    const int by = std::clamp(int(((q[1] - iy * P_.cy) * (4 / P_.cy) - lut_lo_) * kLutRes), lo, hi);
+    const std::uint16_t* base = cover_lut_.data() + std::size_t(by) * lut_n_ + bx;
+    const bool inside = ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_;
+    for (const Neighbour& nb : neighbours_) {
+      const std::uint16_t m = *(base - nb.lut);
+      if (!m) continue;
+      std::size_t j;
+      if (inside) {
+        j = std::size_t(std::ptrdiff_t(c) + nb.cell);
+      } else {
+        int jx = ix + nb.dx, jy = iy + nb.dy;
+        if (!P_.torus && (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny)) continue;
+        jx = Raster::wrap(jx, P_.nx), jy = Raster::wrap(jy, P_.ny);
+        j = std::size_t(jy) * P_.nx + jx;
+      }
+      if (par_) {  // a locked AND only where there is something to clear
+        std::atomic_ref<std::uint16_t> a(mask_[j]);
+        if (a.load(std::memory_order_relaxed) & m)
+          a.fetch_and(std::uint16_t(~m), std::memory_order_relaxed);
+      } else {
+        mask_[j] &= std::uint16_t(~m);
+      }
+    }
+  }
+
+  // Samples are stored as 16-bit fixed-point offsets from their cell's corner, 4 bytes a cell (a
+  // quarter of the memory traffic of doubles: at N = 10⁶ the test waits on memory); the test
+  // reconstructs each neighbour's position from its column's corner and compares against a
+  // radius padded by the quantisation error (guard2_).
+  static constexpr std::uint32_t kEmptyCell = 0xFFFFFFFFu;
+  static constexpr double kQuant = 65534;  // offsets 0..65534; 0xFFFF marks an empty cell
+  std::uint32_t pack_offset(double fx, double fy) const {
+    const auto qx = std::uint32_t(std::clamp(fx / qsx_ + 0.5, 0.0, kQuant));
+    const auto qy = std::uint32_t(std::clamp(fy / qsy_ + 0.5, 0.0, kQuant));
+    return qx | (qy << 16);
+  }
+  bool accept_uniform(std::uint32_t c, int sub, const Dart& dart) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double r2 = guard2_;
+    const double rx = dart.q[0] - ix * P_.cx, ry = dart.q[1] - iy * P_.cy;
+    const std::uint32_t* cq = cellq_.data();
+    auto conflicts = [&](std::uint32_t e, double ox, double oy) {
+      if (e == kEmptyCell) return false;
+      const double ddx = (ox + double(e & 0xFFFFu) * qsx_) - rx;
+      const double ddy = (oy + double(e >> 16) * qsy_) - ry;
+      return ddx * ddx + ddy * ddy < r2;
+    };
+    // Cell-relative geometry: the column's corner offset places its sample, torus or not.
+    return !any_reachable_column(c, sub,
+                                 [&](std::size_t col, double ox, double oy, double, double) {
+                                   return conflicts(cq[col], ox, oy);
+                                 });
+  }
+
+  // Visits the columns sub-cell `sub` of cell c can reach (setup_columns), nearest first, until
+  // fn returns true: fn(column, its corner relative to c's corner (x, y), torus shift (x, y)).
+  template <class Fn>
+  bool any_reachable_column(std::uint32_t c, int sub, Fn&& fn) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    if (ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_) {
+      for (const Offset& o : linear_[sub])
+        if (fn(std::size_t(std::ptrdiff_t(c) + o.cell), o.x, o.y, 0.0, 0.0)) return true;
+      return false;
+    }
+    for (const auto& [dx, dy] : offsets_[sub]) {
+      int jx = ix + dx, jy = iy + dy;
+      double sx = 0, sy = 0;
+      if (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        const int wx = Raster::wrap(jx, P_.nx), wy = Raster::wrap(jy, P_.ny);
+        sx = double(jx - wx) / P_.nx * P_.W, sy = double(jy - wy) / P_.ny * P_.H;
+        jx = wx, jy = wy;
+      }
+      if (fn(std::size_t(jy) * P_.nx + jx, dx * P_.cx, dy * P_.cy, sx, sy)) return true;
+    }
+    return false;
+  }
+
+  // Returns false if the domain saturated (no live cell left) before `target` samples.
+  bool run(const ProgressCallback& progress, int& rounds_out) {
+    auto round = [&](int r, int phases, const std::array<int, 4 * kSub>& colour) {
+      reserve_round();
+      round_cells_serial_.clear();
+      for (auto& v : round_cells_) v.clear();
+      if (par_ && bands_ >= 4) {
+        graph_round(r, phases, colour);
+      } else {
+        const int steps = step_count(phases);
+        for (int s = 0; s < steps; ++s) step(r, s, phases, colour);
+      }
+    };
+    return dart::run_rounds<4>(
+        pace_, P_.seed, target_, count_, live_total_, round,
+        [&](std::size_t start) { finish(start); }, progress, rounds_out);
+  }
+
+  std::int64_t dart_bound(std::uint32_t c) const { return std::int64_t(P_.mass[c]) + 1; }
+  // Bit counts and the j-th set bit of a 16-bit mask from byte tables (the build targets baseline
+  // x86-64, without popcnt or pdep).
+  struct ByteTables {
+    std::array<std::uint8_t, 256> pop{};
+    std::array<std::array<std::uint8_t, 8>, 256> select{};
+    constexpr ByteTables() {
+      for (int b = 0; b < 256; ++b)
+        for (int i = 0; i < 8; ++i)
+          if (b >> i & 1) select[b][pop[b]++] = std::uint8_t(i);
+    }
+  };
+  static constexpr ByteTables kBytes{};
+  static int popcount16(std::uint32_t x) { return kBytes.pop[x & 0xFF] + kBytes.pop[x >> 8]; }
+  static int select16(std::uint32_t x, int j) {
+    const int low = kBytes.pop[x & 0xFF];
+    return j < low ? kBytes.select[x & 0xFF][j] : 8 + kBytes.select[x >> 8][j - low];
+  }
+
+  std::size_t attempts() const { return attempts_; }
+  std::size_t count() const { return count_; }
+  const Buffer<double>& lifted() const { return out_q_; }
+  const Buffer<float>& radii() const { return out_r_; }
+
+ private:
+  // Room for `more` samples (σv = ∞ stores none: see insert).
+  void reserve(std::size_t more) {
+    if (fast_) return;
+    cols_.reserve(count_ + more, count_);
+  }
+
+  // The wavefront schedule. Phase p of a round processes the tiles of one colour; a tile reads
+  // and writes only the cells of its own tile and of the 8 tiles around it, so phase p may run in
+  // a band of tile rows as soon as phase p − 1 is done in that band and the two next to it. The
+  // rounds are run as a wavefront over bands: at step s, phase p works in the band b(s, p), a few
+  // bands behind phase p − 1. The result is exactly that of running the phases one after the
+  // other over the whole grid (the schedule is an order of the same dependencies), but a band's
+  // cells stay in the caches for all the phases of a round, instead of every phase sweeping the
+  // whole grid (at N = 10⁶: 16 sweeps of ~30 MB per round). Bands processed at the same step are
+  // at least two bands apart, so their tiles never interact and they run concurrently.
+  //   plane: s = 2p + b, b ∈ [0, nb);
+  //   torus: s = 3p + ((b − p) mod nb): each phase starts one band further along, so that its
+  //     first band's neighbours across the seam are done (needs nb even and ≥ 6);
+  //   otherwise (few tile rows) one band: s = p, each phase over the whole grid.
+  // One thread runs the steps in order; threads run the same dependencies as tasks (graph_round),
+  // or, with fewer than 4 bands, each step's tiles in parallel.
+  void setup_bands() {
+    // Any band height gives the same result. One thread: bands as thin as possible (~2 cell rows),
+    // whose working set stays in the core's own cache. Threads (graph_round): ~8 cell rows, tasks
+    // of ~0.1 ms at N = 10⁶ (thinner ones cost more in scheduling than they gain).
+    const int cell_rows = par_ ? 8 : 2;
+    const int rows = std::max(1, (cell_rows + P_.t - 1) / P_.t);
+    bands_ = std::max(1, P_.nty / rows);
+    if (P_.torus) {
+      bands_ &= ~1;
+      if (bands_ < 6) bands_ = 1;
+    }
+    band_start_.resize(std::size_t(bands_) + 1);
+    for (int b = 0; b <= bands_; ++b)
+      band_start_[std::size_t(b)] = int(std::int64_t(b) * P_.nty / bands_);
+  }
+  int step_count(int phases) const {
+    if (bands_ == 1) return phases;
+    return P_.torus ? 3 * (phases - 1) + bands_ : 2 * (phases - 1) + bands_;
+  }
+  // The band phase p works in at step s, or −1.
+  int band_of(int s, int p) const {
+    if (bands_ == 1) return s == p ? 0 : -1;
+    if (P_.torus) {
+      const int u = s - 3 * p;
+      return u >= 0 && u < bands_ ? (u + p) % bands_ : -1;
+    }
+    const int b = s - 2 * p;
+    return b >= 0 && b < bands_ ? b : -1;
+  }
+  void reserve_round() { reserve(std::size_t(bound_.load())); }
+  void step(int round, int s, int phases, const std::array<int, 4 * kSub>& colour) {
+    work_.clear();
+    for (int p = 0; p < phases; ++p) {
+      const int b = band_of(s, p);
+      if (b < 0) continue;
+      const int c = colour[std::size_t(p)];
+      const int y0 = band_start_[std::size_t(b)], y1 = band_start_[std::size_t(b) + 1];
+      for (int ty = y0 + ((y0 & 1) != (c >> 1)); ty < y1; ty += 2)
+        for (int tx = c & 1; tx < P_.ntx; tx += 2 * kChunk)
+          work_.push_back(std::uint64_t(p) << 48 | std::uint64_t(ty) << 24 | std::uint64_t(tx));
+    }
+    // One work item: up to kChunk tiles of phase p's colour in one tile row.
+    auto one = [&](std::uint64_t w, std::size_t& placed) {
+      const int p = int(w >> 48), ty = int(w >> 24 & 0xFFFFFF), tx0 = int(w & 0xFFFFFF);
+      return row_tiles(round, p, ty, tx0, std::min(P_.ntx, tx0 + 2 * kChunk), placed);
+    };
+    if (!par_) {
+      std::size_t att = 0, placed = 0;
+      for (std::uint64_t w : work_) att += one(w, placed);
+      count_ += placed;
+      attempts_ += att;
+      return;
+    }
+    std::atomic<std::size_t> att{0}, placed{0};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, work_.size(), 1), [&](const auto& rg) {
+      std::size_t a = 0, pl = 0;
+      for (std::size_t i = rg.begin(); i != rg.end(); ++i) a += one(work_[i], pl);
+      att += a, placed += pl;
+    });
+    settle(att.load(), placed.load());
+  }
+
+  // The tiles of phase p's colour in tile row ty, columns [tx0, tx1) (tx0 of that colour's
+  // parity): the darts thrown. σv = ∞ counts its samples in `placed`; otherwise insert() takes
+  // their indices.
+  std::size_t row_tiles(int round, int p, int ty, int tx0, int tx1, std::size_t& placed) {
+    std::size_t thrown = 0;
+    for (int tx = tx0; tx < tx1; tx += 2) {
+      const auto k = std::uint32_t(ty * P_.ntx + tx);
+      if (live_[k]) thrown += tile(round, p / 4, p, k, placed);  // most are dead in late rounds
+    }
+    return thrown;
+  }
+  // After the threads' part of a round: the darts and samples they counted, the cells they retired.
+  void settle(std::size_t thrown, std::size_t placed) {
+    attempts_ += thrown;
+    count_ = fast_ ? count_ + placed : atomic_count_.load();
+    live_total_ -= live_atomic_removed_.exchange(0);
+  }
+
+  // With threads, the same dependencies drive the tasks directly instead of a step schedule: band
+  // b of phase p is spawned as soon as phase p − 1 is done in bands b − 1, b, b + 1 (cyclically on
+  // the torus). Two bands in flight at once are then either of the same phase (same colour: their
+  // tiles never interact) or two bands apart, so every pair of interacting (phase, band) items
+  // keeps the order of the phase-by-phase run and the result is the same as one thread's. No
+  // barrier between steps: a thread that is slowed down (a shared vCPU) holds up only the bands
+  // that depend on it, and a finished band's successors run on the same thread while its cells
+  // are still in that core's cache.
+  void graph_round(int round, int phases, const std::array<int, 4 * kSub>& colour) {
+    const int nb = bands_;
+    auto neighbours = [&](int b, int* out) {  // the distinct bands b − 1, b, b + 1
+      int n = 0;
+      for (int d = -1; d <= 1; ++d) {
+        int j = b + d;
+        if (j < 0 || j >= nb) {
+          if (!P_.torus) continue;
+          j = (j + nb) % nb;
+        }
+        if (std::find(out, out + n, j) == out + n) out[n++] = j;
+      }
+      return n;
+    };
+    std::vector<std::atomic<int>> pending(std::size_t(phases) * nb);
+    for (int b = 0; b < nb; ++b) {
+      int nbs[3];
+      const int n = neighbours(b, nbs);
+      for (int p = 1; p < phases; ++p) pending[std::size_t(p) * nb + b].store(n);
+    }
+    std::atomic<std::size_t> att{0}, placed{0};
+    tbb::task_group tg;
+    std::function<void(int, int)> run_band = [&](int p, int b) {
+      const int c = colour[std::size_t(p)];
+      const int y0 = band_start_[std::size_t(b)], y1 = band_start_[std::size_t(b) + 1];
+      std::size_t a = 0, pl = 0;
+      for (int ty = y0 + ((y0 & 1) != (c >> 1)); ty < y1; ty += 2)
+        a += row_tiles(round, p, ty, c & 1, P_.ntx, pl);
+      att += a, placed += pl;
+      if (p + 1 == phases) return;
+      int nbs[3];
+      const int n = neighbours(b, nbs);
+      for (int i = 0; i < n; ++i)
+        if (pending[std::size_t(p + 1) * nb + nbs[i]].fetch_sub(1) == 1) {
+          const int next = nbs[i];
+          tg.run([&run_band, p, next] { run_band(p + 1, next); });
+        }
+    };
+    for (int b = 0; b < nb; ++b) tg.run([&run_band, b] { run_band(0, b); });
+    tg.wait();
+    settle(att.load(), placed.load());
+  }
+
+  // Processes chunk `sub` of the tile's live cells (shuffled at the round's first chunk, compacted
+  // after its last); returns the darts thrown.
+  std::size_t tile(int round, int sub, int order_in_round, std::uint32_t k, std::size_t& placed) {
+    int n = live_[k];
+    if (n == 0) return 0;
+    std::uint32_t* o = order_.data() + std::size_t(k) * P_.t * P_.t;
+    const auto un = unsigned(n), us = unsigned(sub);
+    const int first = pace_.subs == 1 ? 0 : int(un * us / kSub);
+    const int last = pace_.subs == 1 ? n : int(un * (us + 1) / kSub);
+    std::size_t thrown = 0;
+    if (first == last && sub != 0) {
+      if (sub == pace_.subs - 1) compact(k, o, n);
+      return 0;
+    }
+    SplitMix rng = SplitMix::stream(P_.seed, k, std::uint64_t(round) * 16 + order_in_round);
+    if (sub == 0)
+      for (int i = n - 1; i > 0; --i) std::swap(o[i], o[rng.below(i + 1)]);
+    for (int i = first; i < last; ++i) {
+      const std::uint32_t c = o[i];
+      // At N = 10⁶ the grid is far larger than the caches and the loop waits on memory: fetch the
+      // next cell's state and its neighbourhood rows while this cell is processed.
+      if (i + 1 < last) prefetch_cell(o[i + 1]);
+      if (!mask_[c]) continue;  // covered since the round began (by a neighbour's sample)
+      const float m = unit_mass_ ? 1.f : P_.mass[c];
+      // Darts ∝ the live part of the cell: the same process as throwing over the whole cell and
+      // rejecting in its covered part, without the wasted darts.
+      const float live = pace_.rate * m * float(popcount16(mask_[c])) * (1.f / 16.f);
+      int darts = int(live);
+      if (rng.uniform() < live - float(darts)) ++darts;
+      for (int d = 0; d < darts && mask_[c]; ++d) {
+        ++thrown;
+        Dart dart;
+        int sub = 0;
+        if (!draw(c, rng, dart, sub)) continue;
+        std::int32_t hit = -1;
+        double hit_shift[2] = {0, 0};
+
+        bool ok;
+        if constexpr (D == 2) {
+          // (σv = ∞: no hit is needed, its cover was applied when it was placed.)
+          ok = fast_ ? accept_uniform(c, sub, dart) : accept(c, dart, hit, hit_shift);
+        } else {
+          ok = P_.adaptive ? accept(c, dart, hit, hit_shift)
+                           : accept_columns(c, sub, dart, hit, hit_shift);
+        }
+        if (ok) {
+          insert(c, dart, placed);
+          fails_[c] = 0;
+          if constexpr (D == 2) mask_[c] = 0;  // σv = ∞: a sample covers its cell
+        } else {
+          const int limit = dart::failure_limit(P_.max_failures, m);
+          if (++fails_[c] >= limit) {
+            mask_[c] = 0;
+          } else if (hit >= 0) {
+            const double* qe = cols_.q(std::size_t(hit));
+            const float re = P_.adaptive ? cols_.r(std::size_t(hit)) : float(P_.r0);
+            const std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
+            mask_[c] &= std::uint16_t(~gone);
+          }
+        }
+      }
+    }
+    if (sub == pace_.subs - 1) compact(k, o, n);
+    return thrown;
+  }
+
+  void prefetch_cell(std::uint32_t c) const {
+    __builtin_prefetch(&mask_[c]);
+    if (!unit_mass_) __builtin_prefetch(&P_.mass[c]);
+    if (!fast_) return;
+    const std::ptrdiff_t nx = P_.nx, cells = std::ptrdiff_t(mask_.size());
+    for (int dy = -reach_; dy <= reach_; ++dy) {
+      const std::ptrdiff_t j = std::ptrdiff_t(c) + dy * nx - reach_;
+      if (j >= 0 && j + 2 * reach_ < cells) {
+        __builtin_prefetch(&cellq_[std::size_t(j)]);
+        __builtin_prefetch(&cellq_[std::size_t(j + 2 * reach_)]);
+      }
+    }
+  }
+
+  // After a tile's last chunk of a round: dead cells leave its live list.
+  void compact(std::uint32_t k, std::uint32_t* o, int n) {
+    int kept = 0;
+    std::int64_t freed = 0;
+    for (int i = 0; i < n; ++i) {
+      if (mask_[o[i]])
+        o[kept++] = o[i];
+      else
+        freed += dart_bound(o[i]);
+    }
+    if (kept != n) {
+      bound_ -= freed;
+      live_[k] = kept;
+      live_total_delta(n - kept);
+    }
+  }
+
+  void live_total_delta(int removed) {
+    if (par_)
+      live_atomic_removed_ += removed;
+    else
+      live_total_ -= removed;
+  }
+
+  // A dart in one of the cell's live sub-cells, ∝ the density there (rejection sampling).
+  bool draw(std::uint32_t c, SplitMix& rng, Dart& dart, int& sub) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const float maxd = P_.density ? P_.maxd[c] : 1.f;
+    const std::uint16_t mask = mask_[c];
+    const int live = popcount16(mask);
+    for (int tries = 0; tries < 64; ++tries) {
+      // The j-th live sub-cell, j uniform.
+      const int j = int(rng.below(std::uint64_t(live)));
+      sub = mask == 0xFFFF ? j : select16(mask, j);
+      // One draw for both coordinates: 32 bits each, 2⁻³² of a sub-cell.
+      const std::uint64_t u = rng.next();
+      const double ux = double(u >> 32) * 0x1.0p-32, uy = double(u & 0xFFFFFFFFu) * 0x1.0p-32;
+      double X = (ix + ((sub & 3) + ux) * 0.25) * P_.cx;
+      double Y = (iy + ((sub >> 2) + uy) * 0.25) * P_.cy;
+      if (X >= P_.W || Y >= P_.H) continue;
+      std::size_t pix = 0;
+      if (P_.density || P_.adaptive) pix = P_.pixel_index(X, Y);
+      if (P_.density && rng.uniform() * maxd >= P_.density[pix]) continue;
+      dart.q[0] = X, dart.q[1] = Y;
+      dart.w = 0;
+      if constexpr (D > 2) {
+        double v[4];
+        P_.domain->feature(X * P_.metric.sigma_p, Y * P_.metric.sigma_p, v);
+        const double iv = P_.metric.inv_sigma_v();
+        for (int f = 0; f < D - 2; ++f) {
+          dart.q[2 + f] = v[f] * iv;
+          dart.w += axis_[f] * dart.q[2 + f];
+        }
+      }
+      dart.r = P_.adaptive ? P_.r_pixel[pix] : float(P_.r0);
+      return true;
+    }
+    return false;
+  }
+
+  static int ceil_int(double x) {  // std::ceil is a library call without SSE4.1; x ≥ 0 here
+    const int i = int(x);
+    return i + int(double(i) < x);
+  }
+
+  // One column's samples against a dart (dart::Columns::walk), seen at the torus shift (sx, sy).
+  bool walk_column(std::size_t col, double sx, double sy, const Dart& dart, double T,
+                   std::int32_t& hit, double shift[2]) const {
+    const double sh[2] = {sx, sy};
+    if (!cols_.walk(col, sh, dart, T, hit)) return false;
+    shift[0] = sx, shift[1] = sy;
+    return true;
+  }
+
+  // One radius, with features: the exact test over the sub-cell's reachable columns (see
+  // setup_columns), each walked in its window of the principal feature coordinate.
+  bool accept_columns(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
+                      double shift[2]) const {
+    return !any_reachable_column(c, sub,
+                                 [&](std::size_t col, double, double, double sx, double sy) {
+                                   return walk_column(col, sx, sy, dart, P_.r0, hit, shift);
+                                 });
+  }
+
+  // The exact conflict test against every sample within reach. On a conflict, `hit` is the sample
+  // and `shift` the torus image it was seen at.
+  bool accept(std::uint32_t c, const Dart& dart, std::int32_t& hit, double shift[2]) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double T = P_.adaptive ? conflict_threshold(P_.rule, dart.r, P_.rnear[c]) : P_.r0;
+    const int kx = ceil_int(T / P_.cx), ky = ceil_int(T / P_.cy);
+    const double T2 = T * T;
+    const double fx = dart.q[0] - ix * P_.cx;  // the dart within its cell, in [0, cx)
+    const double icx = 1 / P_.cx;
+    const bool inside = ix >= kx && iy >= ky && ix + kx < P_.nx && iy + ky < P_.ny;
+    auto walk = [&](std::size_t col, double sx, double sy) {
+      return walk_column(col, sx, sy, dart, T, hit, shift);
+    };
+    for (int dy = -ky; dy <= ky; ++dy) {
+      const double ylo = (iy + dy) * P_.cy;
+      const double gy = std::max({0.0, ylo - dart.q[1], dart.q[1] - (ylo + P_.cy)});
+      const double room = T2 - gy * gy;
+      if (room <= 0) continue;
+      // The columns of this row whose x-gap to the dart is at most the chord s (padded: a column
+      // too many costs a look, a column too few would miss a conflict).
+      const double sch = std::sqrt(room) * (1 + 1e-9) + 1e-12 * P_.cx;
+      const int hi = std::min(kx, int((sch + fx) * icx));
+      const int lo = -std::min(kx, int((sch - fx) * icx + 1));
+      if (inside) {
+        const std::size_t row = std::size_t(iy + dy) * P_.nx + ix;
+        for (int dx = lo; dx <= hi; ++dx)
+          if (walk(row + std::ptrdiff_t(dx), 0, 0)) return false;
+        continue;
+      }
+      int jy = iy + dy;
+      double sy = 0;
+      if (jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        const int wrapped = Raster::wrap(jy, P_.ny);
+        sy = double(jy - wrapped) / P_.ny * P_.H;
+        jy = wrapped;
+      }
+      for (int dx = lo; dx <= hi; ++dx) {
+        int jx = ix + dx;
+        double sx = 0;
+        if (jx < 0 || jx >= P_.nx) {
+          if (!P_.torus) continue;
+          const int wrapped = Raster::wrap(jx, P_.nx);
+          sx = double(jx - wrapped) / P_.nx * P_.W;
+          jx = wrapped;
+        }
+        if (walk(std::size_t(jy) * P_.nx + jx, sx, sy)) return false;
+      }
+    }
+    return true;
+  }
+
+  // Which sub-cells of cell c lie inside the conflict ball of sample e (seen at `shift`) for any
+  // dart they could throw? A sub-cell is covered when its farthest corner is inside the ball
+  // spatially (the ball is convex) and, with features, with the largest feature difference the
+  // cell can have from e's (from the cell's precomputed feature range) added: an exact bound, so
+  // culling never removes a place a sample could still go; and no feature lookup is needed. Only
+  // maximality depends on this test, never the no-conflict guarantee.
+  std::uint16_t covered_mask(std::uint32_t c, const double* qe, float re,
+                             const double shift[2]) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0;
+    double t2 = t * t;
+    if constexpr (D > 2) {
+      const float* b = &P_.fbound[std::size_t(c) * (D - 2) * 2];
+      for (int k = 0; k < D - 2; ++k) {
+        const double dv = std::max(qe[2 + k] - b[2 * k], b[2 * k + 1] - qe[2 + k]);
+        t2 -= dv * dv;
+      }
+      if (t2 <= 0) return 0;
+    }
+    const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];
+    double ddx[5], ddy[5];
+    for (int g = 0; g <= 4; ++g) {
+      const double X = (ix + 0.25 * g) * P_.cx, Y = (iy + 0.25 * g) * P_.cy;
+      ddx[g] = (ex - X) * (ex - X), ddy[g] = (ey - Y) * (ey - Y);
+    }
+    std::uint32_t in = 0;  // bit gy*5+gx: corner (gx, gy) of the 4×4 sub-grid inside the ball
+    // The corners inside form, row by row, one run of columns (the ball is convex).
+    for (int gy = 0; gy <= 4; ++gy) {
+      const double room = t2 - ddy[gy];
+      if (room <= 0) continue;
+      std::uint32_t row = 0;
+      for (int gx = 0; gx <= 4; ++gx) row |= std::uint32_t(ddx[gx] < room) << gx;
+      in |= row << (gy * 5);
+    }
+    // Sub-cell (gx, gy) is covered when corners k, k+1, k+5, k+6 (k = 5gy+gx) all are.
+    const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
+    return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) |
+                         ((b >> 3) & 0xF000u));
+  }
+
+  // Adaptive radii: a sample in a light region excludes hundreds of the small (r_min-sized) cells;
+  // kill every cell its conflict ball surely covers — farthest corner inside, and with features the
+  // cell's whole feature range too (an exact bound, no margin) — instead of letting each of them
+  // find out with darts of its own. The ball never reaches a tile of the same colour, so
+  // concurrent tiles can only meet in a cell between them, both writing "dead".
+  void cull_around(std::uint32_t c, const Dart& d) {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double tbox = conflict_threshold(P_.rule, d.r, P_.rnear[c]);
+    const int kx = ceil_int(tbox / P_.cx), ky = ceil_int(tbox / P_.cy);
+    const double X = d.q[0], Y = d.q[1];
+    for (int dy = -ky; dy <= ky; ++dy) {
+      int jy = iy + dy;
+      if (jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        jy = Raster::wrap(jy, P_.ny);
+      }
+      const double y0 = (iy + dy) * P_.cy, y1 = y0 + P_.cy;
+      const double fy = std::max(std::abs(y0 - Y), std::abs(y1 - Y));
+      if (fy >= tbox) continue;
+      for (int dx = -kx; dx <= kx; ++dx) {
+        int jx = ix + dx;
+        if (jx < 0 || jx >= P_.nx) {
+          if (!P_.torus) continue;
+          jx = Raster::wrap(jx, P_.nx);
+        }
+        const double x0 = (ix + dx) * P_.cx, x1 = x0 + P_.cx;
+        const double fx = std::max(std::abs(x0 - X), std::abs(x1 - X));
+        double far2 = fx * fx + fy * fy;
+        if (far2 >= tbox * tbox) continue;
+        const std::size_t j = std::size_t(jy) * P_.nx + jx;
+        std::atomic_ref<std::uint16_t> m(mask_[j]);
+        if (!m.load(std::memory_order_relaxed)) continue;
+        const double t = conflict_threshold(P_.rule, d.r, P_.rmin[j]);
+        if constexpr (D > 2) {
+          const float* b = &P_.fbound[j * (D - 2) * 2];
+          for (int k = 0; k < D - 2; ++k) {
+            const double dv = std::max(d.q[2 + k] - b[2 * k], b[2 * k + 1] - d.q[2 + k]);
+            far2 += dv * dv;
+          }
+        }
+        if (far2 < t * t) m.store(0, std::memory_order_relaxed);
+      }
+    }
+  }
+
+  // σv = ∞: a cell holds at most one sample and its 16-bit offsets are the sample (see
+  // accept_uniform), so nothing else is stored while darts are thrown: `placed` counts it, and the
+  // round's new cells are listed for the final round's trimming (finish).
+  void insert(std::uint32_t c, const Dart& dart, std::size_t& placed) {
+    if (fast_) {
+      const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+      cellq_[c] = pack_offset(dart.q[0] - ix * P_.cx, dart.q[1] - iy * P_.cy);
+      cover_neighbours(c, dart.q);
+      (par_ ? round_cells_.local() : round_cells_serial_).push_back(c);
+      ++placed;
+      return;
+    }
+    const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
+    if (P_.adaptive) cull_around(c, dart);
+    cols_.link(c, idx, dart);
+  }
+
+  // The output, in cell order (row-major; within a cell, its list order), which does not depend
+  // on the schedule or the number of threads; then exactly `target` samples: the excess of the
+  // last round is removed uniformly at random (removal never creates a conflict), chosen among
+  // that round's samples listed in cell order.
+  void finish(std::size_t round_start) {
+    const std::size_t cells = std::size_t(P_.nx) * P_.ny;
+    // Blocks of rows, for the parallel passes.
+    const int rows = std::max(1, int(65536 / std::max(1, P_.nx)));
+    const int blocks = (P_.ny + rows - 1) / rows;
+    auto cell_range = [&](int blk) {
+      const std::size_t c0 = std::size_t(blk) * rows * P_.nx;
+      return std::pair{c0, std::min(cells, c0 + std::size_t(rows) * P_.nx)};
+    };
+    std::vector<char> dropped(fast_ ? 0 : count_, 0);
+    if (count_ > target_) {
+      std::vector<std::uint32_t> last;  // σv = ∞: the round's cells; otherwise its sample indices
+      if (fast_) {
+        last = std::move(round_cells_serial_);
+        for (auto& v : round_cells_) last.insert(last.end(), v.begin(), v.end());
+        tbb::parallel_sort(last.begin(), last.end());
+      } else {
+        std::vector<std::vector<std::uint32_t>> per{std::size_t(blocks)};
+        tbb::parallel_for(0, blocks, [&](int blk) {
+          const auto [c0, c1] = cell_range(blk);
+          for (std::size_t c = c0; c < c1; ++c)
+            for (std::int32_t e = cols_.head(c); e >= 0; e = cols_.next(e))
+              if (std::size_t(e) >= round_start) per[std::size_t(blk)].push_back(std::uint32_t(e));
+        });
+        for (const auto& v : per) last.insert(last.end(), v.begin(), v.end());
+      }
+      for (std::uint32_t e :
+           dart::choose_excess(std::move(last), count_ - target_, P_.seed, count_)) {
+        if (fast_)
+          cellq_[e] = kEmptyCell;
+        else
+          dropped[e] = 1;
+      }
+    }
+    // Two passes over the blocks: count, then write at the block's prefix offset.
+    std::vector<std::size_t> at(std::size_t(blocks) + 1, 0);
+    auto each = [&](int blk, auto&& fn) {
+      const auto [c0, c1] = cell_range(blk);
+      for (std::size_t c = c0; c < c1; ++c) {
+        if (fast_) {
+          if (cellq_[c] != kEmptyCell) fn(c, std::int32_t(-1));
+        } else {
+          for (std::int32_t e = cols_.head(c); e >= 0; e = cols_.next(e))
+            if (!dropped[std::size_t(e)]) fn(c, e);
+        }
+      }
+    };
+    tbb::parallel_for(0, blocks, [&](int blk) {
+      std::size_t n = 0;
+      each(blk, [&](std::size_t, std::int32_t) { ++n; });
+      at[std::size_t(blk) + 1] = n;
+    });
+    for (int b = 0; b < blocks; ++b) at[std::size_t(b) + 1] += at[std::size_t(b)];
+    const std::size_t n = at[std::size_t(blocks)];
+    Buffer<double> q(n * D);
+    Buffer<float> r(P_.adaptive ? n : 0);
+    const double Wmax = std::nextafter(P_.W, 0.0), Hmax = std::nextafter(P_.H, 0.0);
+    tbb::parallel_for(0, blocks, [&](int blk) {
+      std::size_t i = at[std::size_t(blk)];
+      each(blk, [&](std::size_t c, std::int32_t e) {
+        if (fast_) {
+          // The stored offsets, within the test's guard of the dart (see setup_fast), kept
+          // inside the domain.
+          const std::uint32_t v = cellq_[c];
+          const double x = double(c % P_.nx) * P_.cx + double(v & 0xFFFFu) * qsx_;
+          const double y = double(c / P_.nx) * P_.cy + double(v >> 16) * qsy_;
+          q[i * D] = std::min(x, Wmax), q[i * D + 1] = std::min(y, Hmax);
+        } else {
+          std::memcpy(&q[i * D], cols_.q(std::size_t(e)), sizeof(double) * D);
+          if (P_.adaptive) r[i] = cols_.r(std::size_t(e));
+        }
+        ++i;
+      });
+    });
+    out_q_ = std::move(q), out_r_ = std::move(r);
+    count_ = n;
+  }
+
+  const Plan& P_;
+  std::size_t target_;
+  bool par_;
+  dart::Columns<D, 2> cols_;
+  Buffer<double> out_q_;  // the output (finish): lifted points and radii in cell order
+  Buffer<float> out_r_;
+  std::atomic<std::int64_t> bound_{0};  // darts the live cells can still throw in a round
+  tbb::enumerable_thread_specific<std::vector<std::uint32_t>> round_cells_;
+  std::vector<std::uint32_t> round_cells_serial_;
+  std::vector<std::uint16_t> fails_, mask_;
+  std::vector<std::uint32_t> order_, live_;
+  int bands_ = 1;
+  std::vector<int> band_start_;
+  std::vector<std::uint64_t> work_;  // a step's items: (phase, tile row, first tile column)
+  std::array<double, 4> axis_{};
+  bool fast_ = false;
+  bool unit_mass_ = false;  // every cell has mass 1 (σv = ∞ on the torus): no need to read it
+  int reach_ = 2;
+  struct Offset {
+    std::ptrdiff_t cell;
+    double x, y;  // the column's corner relative to the dart's cell
+  };
+  std::vector<std::uint32_t> cellq_;
+  double guard2_ = 0, qsx_ = 0, qsy_ = 0;
+  std::vector<std::uint16_t> cover_lut_;
+  double lut_lo_ = 0;
+  int lut_n_ = 0;
+  struct Neighbour {
+    int dx, dy;
+    std::ptrdiff_t cell, lut;
+  };
+  std::vector<Neighbour> neighbours_;
+  std::array<std::vector<std::array<int, 2>>, 16> offsets_;
+  std::array<std::vector<Offset>, 16> linear_;
+  std::size_t count_ = 0, attempts_ = 0;
+  std::atomic<std::size_t> atomic_count_{0};
+  std::atomic<std::int64_t> live_atomic_removed_{0};
+  std::int64_t live_total_ = 0;
+};
+
+}  // namespace bbn::dart
