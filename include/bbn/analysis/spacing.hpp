@@ -10,6 +10,8 @@
 // of its area: 1 for a surface normalised to unit area, A_M for the bilateral ρ. Only planar sets
 // wrap.
 #include <cstddef>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "bbn/core/conflict.hpp"
@@ -69,5 +71,19 @@ SpacingReport spacing(const std::vector<double>& points, int dim, int manifold_d
 /// grid). Returns the number of violating pairs.
 std::size_t count_conflicts(const SampleSet& s, const BilateralMetric& metric, double radius,
                             ConflictRule rule, const Periodicity& periodic = {});
+
+/// The conflicting pairs themselves (i < j), sorted by (i, j): the pairs count_conflicts counts.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> find_conflicts(
+    const SampleSet& s, const BilateralMetric& metric, double radius, ConflictRule rule,
+    const Periodicity& periodic = {});
+
+/// The greedy conflict-free subset by priority: samples are visited in index order (lower index =
+/// higher priority, e.g. older) and one is kept unless it conflicts (the test of find_conflicts)
+/// with a sample kept before it. Returns the kept indices, ascending. Deterministic, independent of
+/// the number of threads. With throw_darts' `fixed` samples this is the video's "remove where
+/// crowded, the older survives".
+std::vector<std::size_t> keep_conflict_free(const SampleSet& s, const BilateralMetric& metric,
+                                            double radius, ConflictRule rule,
+                                            const Periodicity& periodic = {});
 
 }  // namespace bbn

@@ -5,6 +5,9 @@
 // conflict rule of one's choice.
 #include <cstddef>
 #include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
 
 #include "bbn/core/conflict.hpp"
 #include "bbn/core/metric.hpp"
@@ -29,6 +32,10 @@ struct DartThrowingOptions {
   /// drawn ∝ importance · √det(JᵀJ) and r(s) = r / √(importance(s)/max), capped at
   /// max_radius_ratio · r.
   const Raster* importance = nullptr;
+  /// The importance that counts as "full" (r(s) = r there): 0 takes the field's maximum. A video
+  /// sets 1 (black), so that r(s) at a pixel does not change when the darkest pixel of the frame
+  /// does.
+  double importance_max = 0;
   double max_radius_ratio = 8;
   ConflictRule conflict = ConflictRule::Mean;
   std::uint64_t seed = 1;
@@ -37,6 +44,17 @@ struct DartThrowingOptions {
   /// With a derived radius, a saturated domain restarts with r × 0.97, at most this often.
   int max_restarts = 10;
   ProgressCallback progress;
+  /// Samples already placed (planar domains; positions only, position_dim 2, in the domain's
+  /// coordinates; features and radii are ignored): they stay where they are, and the darts only
+  /// fill the gaps around them under the same conflict rule. Their features and radii are
+  /// evaluated on the domain exactly as a dart's would be (see evaluate_samples). target_count
+  /// counts them: at most target_count − fixed->size() new samples are added (none if there are
+  /// already that many). Needs a given radius (radius > 0). Fixed samples that conflict with each
+  /// other are kept as they are (the guarantee covers every pair with a new sample; remove such
+  /// pairs first with keep_conflict_free, analysis/spacing.hpp); a fixed sample outside the domain is an InputError.
+  /// In the result the fixed samples come first, in the given order (sample i < fixed->size() is
+  /// fixed sample i), then the new ones.
+  const SampleSet* fixed = nullptr;
 };
 
 struct DartThrowingResult {
@@ -49,6 +67,7 @@ struct DartThrowingResult {
   int rounds = 0;            ///< rounds over the live cells in the last run
   int restarts = 0;          ///< radius reductions after saturation
   int threads = 1;           ///< threads used
+  std::size_t fixed = 0;     ///< samples that were given (options.fixed), first in `samples`
   double seconds = 0;
 };
 
@@ -62,5 +81,12 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
 /// in the domain's unit-area frame and unit normals as features (SampleSet(3, 3)); the distance is
 /// Eq. 1 in the lifted R⁶ (R³ with σv = ∞). Uniform radius only (no importance field yet).
 DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOptions& options);
+
+/// The samples at the given positions (N×2 row-major, domain coordinates) as throw_darts(domain,
+/// options) evaluates a dart there: features from the domain and, with an importance field, the
+/// conflict radius r(s) (SampleSet::radius) for options.radius (which must be > 0). What the
+/// conflict test of a run with these options sees, so keep_conflict_free and throw_darts agree.
+SampleSet evaluate_samples(const PlanarDomain& domain, const DartThrowingOptions& options,
+                           std::span<const double> positions);
 
 }  // namespace bbn
