@@ -289,40 +289,58 @@ void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o)
   }
 }
 
-StippleResult stipple(const Raster& image, const StippleOptions& o) {
+StipplePlan plan_stipple(const Raster& image, const StippleOptions& o) {
   if (image.channels != 1 && image.channels != 3)
     throw InputError(
         fmt::format("stipple: expected a grey or RGB image, got {} channels", image.channels));
   if (o.dots == 0) throw InputError("stipple: the number of dots must be positive");
   if (o.feature == StippleFeature::Rgb && image.channels != 3)
     throw InputError("stipple: --feature rgb needs an RGB image (load it as RGB)");
-  const Raster grey = luma(image);
-  const Raster importance = stipple_importance(grey, o.gamma);
-  StippleResult r;
-  r.width_px = image.width, r.height_px = image.height;
-  r.metric = o.metric;
-  r.bilateral = stipple_metric(o);
-  r.bilateral.validate();
-  r.domain = PlanarDomain::from_raster(o.feature == StippleFeature::Rgb ? image : grey, false);
+  StipplePlan p;
+  p.grey = luma(image);
+  p.importance = stipple_importance(p.grey, o.gamma);
+  p.bilateral = stipple_metric(o);
+  p.bilateral.validate();
+  p.domain = PlanarDomain::from_raster(o.feature == StippleFeature::Rgb ? image : p.grey, false);
   double sum = 0;
-  for (float v : grey.data) sum += std::clamp(1.0 - double(v), 0.0, 1.0);
-  r.mean_darkness = sum / double(grey.pixels());
-  if (r.mean_darkness <= 1e-6) throw InputError("the image is white: there is nothing to stipple");
+  for (float v : p.grey.data) sum += std::clamp(1.0 - double(v), 0.0, 1.0);
+  p.mean_darkness = sum / double(p.grey.pixels());
+  if (p.mean_darkness <= 1e-6) throw InputError("the image is white: there is nothing to stipple");
   double max_importance = 0;
-  for (float v : importance.data) max_importance = std::max(max_importance, double(v));
+  for (float v : p.importance.data) max_importance = std::max(max_importance, double(v));
   if (max_importance <= 0) throw InputError("the image is white: there is nothing to stipple");
+  return p;
+}
+
+DartThrowingOptions stipple_darts(const StipplePlan& p, const StippleOptions& o) {
   DartThrowingOptions d;
   d.target_count = o.dots;
-  d.metric = r.bilateral;
-  d.importance = &importance;
+  d.metric = p.bilateral;
+  d.importance = &p.importance;
   d.max_radius_ratio = o.max_radius_ratio;
   d.rho_target = o.rho_target;
   d.conflict = stipple_conflict(o);
   d.seed = o.seed;
   d.progress = o.progress;
+  return d;
+}
+
+StippleResult stipple(const StipplePlan& p, const DartThrowingOptions& d, const Raster& image,
+                      const StippleOptions& o) {
+  StippleResult r;
+  r.width_px = image.width, r.height_px = image.height;
+  r.metric = o.metric;
+  r.bilateral = d.metric;
+  r.domain = p.domain;
+  r.mean_darkness = p.mean_darkness;
   r.sampling = throw_darts(r.domain, d);
   assign_dots(r, image, o);
   return r;
+}
+
+StippleResult stipple(const Raster& image, const StippleOptions& o) {
+  const StipplePlan p = plan_stipple(image, o);
+  return stipple(p, stipple_darts(p, o), image, o);
 }
 
 std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order) {

@@ -15,9 +15,11 @@
 
 namespace bbn::io {
 
-std::string format_points(const SampleSet& s, const std::vector<ExtraColumn>& extra) {
+std::string format_points(const SampleSet& s, const std::vector<ExtraColumn>& extra,
+                          const std::vector<ExtraColumn>& leading) {
   fmt::memory_buffer b;
   static const char* axes[] = {"x", "y", "z"};
+  for (const auto& e : leading) fmt::format_to(std::back_inserter(b), "{},", e.name);
   for (int d = 0; d < s.position_dim; ++d)
     fmt::format_to(std::back_inserter(b), "{}{}", d ? "," : "", axes[d]);
   for (int k = 0; k < s.feature_dim; ++k) fmt::format_to(std::back_inserter(b), ",v{}", k);
@@ -26,6 +28,7 @@ std::string format_points(const SampleSet& s, const std::vector<ExtraColumn>& ex
   b.push_back('\n');
   for (std::size_t i = 0; i < s.size(); ++i) {
     const auto p = s.position(i), v = s.feature(i);
+    for (const auto& e : leading) fmt::format_to(std::back_inserter(b), "{},", e.values[i]);
     for (int d = 0; d < s.position_dim; ++d)
       fmt::format_to(std::back_inserter(b), "{}{}", d ? "," : "", p[d]);
     for (double x : v) fmt::format_to(std::back_inserter(b), ",{}", x);

@@ -87,6 +87,7 @@ int run_command_line(int argc, const char* const* argv, bool validate) {
   register_mesh(app);
   register_analyze(app);
   register_compare(app);
+  register_video(app);
   if (!check_command_word(argc, argv)) return 2;
   try {
     app.parse(argc, argv);

@@ -200,17 +200,21 @@ namespace {
 bool g_bar_active = false;
 }
 
-ProgressCallback progress_bar(const std::string& label) {
+ProgressCallback progress_bar(const std::string& label) { return progress_bar(label, {}); }
+
+ProgressCallback progress_bar(const std::string& label, std::function<std::string()> detail) {
   if (!::isatty(STDERR_FILENO)) return {};
   auto last = std::make_shared<std::chrono::steady_clock::time_point>();
-  return [label, last](double f) {
+  return [label, last, detail](double f) {
     const auto now = std::chrono::steady_clock::now();
     if (f < 1.0 && now - *last < std::chrono::milliseconds(100)) return;
     *last = now;
     constexpr int width = 40;
     const int full = int(std::clamp(f, 0.0, 1.0) * width);
-    std::fprintf(stderr, "\r%s [%s%s] %3d%%", label.c_str(), std::string(full, '#').c_str(),
-                 std::string(width - full, ' ').c_str(), int(f * 100));
+    const std::string extra = detail ? "  " + detail() : std::string();
+    std::fprintf(stderr, "\r%s [%s%s] %3d%%%s\033[K", label.c_str(),
+                 std::string(full, '#').c_str(), std::string(width - full, ' ').c_str(),
+                 int(f * 100), extra.c_str());
     std::fflush(stderr);
     g_bar_active = true;
   };

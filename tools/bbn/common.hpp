@@ -2,6 +2,7 @@
 // Shared pieces of the bbn subcommands: domain specs, threads, progress bars, reports.
 #include <tbb/global_control.h>
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -85,6 +86,8 @@ inline constexpr const char* kThreadsHelp =
 
 /// A progress bar on stderr when it is a terminal; nothing otherwise.
 ProgressCallback progress_bar(const std::string& label);
+/// The same with `detail()` printed after the percentage (e.g. "12.5 frames/s").
+ProgressCallback progress_bar(const std::string& label, std::function<std::string()> detail);
 void end_progress();
 
 /// Peak resident memory of this process, in MiB.
@@ -116,5 +119,6 @@ void register_stipple(CLI::App& app);
 void register_mesh(CLI::App& app);
 void register_analyze(CLI::App& app);
 void register_compare(CLI::App& app);
+void register_video(CLI::App& app);
 
 }  // namespace bbn::cli

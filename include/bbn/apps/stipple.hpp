@@ -129,6 +129,25 @@ struct StippleResult {
 /// follows the luma; the feature is the luma or (feature rgb) the RGB values.
 StippleResult stipple(const Raster& image, const StippleOptions& options);
 
+/// What stipple() builds before it throws darts, for callers that change the dart options (the
+/// video stippler: fixed samples, a given radius). stipple(image, o) is
+/// stipple(plan_stipple(image, o), stipple_darts(plan, o), image, o).
+struct StipplePlan {
+  Raster grey;        ///< the image's luma
+  Raster importance;  ///< the tone curve on grey
+  PlanarDomain domain;
+  BilateralMetric bilateral;  ///< the metric of the options' StippleMetric
+  double mean_darkness = 0;
+};
+/// Checks the image and options (InputError: wrong channel count, N = 0, a white image) and builds
+/// the plan.
+StipplePlan plan_stipple(const Raster& image, const StippleOptions& options);
+/// The dart-throwing options stipple() uses (importance points into `plan`: keep it alive).
+DartThrowingOptions stipple_darts(const StipplePlan& plan, const StippleOptions& options);
+/// Throws the darts with `darts`, then sizes and colours the dots (assign_dots).
+StippleResult stipple(const StipplePlan& plan, const DartThrowingOptions& darts,
+                      const Raster& image, const StippleOptions& options);
+
 /// (Re)computes dot radii and colours for r's current positions (after relaxation, say): sizes from
 /// the dot mode, colours from `image` when options.color, then the tone match.
 void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& options);

@@ -19,7 +19,9 @@ struct ExtraColumn {
 /// samples give the same bytes.
 void write_points(const std::string& path, const SampleSet& s,
                   const std::vector<ExtraColumn>& extra = {});
-std::string format_points(const SampleSet& s, const std::vector<ExtraColumn>& extra = {});
+/// `leading` columns come before the positions (the video's id column).
+std::string format_points(const SampleSet& s, const std::vector<ExtraColumn>& extra = {},
+                          const std::vector<ExtraColumn>& leading = {});
 
 /// Reads x,y[,z], v0..vK and radius columns (others are ignored; a UTF-8 byte-order mark is
 /// skipped). Throws InputError naming the file and line for a missing file, a bad header, a

@@ -89,4 +89,9 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
 SampleSet evaluate_samples(const PlanarDomain& domain, const DartThrowingOptions& options,
                            std::span<const double> positions);
 
+/// The importance-weighted lifted area ∫ importance_eff · √det(JᵀJ) dp (in lifted units) that
+/// throw_darts(domain, options) would report as weighted_area, without throwing a dart: what a
+/// caller needs to set a target count in proportion to it (the video's N·W_t/W_0).
+double dart_weighted_area(const PlanarDomain& domain, const DartThrowingOptions& options);
+
 }  // namespace bbn

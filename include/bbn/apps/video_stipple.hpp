@@ -1,0 +1,112 @@
+#pragma once
+// Video stylization (paper, Section 6.4 and Figure 11, after Vanderhaeghe et al. 2007): bilateral
+// blue-noise stippling that moves with the video.
+//
+// Frame 0 is stippled as `bbn stipple` does (dart throwing, N dots, the radius derived from N).
+// Every later frame t:
+//   1. advect: each sample moves with the optical flow from frame t−1 to t at its position
+//      (bilinear in the flow field); samples that leave the frame are dropped;
+//   2. remove: the survivors are evaluated on frame t (its feature and tone, so its r(s)) and the
+//      conflicting pairs under frame t's bilateral distance are resolved greedily, the older sample
+//      (the lower id) surviving (keep_conflict_free);
+//   3. add: dart throwing with the survivors fixed fills the gaps under the same conflict rule,
+//      the new samples taking fresh ids;
+//   4. dots: sizes and colours as `bbn stipple` assigns them (the density rule and the tone match
+//      on frame t).
+//
+// What stays fixed is the radius r (frame 0's), not the count: a sample's conflict radius r(s) at
+// a pixel then depends only on that pixel's tone and features, so a static region keeps exactly
+// its samples from frame to frame, and the density follows the importance-weighted lifted area W_t
+// of the frame (the count goes where the darkness and the features are). The target of frame t is
+// N·W_t/W_0; it is reached unless the gaps saturate first, so the count drifts with the content
+// (N·W_t/W_0 plus what saturation leaves out), never with the noise of the sampler. A fixed count
+// would instead change every r(s) whenever one dark object enters the frame, moving every sample.
+// The importance is normalised by black (importance_max = 1), not by the frame's darkest pixel,
+// for the same reason.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "bbn/apps/optical_flow.hpp"
+#include "bbn/apps/stipple.hpp"
+#include "bbn/core/raster.hpp"
+
+namespace bbn {
+
+struct VideoStippleOptions {
+  StippleOptions stipple;  ///< N (dots), metric, σv, feature, tone curve, dot sizes, colour, seed
+  FlowMethod flow = FlowMethod::Dis;
+  /// Compute the per-frame measures (ρ, tone, edges, flicker): they cost about as much as the
+  /// stippling itself. Off: FrameStats carries only the counts.
+  bool measure = true;
+  StippleMeasureOptions measure_options{};  ///< the tone blur, Canny thresholds, edge distance
+};
+
+/// What happened in one frame, and its measures.
+struct FrameStats {
+  long long frame = 0;  ///< index from the first processed frame (0)
+  std::size_t count = 0, target = 0;
+  std::size_t advected = 0;      ///< samples of the previous frame (before this frame's steps)
+  std::size_t left_frame = 0;    ///< dropped: advected out of the frame
+  std::size_t removed = 0;       ///< dropped: in conflict with an older sample
+  std::size_t added = 0;         ///< new samples from dart throwing
+  double survival = 1;           ///< (advected − left − removed) / advected (1 on frame 0)
+  bool saturated = false;        ///< the gaps filled before the target was reached
+  double weighted_area = 0;      ///< W_t, the importance-weighted lifted area
+  // Measures (VideoStippleOptions::measure):
+  double rho = 0;          ///< normalised ρ under the frame's metric (see video_rho)
+  double rho_spatial = 0;  ///< the same with σv = ∞
+  double rho_bilateral = 0;  ///< the same under the bilateral metric (= rho when bilateral)
+  double tone_psnr = 0;      ///< dB, as bbn stipple's tone_psnr
+  double edge_fraction = 0;  ///< dots within one spacing of a Canny edge
+  double edge_area_fraction = 0;
+  double flicker = 0;        ///< mean |blur(render_t) − blur(render_{t−1})| (0 on frame 0)
+  double flicker_input = 0;  ///< the same for the input frames' luma
+  double seconds = 0;        ///< this frame's stylization (flow to dots; not decode or encode)
+};
+
+/// The stylizer: feed it frames in order.
+class VideoStippler {
+ public:
+  explicit VideoStippler(const VideoStippleOptions& options);
+  ~VideoStippler();
+  VideoStippler(const VideoStippler&) = delete;
+  VideoStippler& operator=(const VideoStippler&) = delete;
+
+  /// Stylizes the next frame: `rgb` in [0, 1] (3 channels, or 1 for a grey video) and its 8-bit
+  /// grey (width × height) for the flow. Every frame must have the first frame's size
+  /// (InputError otherwise). Throws InputError if frame 0 is white (nothing to stipple).
+  void step(const Raster& rgb, const std::vector<std::uint8_t>& grey);
+
+  /// The current frame's stippling (positions in normalised coordinates, dot radii, colours).
+  const StippleResult& current() const;
+  /// Stable identities of current()'s samples (same order): ids are given in the order samples
+  /// are created and never reused.
+  const std::vector<std::uint64_t>& ids() const;
+  const FrameStats& stats() const;
+  /// The radius every frame uses (frame 0's, derived from N), in lifted units.
+  double radius() const;
+  long long frames() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// ---- Measures (video_measures.cpp) -------------------------------------------------------
+
+/// ρ of an adaptive set with per-sample radii, normalised so that it reads as ρ of a uniform set:
+/// min over samples of (d(s, s′) / threshold(r(s), r(s′))) to its nearest neighbours, times
+/// r0 / d_max(N, W), W the importance-weighted area in the metric's lifted units and r0 the radius
+/// at full importance. A conflict-free set of a run that reached its target reads at least its ρ
+/// target; a uniform set (no radii) reduces to the usual ρ. `mean` gets the same with the mean
+/// nearest-neighbour ratio instead of the minimum. Distances are the metric's (σv = ∞: spatial).
+/// The nearest neighbour under the ratio is taken among the 8 nearest by distance.
+double video_rho(const SampleSet& s, const BilateralMetric& metric, ConflictRule rule, double r0,
+                 double weighted_area, double* mean = nullptr);
+
+/// Mean absolute difference of two equal-size 1-channel rasters after a Gaussian blur of σ pixels
+/// (approx_gaussian_blur): the flicker between consecutive renders (or inputs).
+double blurred_difference(const Raster& a, const Raster& b, double sigma_px);
+
+}  // namespace bbn

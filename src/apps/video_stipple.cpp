@@ -1,0 +1,166 @@
+// The video stylizer: advect, remove, add, dots (see include/bbn/apps/video_stipple.hpp).
+#include "bbn/apps/video_stipple.hpp"
+
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "bbn/analysis/spacing.hpp"
+#include "bbn/core/error.hpp"
+#include "bbn/core/rng.hpp"
+#include "bbn/synthesis/dart_throwing.hpp"
+
+namespace bbn {
+
+struct VideoStippler::Impl {
+  VideoStippleOptions o;
+  StippleResult cur;
+  std::vector<std::uint64_t> ids;
+  std::uint64_t next_id = 0;
+  FrameStats stats;
+  double r0 = 0, w0 = 0;
+  long long frames = 0;
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> prev_grey;
+  Raster flow, prev_render, prev_input, render;
+  OpticalFlow of;
+
+  explicit Impl(const VideoStippleOptions& opt) : o(opt), of(opt.flow) {}
+
+  // The seed of frame t's darts: one stream per frame, the same for every thread count.
+  std::uint64_t frame_seed() const {
+    return frames == 0 ? o.stipple.seed : mix64(o.stipple.seed ^ mix64(std::uint64_t(frames)));
+  }
+
+  // Moves every sample of `cur` with the flow; returns the positions that stay in the frame and
+  // the ids that go with them.
+  std::vector<double> advect(std::vector<std::uint64_t>& kept_ids) {
+    const SampleSet& s = cur.sampling.samples;
+    const std::size_t n = s.size();
+    const double h = cur.domain.pixel_size(), W = cur.domain.width(), H = cur.domain.height();
+    std::vector<double> moved(2 * n);
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+      const double px = s.positions[2 * i] / h, py = s.positions[2 * i + 1] / h;
+      moved[2 * i] = (px + flow.bilinear(px, py, 0)) * h;
+      moved[2 * i + 1] = (py + flow.bilinear(px, py, 1)) * h;
+    });
+    std::vector<double> out;
+    out.reserve(2 * n);
+    kept_ids.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = moved[2 * i], y = moved[2 * i + 1];
+      if (!(x >= 0 && y >= 0 && x < W && y < H)) continue;
+      out.push_back(x), out.push_back(y);
+      kept_ids.push_back(ids[i]);
+    }
+    return out;
+  }
+
+  void step(const Raster& rgb, const std::vector<std::uint8_t>& grey) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (frames == 0) {
+      width = rgb.width, height = rgb.height;
+    } else if (rgb.width != width || rgb.height != height) {
+      throw InputError(fmt::format("frame {} is {}×{} but the video started at {}×{}", frames,
+                                   rgb.width, rgb.height, width, height));
+    }
+    if (grey.size() != std::size_t(rgb.width) * rgb.height)
+      throw InputError("video_stipple: the grey frame does not match the colour frame's size");
+    FrameStats st;
+    st.frame = frames;
+
+    const StipplePlan plan = plan_stipple(rgb, o.stipple);
+    DartThrowingOptions d = stipple_darts(plan, o.stipple);
+    d.importance_max = 1;
+    d.seed = frame_seed();
+    d.progress = {};
+    st.weighted_area = dart_weighted_area(plan.domain, d);
+    SampleSet fixed(2, 0);
+    std::vector<std::uint64_t> fixed_ids;
+    if (frames == 0) {
+      w0 = st.weighted_area;
+      st.target = o.stipple.dots;
+    } else {
+      of.compute(prev_grey.data(), grey.data(), width, height, flow);
+      st.advected = cur.size();
+      fixed.positions = advect(fixed_ids);
+      st.left_frame = st.advected - fixed.size();
+      d.radius = r0;
+      // Remove: conflicts under this frame's metric and radii, the older sample surviving.
+      const SampleSet evaluated = evaluate_samples(plan.domain, d, fixed.positions);
+      const std::vector<std::size_t> keep =
+          keep_conflict_free(evaluated, d.metric, r0, d.conflict);
+      st.removed = fixed.size() - keep.size();
+      fixed.keep(keep);
+      std::vector<std::uint64_t> kept_ids(keep.size());
+      for (std::size_t k = 0; k < keep.size(); ++k) kept_ids[k] = fixed_ids[keep[k]];
+      fixed_ids = std::move(kept_ids);
+      st.survival = st.advected ? double(fixed.size()) / double(st.advected) : 1.0;
+      st.target = std::size_t(std::llround(double(o.stipple.dots) * st.weighted_area / w0));
+      st.target = std::max<std::size_t>(st.target, 1);
+      d.fixed = &fixed;
+    }
+    d.target_count = std::max(st.target, fixed.size());
+    if (d.target_count == 0) d.target_count = 1;
+    cur = stipple(plan, d, rgb, o.stipple);
+    if (frames == 0) r0 = cur.sampling.radius;
+    st.count = cur.size();
+    st.added = st.count - fixed.size();
+    st.saturated = cur.sampling.saturated;
+    ids = std::move(fixed_ids);
+    for (std::size_t i = ids.size(); i < st.count; ++i) ids.push_back(next_id++);
+    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.measure) measure(st, plan);
+    prev_grey = grey;
+    stats = st;
+    ++frames;
+  }
+
+  void measure(FrameStats& st, const StipplePlan& plan) {
+    const SampleSet& s = cur.sampling.samples;
+    const ConflictRule rule = stipple_conflict(o.stipple);
+    const double w_spatial = dart_weighted_area(
+        plan.domain, [&] {
+          DartThrowingOptions d = stipple_darts(plan, o.stipple);
+          d.metric = BilateralMetric::spatial();
+          d.importance_max = 1;
+          return d;
+        }());
+    // The spatial ρ takes the radii as spatial radii: for a bilateral set it shows how much
+    // tighter the dots pack in the plane along features.
+    st.rho_spatial = video_rho(s, BilateralMetric::spatial(), rule, r0, w_spatial);
+    st.rho_bilateral = cur.bilateral.spatial_only()
+                           ? st.rho_spatial
+                           : video_rho(s, cur.bilateral, rule, r0, st.weighted_area);
+    st.rho = cur.bilateral.spatial_only() ? st.rho_spatial : st.rho_bilateral;
+    const StippleMeasures m = measure_stipple(cur, plan.grey, o.measure_options);
+    st.tone_psnr = m.tone_psnr;
+    st.edge_fraction = m.edge_fraction;
+    st.edge_area_fraction = m.edge_area_fraction;
+    render_stipple_luma(cur, render);
+    const double sigma = std::sqrt(double(width) * height / double(std::max<std::size_t>(1, st.count)));
+    if (frames > 0) {
+      st.flicker = blurred_difference(render, prev_render, sigma);
+      st.flicker_input = blurred_difference(plan.grey, prev_input, sigma);
+    }
+    std::swap(prev_render, render);
+    prev_input = plan.grey;
+  }
+};
+
+VideoStippler::VideoStippler(const VideoStippleOptions& options)
+    : impl_(std::make_unique<Impl>(options)) {}
+VideoStippler::~VideoStippler() = default;
+void VideoStippler::step(const Raster& rgb, const std::vector<std::uint8_t>& grey) {
+  impl_->step(rgb, grey);
+}
+const StippleResult& VideoStippler::current() const { return impl_->cur; }
+const std::vector<std::uint64_t>& VideoStippler::ids() const { return impl_->ids; }
+const FrameStats& VideoStippler::stats() const { return impl_->stats; }
+double VideoStippler::radius() const { return impl_->r0; }
+long long VideoStippler::frames() const { return impl_->frames; }
+
+}  // namespace bbn
