@@ -9,34 +9,19 @@
 #include <cmath>
 #include <filesystem>
 
-#include "bbn/apps/video_stipple.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
+#include "bbn/io/image.hpp"
 #include "bbn/io/output.hpp"
-#include "bbn/io/points_csv.hpp"
-#include "bbn/io/video.hpp"
 #include "common.hpp"
-#include "stipple_args.hpp"
+#include "video_job.hpp"
 
 namespace bbn::cli {
 
 namespace {
 
-struct VideoArgs {
-  std::string input, output, points_dir, svg_dir, report, metric = "bilateral", flow = "dis";
-  long long n = 20000, start_frame = 0, max_frames = -1;
-  double scale = 1.0, fps = 0;
-  int threads = 0;
-  bool no_measures = false;
-  StippleLook look;
-};
-
-std::filesystem::path frame_file(const std::string& dir, long long frame, const char* ext) {
-  return std::filesystem::path(dir) / fmt::format("frame_{:06d}.{}", frame, ext);
-}
-
 // A folder for per-frame files: created if missing (with its parents); an existing non-folder is
-// an error. Returns nothing; throws InputError.
+// an error.
 void prepare_dir(const std::string& dir, const char* option) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -44,68 +29,34 @@ void prepare_dir(const std::string& dir, const char* option) {
     throw InputError(fmt::format("{} '{}': exists and is not a folder", option, dir));
   if (validate_only()) return;
   fs::create_directories(dir, ec);
-  if (ec) throw InputError(fmt::format("{} '{}': cannot create the folder: {}", option, dir,
-                                       ec.message()));
+  if (ec)
+    throw InputError(
+        fmt::format("{} '{}': cannot create the folder: {}", option, dir, ec.message()));
 }
 
-std::string points_bytes(const VideoStippler& v) {
-  const StippleResult& r = v.current();
-  const std::size_t n = r.size();
-  std::vector<io::ExtraColumn> lead{{"id", {}}};
-  lead[0].values.assign(v.ids().begin(), v.ids().end());
-  std::vector<io::ExtraColumn> extra{
-      {"dot_radius_px", {}}, {"dot_red", {}}, {"dot_green", {}}, {"dot_blue", {}}};
-  for (auto& e : extra) e.values.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    extra[0].values[i] = r.dot_radii[i];
-    for (int c = 0; c < 3; ++c)
-      extra[1 + c].values[i] = r.dot_colors.empty() ? 0.0 : r.dot_colors[3 * i + c];
-  }
-  return io::format_points(r.sampling.samples, extra, lead);
-}
-
-nlohmann::json frame_json(const FrameStats& s, bool measured) {
-  nlohmann::json j;
-  j["frame"] = s.frame;
-  j["count"] = s.count;
-  j["target"] = s.target;
-  j["advected"] = s.advected;
-  j["left_frame"] = s.left_frame;
-  j["removed"] = s.removed;
-  j["added"] = s.added;
-  j["survival"] = s.survival;
-  j["saturated"] = s.saturated;
-  j["weighted_area"] = s.weighted_area;
-  j["seconds"] = s.seconds;
-  if (measured) {
-    j["rho"] = s.rho;
-    j["rho_spatial"] = s.rho_spatial;
-    j["rho_bilateral"] = s.rho_bilateral;
-    j["tone_psnr"] = s.tone_psnr;
-    j["edge_fraction"] = s.edge_fraction;
-    j["edge_area_fraction"] = s.edge_area_fraction;
-    j["flicker"] = s.flicker;
-    j["flicker_input"] = s.flicker_input;
-  }
-  return j;
-}
-
-struct Summary {
-  long long frames = 0;
-  double survival_sum = 0, survival_min = 1, rho_min = 1e300, rho_sum = 0, edge_sum = 0,
-         tone_sum = 0, flicker_sum = 0, flicker_input_sum = 0;
-  std::size_t count_min = SIZE_MAX, count_max = 0;
-  void add(const FrameStats& s) {
-    ++frames;
-    count_min = std::min(count_min, s.count), count_max = std::max(count_max, s.count);
-    rho_min = std::min(rho_min, s.rho), rho_sum += s.rho;
-    edge_sum += s.edge_fraction, tone_sum += s.tone_psnr;
-    if (s.frame > 0) {
-      survival_sum += s.survival, survival_min = std::min(survival_min, s.survival);
-      flicker_sum += s.flicker, flicker_input_sum += s.flicker_input;
+// --stills K1,K2,…: frame indices (from the first processed frame), at most 6.
+std::vector<long long> parse_stills(const std::string& s) {
+  std::vector<long long> out;
+  std::size_t pos = 0;
+  while (pos <= s.size()) {
+    const std::size_t end = std::min(s.find(',', pos), s.size());
+    const std::string item = s.substr(pos, end - pos);
+    std::size_t used = 0;
+    long long k = -1;
+    try {
+      k = std::stoll(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
     }
+    if (used != item.size() || item.empty() || k < 0)
+      throw InputError(fmt::format(
+          "--stills '{}': expected frame numbers separated by commas, such as 0,25,50", s));
+    out.push_back(k);
+    pos = end + 1;
   }
-};
+  if (out.size() > 6) throw InputError("--stills: at most 6 frames fit on the sheet");
+  return out;
+}
 
 void check(VideoArgs& a, const CLI::App& c, io::OutputSet& out) {
   const StippleMetric metric = parse_stipple_metric(a.metric);
@@ -123,18 +74,94 @@ void check(VideoArgs& a, const CLI::App& c, io::OutputSet& out) {
     throw InputError(fmt::format("--scale must be in (0, 8], got {}", a.scale));
   if (c.count("--fps") && !(a.fps > 0 && a.fps <= 1000))
     throw InputError(fmt::format("--fps must be in (0, 1000], got {}", a.fps));
-  if (a.output.empty()) a.output = io::stem_path(a.input) + ".stipple.avi";
-  const std::string ext = std::filesystem::path(a.output).extension().string();
-  std::string lower = ext;
-  for (char& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-  if (lower != ".avi" && lower != ".mp4")
-    throw InputError(fmt::format(
-        "-o '{}': bbn video writes .avi (Motion-JPEG) or .mp4; give -o a name ending in one",
-        a.output));
+  if (!(a.panel >= 64 && a.panel <= 2048))
+    throw InputError(fmt::format("--panel must be in [64, 2048] pixels, got {}", a.panel));
+  const bool compare = !a.compare.empty();
+  no_effect_unless(c, "--stills", compare, "without --compare SHEET.png");
+  no_effect_unless(c, "--panel", compare, "without --compare SHEET.png");
+  if (!a.stills.empty()) parse_stills(a.stills);
   out.add_input(a.input);
+  if (compare) {
+    if (c.count("--metric"))
+      throw InputError("--compare runs both metrics (bilateral and adaptive): drop --metric");
+    for (const char* o : {"-o", "--points-dir", "--svg-dir", "--png-dir"})
+      no_effect_unless(c, o, false, "with --compare (it writes the sheet and the report)");
+    out.plan(a.compare, io::Format::Png, "--compare");
+  } else {
+    if (a.output.empty()) a.output = io::stem_path(a.input) + ".stipple.avi";
+    std::string ext = std::filesystem::path(a.output).extension().string();
+    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext != ".avi" && ext != ".mp4")
+      throw InputError(fmt::format(
+          "-o '{}': bbn video writes .avi (Motion-JPEG) or .mp4; give -o a name ending in one",
+          a.output));
+  }
   if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
   if (!a.points_dir.empty()) prepare_dir(a.points_dir, "--points-dir");
   if (!a.svg_dir.empty()) prepare_dir(a.svg_dir, "--svg-dir");
+  if (!a.png_dir.empty()) prepare_dir(a.png_dir, "--png-dir");
+}
+
+void add_common_keys(nlohmann::json& j, const VideoArgs& a, const Stylized& s,
+                     const VideoStippleOptions& o) {
+  add_run_keys(j, "video", std::size_t(a.n), s.seconds, s.metric, o.stipple.seed, thread_count());
+  j["input"] = a.input;
+  j["width"] = s.info.width;
+  j["height"] = s.info.height;
+  j["input_fps"] = s.info.fps;
+  j["start_frame"] = a.start_frame;
+  j["feature"] = to_string(o.stipple.feature);
+  j["color"] = o.stipple.color;
+  j["flow"] = to_string(o.flow);
+  j["conflict"] = to_string(stipple_conflict(o.stipple));
+  j["gamma"] = o.stipple.gamma;
+  j["dots"] = to_string(o.stipple.dot_mode);
+}
+
+void run_compare(const VideoArgs& a, io::OutputSet& out) {
+  std::vector<long long> stills = a.stills.empty() ? std::vector<long long>{} : parse_stills(a.stills);
+  if (stills.empty()) {  // first, middle and last of the window (a guess if the length is unknown)
+    io::VideoReader probe(a.input);
+    long long total = probe.info().frame_count > 0 ? probe.info().frame_count - a.start_frame : 30;
+    if (a.max_frames > 0) total = std::min(total, a.max_frames);
+    total = std::max<long long>(total, 1);
+    stills = {0, (total - 1) / 2, total - 1};
+    stills.erase(std::unique(stills.begin(), stills.end()), stills.end());
+  }
+  std::vector<Stylized> runs;
+  for (StippleMetric m : {StippleMetric::Bilateral, StippleMetric::Adaptive}) {
+    io::VideoReader probe(a.input);
+    const double scale =
+        std::min(1.0, double(a.panel) / std::max(probe.info().width, probe.info().height));
+    runs.push_back(stylize(a, m, nullptr, stills, scale));
+  }
+  for (std::size_t k = 0; k < stills.size(); ++k)
+    if (k >= runs[0].stills.size())
+      throw InputError(fmt::format("--stills: frame {} is past the end of the clip ({} frames)",
+                                   stills[k], runs[0].sum.frames));
+  std::string sigma = a.look.sigma_v;
+  for (char& ch : sigma) ch = char(std::toupper(static_cast<unsigned char>(ch)));
+  const Raster sheet =
+      video_compare_sheet({{"BILATERAL SIGMA_V " + sigma, &runs[0]}, {"ADAPTIVE", &runs[1]}});
+  out.put(a.compare, io::Format::Png, io::encode_png(sheet));
+  if (!a.report.empty()) {
+    nlohmann::json j;
+    const VideoStippleOptions o = video_options(a, StippleMetric::Bilateral);
+    add_common_keys(j, a, runs[0], o);
+    j["compare"] = a.compare;
+    j["stills"] = stills;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      nlohmann::json e;
+      e["metric"] = k == 0 ? "bilateral" : "adaptive";
+      e["sigma_v"] = sigma_json(runs[k].metric.sigma_v);
+      add_video_summary(e, runs[k], a.n, !a.no_measures);
+      j["runs"].push_back(e);
+    }
+    j["peak_memory_mib"] = peak_memory_mib();
+    out.put(a.report, io::Format::Json, report_bytes(j));
+  }
+  out.commit();
+  print_written(out, {a.compare, a.report});
 }
 
 void run(VideoArgs a, const CLI::App& c) {
@@ -142,111 +169,30 @@ void run(VideoArgs a, const CLI::App& c) {
   check(a, c, out);
   if (validate_only()) return;
   const auto limit = limit_threads(a.threads);
-  const auto t_start = std::chrono::steady_clock::now();
-
-  VideoStippleOptions o;
-  o.stipple = a.look.options(std::size_t(a.n), parse_stipple_metric(a.metric));
-  o.flow = parse_flow_method(a.flow);
-  o.measure = !a.no_measures;
-  o.measure_options = a.look.measure_options();
-
-  io::VideoReader in(a.input);
-  const io::VideoInfo info = in.info();
-  if (double(info.width) * info.height > a.look.image.max_pixels)
-    throw InputError(fmt::format("'{}': frames of {}×{} are over --max-pixels ({:.0f})", a.input,
-                                 info.width, info.height, a.look.image.max_pixels));
-  if (a.start_frame > 0 && !in.skip(a.start_frame))
-    throw InputError(fmt::format("--start-frame {}: '{}' has only {} frames", a.start_frame,
-                                 a.input, in.position()));
+  if (!a.compare.empty()) return run_compare(a, out);
+  const StippleMetric metric = parse_stipple_metric(a.metric);
+  const VideoStippleOptions o = video_options(a, metric);
   io::VideoWriterOptions wo;
-  wo.width = std::max(1, int(std::lround(info.width * a.scale)));
-  wo.height = std::max(1, int(std::lround(info.height * a.scale)));
-  wo.fps = a.fps > 0 ? a.fps : info.fps;
+  {
+    io::VideoReader probe(a.input);  // the size and rate for the writer, and the input checks
+    wo.width = std::max(1, int(std::lround(probe.info().width * a.scale)));
+    wo.height = std::max(1, int(std::lround(probe.info().height * a.scale)));
+    wo.fps = a.fps > 0 ? a.fps : probe.info().fps;
+  }
   wo.color = o.stipple.color;
   io::VideoWriter writer(a.output, wo, {a.input});
   if (!writer.note().empty()) std::fprintf(stderr, "note: %s\n", writer.note().c_str());
-
-  long long total = info.frame_count > 0 ? info.frame_count - a.start_frame : -1;
-  if (a.max_frames > 0) total = total > 0 ? std::min(total, a.max_frames) : a.max_frames;
-  VideoStippler v(o);
-  io::VideoFrame frame;
-  Summary sum;
-  const auto t_frames = std::chrono::steady_clock::now();
-  const ProgressCallback bar = progress_bar("video", [&] {
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_frames).count();
-    return fmt::format("frame {}{}  {:.1f} frames/s", sum.frames,
-                       total > 0 ? fmt::format("/{}", total) : std::string(),
-                       s > 0 ? double(sum.frames) / s : 0.0);
-  });
-  nlohmann::json per_frame = nlohmann::json::array();
-  while ((a.max_frames < 0 || sum.frames < a.max_frames) && in.read(frame)) {
-    v.step(frame.rgb, frame.grey);
-    const StippleResult& r = v.current();
-    writer.write(render_stipple(r, a.scale));
-    const long long k = v.frames() - 1;
-    if (!a.points_dir.empty())
-      io::write_output(frame_file(a.points_dir, k, "csv").string(), io::Format::Csv,
-                       points_bytes(v));
-    if (!a.svg_dir.empty())
-      io::write_output(frame_file(a.svg_dir, k, "svg").string(), io::Format::Svg,
-                       stipple_svg(r));
-    sum.add(v.stats());
-    per_frame.push_back(frame_json(v.stats(), o.measure));
-    if (bar) bar(total > 0 ? std::min(0.999, double(sum.frames) / double(total)) : 0.0);
-  }
-  end_progress();
-  if (sum.frames == 0)
-    throw InputError(fmt::format("'{}': no frames to stylize after --start-frame {}", a.input,
-                                 a.start_frame));
-  writer.finish();
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  const double fps = double(sum.frames) / seconds;
-  std::fprintf(stderr, "%lld frames in %.1f s (%.1f frames per second)\n", sum.frames, seconds,
-               fps);
+  const Stylized s = stylize(a, metric, &writer);
+  std::fprintf(stderr, "%lld frames in %.1f s (%.1f frames per second)\n", s.sum.frames,
+               s.seconds, double(s.sum.frames) / s.seconds);
   if (!a.report.empty()) {
     nlohmann::json j;
-    const StippleResult& r = v.current();
-    add_run_keys(j, "video", std::size_t(a.n), seconds, r.bilateral, o.stipple.seed,
-                 thread_count());
-    j["input"] = a.input;
-    j["width"] = info.width;
-    j["height"] = info.height;
-    j["input_fps"] = info.fps;
-    j["start_frame"] = a.start_frame;
+    add_common_keys(j, a, s, o);
     j["output"] = writer.path();
     j["codec"] = writer.codec();
     if (!writer.note().empty()) j["note"] = writer.note();
     j["metric"] = to_string(o.stipple.metric);
-    j["feature"] = to_string(o.stipple.feature);
-    j["color"] = o.stipple.color;
-    j["flow"] = to_string(o.flow);
-    j["conflict"] = to_string(stipple_conflict(o.stipple));
-    j["gamma"] = o.stipple.gamma;
-    j["dots"] = to_string(o.stipple.dot_mode);
-    j["radius"] = v.radius();
-    j["fixed"] = "radius";
-    j["frames"] = sum.frames;
-    j["frames_per_second"] = fps;
-    const long long later = sum.frames - 1;  // frames with a previous one
-    j["mean_survival"] = later > 0 ? sum.survival_sum / double(later) : 1.0;
-    j["min_survival"] = later > 0 ? sum.survival_min : 1.0;
-    j["count_min"] = sum.count_min;
-    j["count_max"] = sum.count_max;
-    j["count_drift_min"] = double(sum.count_min) / double(a.n) - 1;
-    j["count_drift_max"] = double(sum.count_max) / double(a.n) - 1;
-    if (o.measure) {
-      j["rho_min"] = sum.rho_min;
-      j["rho_mean"] = sum.rho_sum / double(sum.frames);
-      j["edge_fraction_mean"] = sum.edge_sum / double(sum.frames);
-      j["tone_psnr_mean"] = sum.tone_sum / double(sum.frames);
-      j["flicker"] = later > 0 ? sum.flicker_sum / double(later) : 0.0;
-      j["flicker_input"] = later > 0 ? sum.flicker_input_sum / double(later) : 0.0;
-      j["flicker_ratio"] = sum.flicker_input_sum > 0 ? sum.flicker_sum / sum.flicker_input_sum
-                                                      : 0.0;
-    }
-    j["per_frame"] = per_frame;
+    add_video_summary(j, s, a.n, o.measure);
     j["peak_memory_mib"] = peak_memory_mib();
     out.put(a.report, io::Format::Json, report_bytes(j));
   }
@@ -266,6 +212,7 @@ void register_video(CLI::App& app) {
       "  bbn video vtest.avi -n 20000 -o out.mp4 --report r.json\n"
       "  bbn video tree.avi --metric adaptive -o plain.avi     (σv = inf: the baseline)\n"
       "  bbn video clip.mp4 --color --feature rgb --points-dir pts --max-frames 50\n"
+      "  bbn video vtest.avi --compare sheet.png --stills 0,40,80 --report r.json\n"
       "Per frame: the dots move with the optical flow, dots that now conflict under the frame's\n"
       "bilateral distance are removed (the older survives, so ids persist) and dart throwing\n"
       "fills the gaps. The radius stays that of the first frame, so the dot count follows the\n"
@@ -286,6 +233,13 @@ void register_video(CLI::App& app) {
   c->add_option("--points-dir", a->points_dir,
                 "write DIR/frame_000000.csv, … (id,x,y,v…,radius,dot_radius_px,dot_rgb)");
   c->add_option("--svg-dir", a->svg_dir, "write DIR/frame_000000.svg, …");
+  c->add_option("--png-dir", a->png_dir, "write DIR/frame_000000.png, … (the video's frames)");
+  c->add_option("--compare", a->compare,
+                "write a sheet of stills, bilateral above adaptive (runs both; no video)");
+  c->add_option("--stills", a->stills,
+                "--compare: the frames on the sheet, e.g. 0,25,50 [default: first, middle, last]");
+  c->add_option("--panel", a->panel, "--compare: longer side of each still, pixels")
+      ->capture_default_str();
   c->add_option("--start-frame", a->start_frame, "skip this many frames first")
       ->capture_default_str();
   c->add_option("--max-frames", a->max_frames, "stylize at most this many frames");

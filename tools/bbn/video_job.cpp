@@ -1,0 +1,197 @@
+// bbn video's run over one clip with one metric (see video_job.hpp).
+#include "video_job.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "bbn/core/error.hpp"
+#include "bbn/io/image.hpp"
+#include "bbn/io/output.hpp"
+#include "bbn/io/plot.hpp"
+#include "bbn/io/points_csv.hpp"
+#include "common.hpp"
+
+namespace bbn::cli {
+
+namespace {
+
+std::string frame_file(const std::string& dir, long long frame, const char* ext) {
+  return (std::filesystem::path(dir) / fmt::format("frame_{:06d}.{}", frame, ext)).string();
+}
+
+std::string points_bytes(const VideoStippler& v) {
+  const StippleResult& r = v.current();
+  const std::size_t n = r.size();
+  std::vector<io::ExtraColumn> lead{{"id", {}}};
+  lead[0].values.assign(v.ids().begin(), v.ids().end());
+  std::vector<io::ExtraColumn> extra{
+      {"dot_radius_px", {}}, {"dot_red", {}}, {"dot_green", {}}, {"dot_blue", {}}};
+  for (auto& e : extra) e.values.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    extra[0].values[i] = r.dot_radii[i];
+    for (int c = 0; c < 3; ++c)
+      extra[1 + c].values[i] = r.dot_colors.empty() ? 0.0 : r.dot_colors[3 * i + c];
+  }
+  return io::format_points(r.sampling.samples, extra, lead);
+}
+
+nlohmann::json frame_json(const FrameStats& s, bool measured) {
+  nlohmann::json j;
+  j["frame"] = s.frame;
+  j["count"] = s.count;
+  j["target"] = s.target;
+  j["advected"] = s.advected;
+  j["left_frame"] = s.left_frame;
+  j["removed"] = s.removed;
+  j["added"] = s.added;
+  j["survival"] = s.survival;
+  j["saturated"] = s.saturated;
+  j["weighted_area"] = s.weighted_area;
+  j["seconds"] = s.seconds;
+  if (measured) {
+    j["rho"] = s.rho;
+    j["rho_spatial"] = s.rho_spatial;
+    j["rho_bilateral"] = s.rho_bilateral;
+    j["tone_psnr"] = s.tone_psnr;
+    j["edge_fraction"] = s.edge_fraction;
+    j["edge_area_fraction"] = s.edge_area_fraction;
+    j["flicker"] = s.flicker;
+    j["flicker_input"] = s.flicker_input;
+  }
+  return j;
+}
+
+}  // namespace
+
+void VideoSummary::add(const FrameStats& s) {
+  ++frames;
+  count_min = std::min(count_min, s.count), count_max = std::max(count_max, s.count);
+  rho_min = std::min(rho_min, s.rho), rho_sum += s.rho;
+  edge_sum += s.edge_fraction, edge_area_sum += s.edge_area_fraction, tone_sum += s.tone_psnr;
+  if (s.frame > 0) {
+    survival_sum += s.survival, survival_min = std::min(survival_min, s.survival);
+    flicker_sum += s.flicker, flicker_input_sum += s.flicker_input;
+  }
+}
+
+VideoStippleOptions video_options(const VideoArgs& a, StippleMetric metric) {
+  VideoStippleOptions o;
+  o.stipple = a.look.options(std::size_t(a.n), metric);
+  o.flow = parse_flow_method(a.flow);
+  o.measure = !a.no_measures;
+  o.measure_options = a.look.measure_options();
+  return o;
+}
+
+Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writer,
+                 const std::vector<long long>& stills, double still_scale) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const VideoStippleOptions o = video_options(a, metric);
+  Stylized out;
+  io::VideoReader in(a.input);
+  out.info = in.info();
+  if (double(out.info.width) * out.info.height > a.look.image.max_pixels)
+    throw InputError(fmt::format("'{}': frames of {}×{} are over --max-pixels ({:.0f})", a.input,
+                                 out.info.width, out.info.height, a.look.image.max_pixels));
+  if (a.start_frame > 0 && !in.skip(a.start_frame))
+    throw InputError(fmt::format("--start-frame {}: '{}' has only {} frames", a.start_frame,
+                                 a.input, in.position()));
+  long long total = out.info.frame_count > 0 ? out.info.frame_count - a.start_frame : -1;
+  if (a.max_frames > 0) total = total > 0 ? std::min(total, a.max_frames) : a.max_frames;
+  VideoStippler v(o);
+  io::VideoFrame frame;
+  VideoSummary& sum = out.sum;
+  const ProgressCallback bar = progress_bar(fmt::format("video ({})", to_string(metric)), [&] {
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return fmt::format("frame {}{}  {:.1f} frames/s", sum.frames,
+                       total > 0 ? fmt::format("/{}", total) : std::string(),
+                       s > 0 ? double(sum.frames) / s : 0.0);
+  });
+  while ((a.max_frames < 0 || sum.frames < a.max_frames) && in.read(frame)) {
+    v.step(frame.rgb, frame.grey);
+    const StippleResult& r = v.current();
+    const long long k = v.frames() - 1;
+    if (writer) writer->write(render_stipple(r, a.scale));
+    if (!a.points_dir.empty())
+      io::write_output(frame_file(a.points_dir, k, "csv"), io::Format::Csv, points_bytes(v));
+    if (!a.svg_dir.empty())
+      io::write_output(frame_file(a.svg_dir, k, "svg"), io::Format::Svg, stipple_svg(r));
+    if (!a.png_dir.empty())
+      io::write_output(frame_file(a.png_dir, k, "png"), io::Format::Png,
+                       io::encode_png(render_stipple(r, a.scale)));
+    if (std::find(stills.begin(), stills.end(), k) != stills.end()) {
+      out.stills.emplace_back(k, render_stipple(r, still_scale));
+      out.still_stats.push_back(v.stats());
+    }
+    sum.add(v.stats());
+    out.per_frame.push_back(frame_json(v.stats(), o.measure));
+    if (bar) bar(total > 0 ? std::min(0.999, double(sum.frames) / double(total)) : 0.0);
+  }
+  end_progress();
+  if (sum.frames == 0)
+    throw InputError(fmt::format("'{}': no frames to stylize after --start-frame {}", a.input,
+                                 a.start_frame));
+  if (writer) writer->finish();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  out.radius = v.radius();
+  out.metric = v.current().bilateral;
+  return out;
+}
+
+void add_video_summary(nlohmann::json& j, const Stylized& s, long long n, bool measured) {
+  const VideoSummary& sum = s.sum;
+  j["frames"] = sum.frames;
+  j["frames_per_second"] = double(sum.frames) / s.seconds;
+  j["radius"] = s.radius;
+  j["fixed"] = "radius";
+  const long long later = sum.frames - 1;  // frames with a previous one
+  j["mean_survival"] = later > 0 ? sum.survival_sum / double(later) : 1.0;
+  j["min_survival"] = later > 0 ? sum.survival_min : 1.0;
+  j["count_min"] = sum.count_min;
+  j["count_max"] = sum.count_max;
+  j["count_drift_min"] = double(sum.count_min) / double(n) - 1;
+  j["count_drift_max"] = double(sum.count_max) / double(n) - 1;
+  if (measured) {
+    const double f = double(sum.frames);
+    j["rho_min"] = sum.rho_min;
+    j["rho_mean"] = sum.rho_sum / f;
+    j["edge_fraction_mean"] = sum.edge_sum / f;
+    j["edge_area_fraction_mean"] = sum.edge_area_sum / f;
+    j["tone_psnr_mean"] = sum.tone_sum / f;
+    j["flicker"] = later > 0 ? sum.flicker_sum / double(later) : 0.0;
+    j["flicker_input"] = later > 0 ? sum.flicker_input_sum / double(later) : 0.0;
+    j["flicker_ratio"] =
+        sum.flicker_input_sum > 0 ? sum.flicker_sum / sum.flicker_input_sum : 0.0;
+  }
+  j["per_frame"] = s.per_frame;
+}
+
+Raster video_compare_sheet(const std::vector<std::pair<std::string, const Stylized*>>& runs) {
+  std::vector<Raster> rows;
+  for (const auto& [name, s] : runs) {
+    std::vector<io::Panel> panels;
+    for (std::size_t k = 0; k < s->stills.size(); ++k) {
+      const FrameStats& st = s->still_stats[k];
+      panels.push_back(
+          {s->stills[k].second,
+           fmt::format("FRAME {}  N {}  SURVIVAL {:.3f}  RHO {:.3f}  EDGE {:.3f}",
+                       s->stills[k].first, st.count, st.survival, st.rho, st.edge_fraction)});
+    }
+    const long long later = s->sum.frames - 1;
+    const std::string title = fmt::format(
+        "{}: {} FRAMES, MEAN SURVIVAL {:.3f}, FLICKER {:.4f} (INPUT {:.4f}), EDGE {:.3f}", name,
+        s->sum.frames, later > 0 ? s->sum.survival_sum / double(later) : 1.0,
+        later > 0 ? s->sum.flicker_sum / double(later) : 0.0,
+        later > 0 ? s->sum.flicker_input_sum / double(later) : 0.0,
+        s->sum.edge_sum / double(s->sum.frames));
+    rows.push_back(io::side_by_side(panels, title));
+  }
+  return io::stacked(rows, 8);
+}
+
+}  // namespace bbn::cli
