@@ -1,7 +1,7 @@
 #include "bbn/analysis/spacing.hpp"
 
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 #include <nanoflann.hpp>
 
 #include <algorithm>
@@ -190,40 +190,98 @@ SpacingReport spacing(const std::vector<double>& points, int dim, int manifold_d
   return r;
 }
 
-std::size_t count_conflicts(const SampleSet& s, const BilateralMetric& metric, double radius,
-                            ConflictRule rule, const Periodicity& periodic) {
+// Each sample searches within its own radius r_i only (the uniform radius without per-sample
+// radii), so the work stays O(N) however the radii vary. That finds every conflicting pair: for
+// every rule of core/conflict.hpp the threshold is at most the larger radius,
+//   mean: (r_i + r_j)/2 ≤ max(r_i, r_j) (also in floating point: the rounded sum is ≤ 2·max),
+//   min:  min(r_i, r_j) ≤ max(r_i, r_j),
+//   max:  max(r_i, r_j),
+// so d < threshold implies d < max(r_i, r_j): the search of the sample with the larger radius
+// finds its partner. That sample reports the pair (equal radii: the lower index), so each pair is
+// reported once per torus image, and the sorted list drops repeats (an image seen twice in a
+// torus smaller than the radius).
+std::vector<std::pair<std::uint32_t, std::uint32_t>> find_conflicts(const SampleSet& s,
+                                                                    const BilateralMetric& metric,
+                                                                    double radius,
+                                                                    ConflictRule rule,
+                                                                    const Periodicity& periodic) {
   check_periodicity(s, periodic);
-  const int D = metric.lifted_dim(s.position_dim, s.feature_dim);
   const std::size_t n = s.size();
+  if (n > std::size_t(std::numeric_limits<std::uint32_t>::max()))
+    throw InputError(fmt::format("find_conflicts: {} samples are more than 2^32", n));
+  const bool adaptive = s.adaptive();
+  if (adaptive && s.radius.size() != n)
+    throw InputError(fmt::format("find_conflicts: {} radii for {} samples", s.radius.size(), n));
+  using Pairs = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+  if (n < 2) return {};
+  const int D = metric.lifted_dim(s.position_dim, s.feature_dim);
   const std::vector<double> q = lift_samples(s, metric);
   double rmax = radius;
-  if (s.adaptive()) rmax = *std::max_element(s.radius.begin(), s.radius.end());
+  if (adaptive) rmax = *std::max_element(s.radius.begin(), s.radius.end());
   Periodicity per = periodic;
   per.width /= metric.sigma_p, per.height /= metric.sigma_p;
   const WithGhosts g = add_ghosts(q, D, per, 1.01 * rmax);
   Cloud cloud{g.pts.data(), g.origin.size(), D};
   Tree tree(D, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(12));
   tree.buildIndex();
-  return tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n, 512), std::size_t(0),
-      [&](const auto& r, std::size_t acc) {
-        std::vector<std::pair<std::size_t, double>> m;
-        nanoflann::SearchParams params;
-        params.sorted = false;
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          m.clear();
-          tree.radiusSearch(&q[i * D], rmax * rmax, m, params);
-          for (const auto& [j, d2] : m) {
-            const std::size_t o = g.origin[j];
-            if (o <= i) continue;  // each pair once
-            const double t =
-                s.adaptive() ? conflict_threshold(rule, s.radius[i], s.radius[o]) : radius;
-            if (d2 < t * t * (1 - 1e-12)) ++acc;
-          }
+  // Blocks of samples, each its own list; joined in block order, then sorted.
+  constexpr std::size_t kBlock = 512;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<Pairs> per_block(blocks);
+  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
+    std::vector<std::pair<std::size_t, double>> m;
+    nanoflann::SearchParams params;
+    params.sorted = false;
+    Pairs& out = per_block[b];
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      const double ri = adaptive ? s.radius[i] : radius;
+      if (!(ri > 0)) continue;
+      m.clear();
+      tree.radiusSearch(&q[i * D], ri * ri, m, params);
+      for (const auto& [j, d2] : m) {
+        const std::size_t o = g.origin[j];
+        if (o == i) continue;
+        if (adaptive) {  // reported by the larger radius, equal radii by the lower index
+          const double ro = s.radius[o];
+          if (ro > ri || (ro == ri && o < i)) continue;
+        } else if (o < i) {
+          continue;
         }
-        return acc;
-      },
-      std::plus<>());
+        const double t = adaptive ? conflict_threshold(rule, ri, s.radius[o]) : radius;
+        if (d2 < t * t * (1 - 1e-12))
+          out.emplace_back(std::uint32_t(std::min(i, o)), std::uint32_t(std::max(i, o)));
+      }
+    }
+  });
+  std::size_t total = 0;
+  for (const Pairs& p : per_block) total += p.size();
+  Pairs pairs;
+  pairs.reserve(total);
+  for (const Pairs& p : per_block) pairs.insert(pairs.end(), p.begin(), p.end());
+  tbb::parallel_sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
+std::size_t count_conflicts(const SampleSet& s, const BilateralMetric& metric, double radius,
+                            ConflictRule rule, const Periodicity& periodic) {
+  return find_conflicts(s, metric, radius, rule, periodic).size();
+}
+
+// Pairs sorted by (i, j): when the pairs of i are reached, every pair (h, i) with h < i has been,
+// so whether i is kept is settled; a kept i drops its higher partners. O(pairs).
+std::vector<std::size_t> keep_conflict_free(const SampleSet& s, const BilateralMetric& metric,
+                                            double radius, ConflictRule rule,
+                                            const Periodicity& periodic) {
+  const auto pairs = find_conflicts(s, metric, radius, rule, periodic);
+  std::vector<char> dropped(s.size(), 0);
+  for (const auto& [i, j] : pairs)
+    if (!dropped[i]) dropped[j] = 1;
+  std::vector<std::size_t> kept;
+  kept.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (!dropped[i]) kept.push_back(i);
+  return kept;
 }
 
 }  // namespace bbn

@@ -609,6 +609,8 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
   dart::validate_options(opt);
   if (opt.importance)
     throw InputError("adaptive sampling (an importance field) is not available on surfaces yet");
+  if (opt.fixed)
+    throw InputError("fixed samples (options.fixed) are available on planar domains only");
   SurfacePlan P;
   P.domain = &domain;
   P.metric = opt.metric;

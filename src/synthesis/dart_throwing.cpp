@@ -33,6 +33,7 @@
 #include "bbn/core/rng.hpp"
 #include "dart/columns.hpp"
 #include "dart/driver.hpp"
+#include "dart/planar_fixed.hpp"
 #include "dart/planar_plan.hpp"
 #include "dart/planar_run.hpp"
 
@@ -46,25 +47,91 @@ using dart::plan_feature_bounds;
 using dart::plan_rnear;
 using dart::Run;
 
+// One run at the plan's radius. With fixed samples (positions, F×2) they enter the run first and
+// come out first, unchanged, with the features and radii the run evaluated for them.
 template <int D>
-bool run_fixed(const Plan& P, std::size_t target, bool parallel, const ProgressCallback& progress,
-               DartThrowingResult& out) {
-  Run<D> run(P, target, parallel);
-  const bool reached = run.run(progress, out.rounds);
-  out.attempts += run.attempts();
-  const std::size_t n = run.count();
-  const auto& q = run.lifted();
+bool run_planar(const Plan& P, std::size_t target, bool parallel, const ProgressCallback& progress,
+                std::span<const double> fixed, DartThrowingResult& out) {
+  const std::size_t nf = fixed.size() / 2;
   SampleSet s(2, P.nv);
-  s.positions.resize(2 * n);
-  s.features.resize(std::size_t(P.nv) * n);
-  if (P.adaptive) s.radius.assign(run.radii().begin(), run.radii().end());
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
-    const double x = q[i * D] * P.metric.sigma_p, y = q[i * D + 1] * P.metric.sigma_p;
-    s.positions[2 * i] = x, s.positions[2 * i + 1] = y;
-    if (P.nv > 0) P.domain->feature(x, y, &s.features[std::size_t(P.nv) * i]);
+  s.positions.assign(fixed.begin(), fixed.end());
+  s.features.resize(std::size_t(P.nv) * nf);
+  if (P.adaptive) s.radius.resize(nf);
+  std::vector<dart::Dart<D>> darts(nf);
+  tbb::parallel_for(std::size_t(0), nf, [&](std::size_t i) {
+    darts[i] = dart::fixed_dart<D>(P, fixed[2 * i], fixed[2 * i + 1], &s.features[P.nv * i]);
+    if (P.adaptive) s.radius[i] = darts[i].r;
   });
+  bool reached = true;
+  std::size_t n = 0;
+  if (nf < target) {
+    Run<D> run(P, target, parallel);
+    run.place_fixed(darts);
+    reached = run.run(progress, out.rounds);
+    out.attempts += run.attempts();
+    n = run.count();
+    const auto& q = run.lifted();
+    s.positions.resize(2 * (nf + n));
+    s.features.resize(std::size_t(P.nv) * (nf + n));
+    if (P.adaptive) s.radius.insert(s.radius.end(), run.radii().begin(), run.radii().end());
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+      const double x = q[i * D] * P.metric.sigma_p, y = q[i * D + 1] * P.metric.sigma_p;
+      s.positions[2 * (nf + i)] = x, s.positions[2 * (nf + i) + 1] = y;
+      if (P.nv > 0) P.domain->feature(x, y, &s.features[std::size_t(P.nv) * (nf + i)]);
+    });
+  }
   out.samples = std::move(s);
+  out.fixed = nf;
   return reached;
+}
+
+// r(s)/r0 per pixel for an importance field (validated here), empty when uniform; `density` (the
+// area element, or empty for flat 1) is multiplied by importance_eff when given.
+Raster radius_ratio(const PlanarDomain& domain, const DartThrowingOptions& opt, Raster* density) {
+  if (!opt.importance) return {};
+  const Raster& I = *opt.importance;
+  if (!domain.has_raster() || I.width != domain.raster_width() ||
+      I.height != domain.raster_height() || I.channels != 1)
+    throw InputError("the importance field must be one channel on the domain's pixel grid");
+  if (!(opt.importance_max >= 0) || !std::isfinite(opt.importance_max))
+    throw InputError(
+        fmt::format("importance_max must be finite and >= 0, got {}", opt.importance_max));
+  float imax = 0;
+  for (float v : I.data) {
+    if (!std::isfinite(v)) throw InputError("the importance field contains NaN or infinity");
+    imax = std::max(imax, v);
+  }
+  if (!(imax > 0)) throw InputError("the importance field is zero everywhere: nothing to sample");
+  // The full importance: the field's maximum, or the one given (values above it count as full).
+  const double full = opt.importance_max > 0 ? opt.importance_max : double(imax);
+  const double floor_importance = 1.0 / (opt.max_radius_ratio * opt.max_radius_ratio);
+  if (density && density->empty()) *density = Raster(I.width, I.height, 1, 1.f);
+  Raster runit(I.width, I.height, 1);
+  for (std::size_t i = 0; i < I.pixels(); ++i) {
+    const double ieff = std::max(std::min(double(I.data[i]) / full, 1.0), floor_importance);
+    if (density) density->data[i] = I.data[i] > 0 ? float(density->data[i] * ieff) : 0.f;
+    runit.data[i] = float(1.0 / std::sqrt(ieff));
+  }
+  return runit;
+}
+
+// r(s) per pixel for r0 (the plan's radius raster).
+Raster radius_raster(const Raster& runit, double r0) {
+  Raster rpix = runit;
+  for (float& r : rpix.data) r = float(r * r0);
+  return rpix;
+}
+
+// Fixed samples: planar positions inside the domain, with a given radius.
+void check_fixed(const PlanarDomain& domain, const DartThrowingOptions& opt,
+                 std::span<const double> p, const char* what) {
+  if (!(opt.radius > 0)) throw InputError(fmt::format("{} need a given radius (radius > 0)", what));
+  for (std::size_t i = 0; i + 1 < p.size(); i += 2)
+    if (!domain.contains(p[i], p[i + 1]))
+      throw InputError(
+          fmt::format("{}: sample {} at ({}, {}) lies outside the domain [0, {}) × "
+                      "[0, {})",
+                      what, i / 2, p[i], p[i + 1], domain.width(), domain.height()));
 }
 
 }  // namespace
@@ -119,28 +186,17 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     for (float v : density.data) s += v;
     result.lifted_area = s * domain.pixel_size() * domain.pixel_size() / (sp * sp);
   }
-  Raster runit, rpix;  // runit: r(s)/r0 per pixel
-  const double floor_importance = 1.0 / (opt.max_radius_ratio * opt.max_radius_ratio);
-  if (opt.importance) {
-    const Raster& I = *opt.importance;
-    if (!domain.has_raster() || I.width != domain.raster_width() ||
-        I.height != domain.raster_height() || I.channels != 1)
-      throw InputError("the importance field must be one channel on the domain's pixel grid");
-    float imax = 0;
-    for (float v : I.data) {
-      if (!std::isfinite(v)) throw InputError("the importance field contains NaN or infinity");
-      imax = std::max(imax, v);
-    }
-    if (!(imax > 0)) throw InputError("the importance field is zero everywhere: nothing to sample");
-    P.adaptive = true;
-    if (density.empty()) density = Raster(I.width, I.height, 1, 1.f);
-    runit = Raster(I.width, I.height, 1);
-    for (std::size_t i = 0; i < I.pixels(); ++i) {
-      const double ieff = std::max(double(I.data[i]) / imax, floor_importance);
-      density.data[i] = I.data[i] > 0 ? float(density.data[i] * ieff) : 0.f;
-      runit.data[i] = float(1.0 / std::sqrt(ieff));
-    }
+  std::span<const double> fixed;
+  if (opt.fixed) {
+    if (opt.fixed->position_dim != 2)
+      throw InputError(fmt::format("fixed samples must have 2-D positions, got position_dim {}",
+                                   opt.fixed->position_dim));
+    fixed = opt.fixed->positions;
+    check_fixed(domain, opt, fixed, "fixed samples");
   }
+  const Raster runit = radius_ratio(domain, opt, &density);  // r(s)/r0 per pixel
+  Raster rpix;
+  P.adaptive = !runit.empty();
   if (!density.empty()) {
     P.density = density.data.data();
     P.pw = density.width, P.ph = density.height;
@@ -160,10 +216,7 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
   for (;;) {
     P.r0 = r0;
     P.r_max = P.adaptive ? r0 * opt.max_radius_ratio : r0;
-    if (P.adaptive) {
-      rpix = runit;
-      for (float& r : rpix.data) r = float(r * r0);
-    }
+    if (P.adaptive) rpix = radius_raster(runit, r0);
     const double c0 = r0 / std::sqrt(2.0);
     if (P.torus) {
       // Cells as close to c0 as the period allows; an even number of tiles per axis (parity
@@ -192,15 +245,23 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     if (P.adaptive) {
       P.r_pixel = rpix.data.data();
       plan_rnear(P);
+      if (!fixed.empty()) {
+        std::vector<std::array<double, 3>> xyr(fixed.size() / 2);
+        for (std::size_t i = 0; i < xyr.size(); ++i) {
+          const double X = fixed[2 * i] / sp, Y = fixed[2 * i + 1] / sp;
+          xyr[i] = {X, Y, P.r_pixel[P.pixel_index(X, Y)]};
+        }
+        dart::plan_fixed_radii(P, xyr);
+      }
     }
     if (P.nv_lift > 0) plan_feature_bounds(P);
     // One instantiation per lifted dimension 2 + nv (nv ≤ 4 is checked by PlanarDomain).
-    using Runner =
-        bool (*)(const Plan&, std::size_t, bool, const ProgressCallback&, DartThrowingResult&);
-    static constexpr Runner kRun[] = {run_fixed<2>, run_fixed<3>, run_fixed<4>, run_fixed<5>,
-                                      run_fixed<6>};
+    using Runner = bool (*)(const Plan&, std::size_t, bool, const ProgressCallback&,
+                            std::span<const double>, DartThrowingResult&);
+    static constexpr Runner kRun[] = {run_planar<2>, run_planar<3>, run_planar<4>, run_planar<5>,
+                                      run_planar<6>};
     if (P.nv_lift > 4) throw InputError("at most 4 feature channels are supported");
-    const bool reached = kRun[P.nv_lift](P, N, parallel, opt.progress, result);
+    const bool reached = kRun[P.nv_lift](P, N, parallel, opt.progress, fixed, result);
     if (reached || opt.radius > 0 || result.restarts >= opt.max_restarts) {
       result.saturated = !reached;
       break;
@@ -212,6 +273,40 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
   result.radius = r0;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+SampleSet evaluate_samples(const PlanarDomain& domain, const DartThrowingOptions& opt,
+                           std::span<const double> positions) {
+  dart::validate_options(opt);
+  if (positions.size() % 2)
+    throw InputError(
+        fmt::format("evaluate_samples: {} coordinates are not (x, y) pairs", positions.size()));
+  check_fixed(domain, opt, positions, "evaluate_samples");
+  const Raster runit = radius_ratio(domain, opt, nullptr);
+  Plan P;
+  P.domain = &domain;
+  P.metric = opt.metric;
+  P.nv = domain.feature_dim();
+  P.r0 = opt.radius;
+  P.adaptive = !runit.empty();
+  Raster rpix;
+  if (P.adaptive) {
+    rpix = radius_raster(runit, P.r0);
+    P.r_pixel = rpix.data.data();
+    P.pw = rpix.width, P.ph = rpix.height;
+    P.to_pixel = opt.metric.sigma_p / domain.pixel_size();
+  }
+  const std::size_t n = positions.size() / 2;
+  SampleSet s(2, P.nv);
+  s.positions.assign(positions.begin(), positions.end());
+  s.features.resize(std::size_t(P.nv) * n);
+  if (P.adaptive) s.radius.resize(n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+    const auto d = dart::fixed_dart<2>(P, positions[2 * i], positions[2 * i + 1],
+                                       &s.features[std::size_t(P.nv) * i]);
+    if (P.adaptive) s.radius[i] = d.r;
+  });
+  return s;
 }
 
 }  // namespace bbn

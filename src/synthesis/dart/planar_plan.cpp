@@ -119,6 +119,34 @@ void plan_rnear(Plan& P) {
       P.rnear[std::size_t(iy) * P.nx + ix] = m;
     }
   });
+  P.rcell = std::move(rc);
+}
+
+// rnear[c] is the largest rcell within (kx, ky) cells of c, so a fixed sample whose radius is at
+// most its own cell's rcell is already bounded; any other raises rnear over the same window.
+void plan_fixed_radii(Plan& P, const std::vector<std::array<double, 3>>& fixed) {
+  const int kx = int(std::ceil(P.r_max / P.cx)) + 1, ky = int(std::ceil(P.r_max / P.cy)) + 1;
+  for (const auto& [X, Y, r] : fixed) {
+    const int ix = std::clamp(int(X / P.cx), 0, P.nx - 1),
+              iy = std::clamp(int(Y / P.cy), 0, P.ny - 1);
+    if (float(r) <= P.rcell[std::size_t(iy) * P.nx + ix]) continue;
+    for (int dy = -ky; dy <= ky; ++dy) {
+      int jy = iy + dy;
+      if (jy < 0 || jy >= P.ny) {
+        if (!P.torus) continue;
+        jy = Raster::wrap(jy, P.ny);
+      }
+      for (int dx = -kx; dx <= kx; ++dx) {
+        int jx = ix + dx;
+        if (jx < 0 || jx >= P.nx) {
+          if (!P.torus) continue;
+          jx = Raster::wrap(jx, P.nx);
+        }
+        float& m = P.rnear[std::size_t(jy) * P.nx + jx];
+        m = std::max(m, float(r));
+      }
+    }
+  }
 }
 
 }  // namespace bbn::dart

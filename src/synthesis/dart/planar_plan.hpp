@@ -2,6 +2,7 @@
 // The planar lattice's plan: everything about a dart-throwing run on a PlanarDomain that does not
 // change while darts are thrown (cells and tiles, per-cell dart masses, feature bounds for the
 // exact culling, adaptive radii nearby), made once per radius by the planners below.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -30,6 +31,7 @@ struct Plan {
   int pw = 0, ph = 0;
   std::vector<float> mass, maxd, rnear, rmin;  // per cell: darts per round, max density, max r
                                                // of samples nearby, smallest r(s) in the cell
+  std::vector<float> rcell;   // adaptive: per cell, its largest r(s) (0 where it has no mass)
   std::vector<float> fbound;  // with features: per cell, per channel, (min, max) of v/σv
   std::uint64_t seed = 1;
   int max_failures = 48;
@@ -47,5 +49,8 @@ void plan_cells(Plan& P);
 void plan_feature_bounds(Plan& P);
 /// Adaptive radius: the largest r(s) any sample near a cell can have, and the cell's smallest.
 void plan_rnear(Plan& P);
+/// Adaptive radius with fixed samples (X, Y, r(s) in lifted units): rnear also bounds the radius
+/// of every fixed sample nearby (one in a cell without mass, or larger than its cell's estimate).
+void plan_fixed_radii(Plan& P, const std::vector<std::array<double, 3>>& fixed);
 
 }  // namespace bbn::dart

@@ -6,7 +6,6 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
-#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <array>
@@ -14,7 +13,6 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <limits>
 #include <tuple>
 #include <vector>
@@ -24,6 +22,7 @@
 #include "bbn/core/rng.hpp"
 #include "columns.hpp"
 #include "planar_plan.hpp"
+#include "wavefront.hpp"
 
 namespace bbn::dart {
 
@@ -249,7 +248,8 @@ class Run {
     return !any_reachable_column(c, sub,
                                  [&](std::size_t col, double ox, double oy, double, double) {
                                    return conflicts(cq[col], ox, oy);
-                                 });
+                                 }) &&
+           (extra_.empty() || !conflicts_extra(c, sub, dart));
   }
 
   // Visits the columns sub-cell `sub` of cell c can reach (setup_columns), nearest first, until
@@ -282,10 +282,10 @@ class Run {
       reserve_round();
       round_cells_serial_.clear();
       for (auto& v : round_cells_) v.clear();
-      if (par_ && bands_ >= 4) {
+      if (par_ && wave_.bands() >= 4) {
         graph_round(r, phases, colour);
       } else {
-        const int steps = step_count(phases);
+        const int steps = wave_.step_count(phases);
         for (int s = 0; s < steps; ++s) step(r, s, phases, colour);
       }
     };
@@ -317,6 +317,8 @@ class Run {
   std::size_t count() const { return count_; }
   const Buffer<double>& lifted() const { return out_q_; }
   const Buffer<float>& radii() const { return out_r_; }
+  /// Samples already placed (dart/planar_fixed.hpp): call once, before run().
+  void place_fixed(const std::vector<Dart>& fixed);
 
  private:
   // Room for `more` samples (σv = ∞ stores none: see insert).
@@ -325,58 +327,16 @@ class Run {
     cols_.reserve(count_ + more, count_);
   }
 
-  // The wavefront schedule. Phase p of a round processes the tiles of one colour; a tile reads
-  // and writes only the cells of its own tile and of the 8 tiles around it, so phase p may run in
-  // a band of tile rows as soon as phase p − 1 is done in that band and the two next to it. The
-  // rounds are run as a wavefront over bands: at step s, phase p works in the band b(s, p), a few
-  // bands behind phase p − 1. The result is exactly that of running the phases one after the
-  // other over the whole grid (the schedule is an order of the same dependencies), but a band's
-  // cells stay in the caches for all the phases of a round, instead of every phase sweeping the
-  // whole grid (at N = 10⁶: 16 sweeps of ~30 MB per round). Bands processed at the same step are
-  // at least two bands apart, so their tiles never interact and they run concurrently.
-  //   plane: s = 2p + b, b ∈ [0, nb);
-  //   torus: s = 3p + ((b − p) mod nb): each phase starts one band further along, so that its
-  //     first band's neighbours across the seam are done (needs nb even and ≥ 6);
-  //   otherwise (few tile rows) one band: s = p, each phase over the whole grid.
-  // One thread runs the steps in order; threads run the same dependencies as tasks (graph_round),
-  // or, with fewer than 4 bands, each step's tiles in parallel.
-  void setup_bands() {
-    // Any band height gives the same result. One thread: bands as thin as possible (~2 cell rows),
-    // whose working set stays in the core's own cache. Threads (graph_round): ~8 cell rows, tasks
-    // of ~0.1 ms at N = 10⁶ (thinner ones cost more in scheduling than they gain).
-    const int cell_rows = par_ ? 8 : 2;
-    const int rows = std::max(1, (cell_rows + P_.t - 1) / P_.t);
-    bands_ = std::max(1, P_.nty / rows);
-    if (P_.torus) {
-      bands_ &= ~1;
-      if (bands_ < 6) bands_ = 1;
-    }
-    band_start_.resize(std::size_t(bands_) + 1);
-    for (int b = 0; b <= bands_; ++b)
-      band_start_[std::size_t(b)] = int(std::int64_t(b) * P_.nty / bands_);
-  }
-  int step_count(int phases) const {
-    if (bands_ == 1) return phases;
-    return P_.torus ? 3 * (phases - 1) + bands_ : 2 * (phases - 1) + bands_;
-  }
-  // The band phase p works in at step s, or −1.
-  int band_of(int s, int p) const {
-    if (bands_ == 1) return s == p ? 0 : -1;
-    if (P_.torus) {
-      const int u = s - 3 * p;
-      return u >= 0 && u < bands_ ? (u + p) % bands_ : -1;
-    }
-    const int b = s - 2 * p;
-    return b >= 0 && b < bands_ ? b : -1;
-  }
+  // The wavefront schedule (dart/wavefront.hpp): bands of tile rows.
+  void setup_bands() { wave_.setup(P_.nty, P_.t, P_.torus, par_); }
   void reserve_round() { reserve(std::size_t(bound_.load())); }
   void step(int round, int s, int phases, const std::array<int, 4 * kSub>& colour) {
     work_.clear();
     for (int p = 0; p < phases; ++p) {
-      const int b = band_of(s, p);
+      const int b = wave_.band_of(s, p);
       if (b < 0) continue;
       const int c = colour[std::size_t(p)];
-      const int y0 = band_start_[std::size_t(b)], y1 = band_start_[std::size_t(b) + 1];
+      const auto [y0, y1] = wave_.rows(b);
       for (int ty = y0 + ((y0 & 1) != (c >> 1)); ty < y1; ty += 2)
         for (int tx = c & 1; tx < P_.ntx; tx += 2 * kChunk)
           work_.push_back(std::uint64_t(p) << 48 | std::uint64_t(ty) << 24 | std::uint64_t(tx));
@@ -420,54 +380,17 @@ class Run {
     live_total_ -= live_atomic_removed_.exchange(0);
   }
 
-  // With threads, the same dependencies drive the tasks directly instead of a step schedule: band
-  // b of phase p is spawned as soon as phase p − 1 is done in bands b − 1, b, b + 1 (cyclically on
-  // the torus). Two bands in flight at once are then either of the same phase (same colour: their
-  // tiles never interact) or two bands apart, so every pair of interacting (phase, band) items
-  // keeps the order of the phase-by-phase run and the result is the same as one thread's. No
-  // barrier between steps: a thread that is slowed down (a shared vCPU) holds up only the bands
-  // that depend on it, and a finished band's successors run on the same thread while its cells
-  // are still in that core's cache.
+  // With threads: the round's (phase, band) items as tasks (Wavefront::run_graph).
   void graph_round(int round, int phases, const std::array<int, 4 * kSub>& colour) {
-    const int nb = bands_;
-    auto neighbours = [&](int b, int* out) {  // the distinct bands b − 1, b, b + 1
-      int n = 0;
-      for (int d = -1; d <= 1; ++d) {
-        int j = b + d;
-        if (j < 0 || j >= nb) {
-          if (!P_.torus) continue;
-          j = (j + nb) % nb;
-        }
-        if (std::find(out, out + n, j) == out + n) out[n++] = j;
-      }
-      return n;
-    };
-    std::vector<std::atomic<int>> pending(std::size_t(phases) * nb);
-    for (int b = 0; b < nb; ++b) {
-      int nbs[3];
-      const int n = neighbours(b, nbs);
-      for (int p = 1; p < phases; ++p) pending[std::size_t(p) * nb + b].store(n);
-    }
     std::atomic<std::size_t> att{0}, placed{0};
-    tbb::task_group tg;
-    std::function<void(int, int)> run_band = [&](int p, int b) {
+    wave_.run_graph(phases, [&](int p, int b) {
       const int c = colour[std::size_t(p)];
-      const int y0 = band_start_[std::size_t(b)], y1 = band_start_[std::size_t(b) + 1];
+      const auto [y0, y1] = wave_.rows(b);
       std::size_t a = 0, pl = 0;
       for (int ty = y0 + ((y0 & 1) != (c >> 1)); ty < y1; ty += 2)
         a += row_tiles(round, p, ty, c & 1, P_.ntx, pl);
       att += a, placed += pl;
-      if (p + 1 == phases) return;
-      int nbs[3];
-      const int n = neighbours(b, nbs);
-      for (int i = 0; i < n; ++i)
-        if (pending[std::size_t(p + 1) * nb + nbs[i]].fetch_sub(1) == 1) {
-          const int next = nbs[i];
-          tg.run([&run_band, p, next] { run_band(p + 1, next); });
-        }
-    };
-    for (int b = 0; b < nb; ++b) tg.run([&run_band, b] { run_band(0, b); });
-    tg.wait();
+    });
     settle(att.load(), placed.load());
   }
 
@@ -833,10 +756,11 @@ class Run {
       const auto [c0, c1] = cell_range(blk);
       for (std::size_t c = c0; c < c1; ++c) {
         if (fast_) {
-          if (cellq_[c] != kEmptyCell) fn(c, std::int32_t(-1));
+          if (cellq_[c] != kEmptyCell && (fixed_cell_.empty() || !fixed_cell_[c]))
+            fn(c, std::int32_t(-1));
         } else {
           for (std::int32_t e = cols_.head(c); e >= 0; e = cols_.next(e))
-            if (!dropped[std::size_t(e)]) fn(c, e);
+            if (!dropped[std::size_t(e)] && std::size_t(e) >= nfixed_) fn(c, e);
         }
       }
     };
@@ -882,8 +806,7 @@ class Run {
   std::vector<std::uint32_t> round_cells_serial_;
   std::vector<std::uint16_t> fails_, mask_;
   std::vector<std::uint32_t> order_, live_;
-  int bands_ = 1;
-  std::vector<int> band_start_;
+  Wavefront wave_;
   std::vector<std::uint64_t> work_;  // a step's items: (phase, tile row, first tile column)
   std::array<double, 4> axis_{};
   bool fast_ = false;
@@ -906,6 +829,17 @@ class Run {
   std::array<std::vector<std::array<int, 2>>, 16> offsets_;
   std::array<std::vector<Offset>, 16> linear_;
   std::size_t count_ = 0, attempts_ = 0;
+  // Fixed samples (planar_fixed.hpp): how many (the first indices), their cells with σv = ∞, and
+  // there the second and later ones of a cell, which the cell cannot hold (sorted by cell).
+  std::size_t nfixed_ = 0;
+  std::vector<std::uint8_t> fixed_cell_, extra_cell_;
+  struct Extra {
+    std::uint32_t cell;
+    double x, y;
+  };
+  std::vector<Extra> extra_;
+  bool conflicts_extra(std::uint32_t c, int sub, const Dart& dart) const;
+  void cover_fixed(std::uint32_t c, const Dart& d);
   std::atomic<std::size_t> atomic_count_{0};
   std::atomic<std::int64_t> live_atomic_removed_{0};
   std::int64_t live_total_ = 0;
