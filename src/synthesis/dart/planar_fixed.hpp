@@ -10,16 +10,20 @@
 //   cover to the cells around it (cover_neighbours). Fixed samples may conflict with each other; a
 //   second one in a cell cannot be held by the cell, so it goes to a small sorted side list
 //   (extra_) that an otherwise accepted dart is also tested against (conflicts_extra).
-// * Otherwise: the sample is linked into its column (indices 0 … F − 1) and kills or culls the
-//   cells around it: with adaptive radii every cell its ball surely covers (cull_around, as the
-//   run's own samples do), and in all cases the covered sub-cells of the cells it reaches
-//   (covered_mask, as a failed dart that hit it would): the exact bound, so culling still never
+// * Otherwise: the sample is linked into its column (indices 0 … F − 1) and culls the cells
+//   around it: every cell its ball surely covers dies (as cull_around does for the run's own
+//   samples with adaptive radii), and the others it reaches lose their covered sub-cells
+//   (covered_mask, as after a failed dart that hit it): exact bounds, so culling still never
 //   removes a place a sample could go.
 // * The dead cells then leave the tiles' live lists (compact), and the run starts with F samples
 //   counted towards its target. finish() writes only the new samples; the driver puts the fixed
 //   ones first.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "planar_run.hpp"
@@ -56,11 +60,14 @@ void Run<D>::place_fixed(const std::vector<Dart>& fixed) {
     fixed_cell_.assign(std::size_t(P_.nx) * P_.ny, 0);
   else
     reserve(nfixed_);
+  // The stores, in the given order (a column keeps samples of equal w in insertion order).
+  std::vector<std::uint32_t> cell(nfixed_);
   for (std::size_t i = 0; i < nfixed_; ++i) {
     const Dart& d = fixed[i];
     const int ix = std::clamp(int(d.q[0] / P_.cx), 0, P_.nx - 1);
     const int iy = std::clamp(int(d.q[1] / P_.cy), 0, P_.ny - 1);
     const auto c = std::uint32_t(std::size_t(iy) * P_.nx + ix);
+    cell[i] = c;
     if (fast_) {
       if (cellq_[c] == kEmptyCell) {
         cellq_[c] = pack_offset(d.q[0] - ix * P_.cx, d.q[1] - iy * P_.cy);
@@ -68,13 +75,25 @@ void Run<D>::place_fixed(const std::vector<Dart>& fixed) {
       } else {
         extra_.push_back({c, d.q[0], d.q[1]});
       }
-      cover_neighbours(c, d.q);
     } else {
       cols_.link(c, i, d);
-      if (P_.adaptive) cull_around(c, d);
-      cover_fixed(c, d);
     }
     if constexpr (D == 2) mask_[c] = 0;  // σv = ∞: a sample covers its cell
+  }
+  // The covers: ANDs into the masks (atomic with threads), which commute, so the masks do not
+  // depend on the order or the number of threads.
+  auto cover = [&](std::size_t i) {
+    if (fast_)
+      cover_neighbours(cell[i], fixed[i].q);
+    else
+      cover_fixed(cell[i], fixed[i]);
+  };
+  if (par_) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nfixed_, 256), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) cover(i);
+    });
+  } else {
+    for (std::size_t i = 0; i < nfixed_; ++i) cover(i);
   }
   count_ = nfixed_;
   atomic_count_.store(nfixed_);
@@ -91,8 +110,11 @@ void Run<D>::place_fixed(const std::vector<Dart>& fixed) {
   live_total_ -= live_atomic_removed_.exchange(0);
 }
 
-// The covered sub-cells of every live cell within the sample's reach (the exact bound of
-// covered_mask), seen across the seam on the torus.
+// The covered sub-cells of every live cell within the sample's reach: the exact bound of
+// covered_mask (for each cell at its own threshold, with adaptive radii the one for the cell's
+// smallest r(s)), seen across the seam on the torus. Concurrent calls only AND into the masks. A
+// cell that lies wholly inside the ball, its feature range included, dies at once (what cull_around
+// does for the run's own samples).
 template <int D>
 void Run<D>::cover_fixed(std::uint32_t c, const Dart& d) {
   const int ix = int(c % P_.nx), iy = int(c / P_.nx);
@@ -107,9 +129,10 @@ void Run<D>::cover_fixed(std::uint32_t c, const Dart& d) {
       sy = -double(jy - w) / P_.ny * P_.H;
       jy = w;
     }
-    const double y0 = (iy + dy) * P_.cy;
-    const double gy = std::max({0.0, y0 - d.q[1], d.q[1] - (y0 + P_.cy)});
+    const double y0 = (iy + dy) * P_.cy, y1 = y0 + P_.cy;
+    const double gy = std::max({0.0, y0 - d.q[1], d.q[1] - y1});
     if (gy >= tbox) continue;
+    const double fy = std::max(std::abs(y0 - d.q[1]), std::abs(y1 - d.q[1]));
     for (int dx = -kx; dx <= kx; ++dx) {
       int jx = ix + dx;
       double sx = 0;
@@ -119,13 +142,32 @@ void Run<D>::cover_fixed(std::uint32_t c, const Dart& d) {
         sx = -double(jx - w) / P_.nx * P_.W;
         jx = w;
       }
-      const double x0 = (ix + dx) * P_.cx;
-      const double gx = std::max({0.0, x0 - d.q[0], d.q[0] - (x0 + P_.cx)});
-      if (gx * gx + gy * gy >= tbox * tbox) continue;
       const std::size_t j = std::size_t(jy) * P_.nx + jx;
-      if (!mask_[j]) continue;
+      std::atomic_ref<std::uint16_t> mj(mask_[j]);
+      if (!mj.load(std::memory_order_relaxed)) continue;
+      const double x0 = (ix + dx) * P_.cx, x1 = x0 + P_.cx;
+      const double gx = std::max({0.0, x0 - d.q[0], d.q[0] - x1});
+      const double t = P_.adaptive ? conflict_threshold(P_.rule, d.r, P_.rmin[j]) : P_.r0;
+      if (gx * gx + gy * gy >= t * t) continue;  // the ball does not reach the cell
+      const double fx = std::max(std::abs(x0 - d.q[0]), std::abs(x1 - d.q[0]));
+      double far2 = fx * fx + fy * fy;
+      if constexpr (D > 2) {
+        const float* b = &P_.fbound[j * (D - 2) * 2];
+        for (int k = 0; k < D - 2; ++k) {
+          const double dv = std::max(d.q[2 + k] - b[2 * k], b[2 * k + 1] - d.q[2 + k]);
+          far2 += dv * dv;
+        }
+      }
+      if (far2 < t * t) {
+        mj.store(0, std::memory_order_relaxed);
+        continue;
+      }
       const double shift[2] = {sx, sy};
-      mask_[j] &= std::uint16_t(~covered_mask(std::uint32_t(j), d.q, d.r, shift));
+      const auto gone = std::uint16_t(~covered_mask(std::uint32_t(j), d.q, d.r, shift));
+      if (par_)
+        mj.fetch_and(gone, std::memory_order_relaxed);
+      else
+        mask_[j] &= gone;
     }
   }
 }

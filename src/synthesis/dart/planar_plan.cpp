@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace bbn::dart {
 
@@ -77,6 +78,53 @@ void plan_feature_bounds(Plan& P) {
   });
 }
 
+namespace {
+
+// The running maximum over the window [i − k, i + k] of `lanes` lines of n values at once (value
+// i of lane l at in[i·stride + l]), cyclic or clipped to the line (values are ≥ 0), by van Herk /
+// Gil–Werman: prefix and suffix maxima over blocks of 2k + 1, three comparisons a value whatever
+// k. The maximum of the same values, so the same floats as the direct 2k + 1 comparisons.
+void window_max(const float* in, float* out, int n, int k, bool cyclic, std::size_t stride,
+                int lanes, std::vector<float>& g, std::vector<float>& h) {
+  const int len = n + 2 * k, w = 2 * k + 1;
+  const std::size_t L = std::size_t(lanes);
+  g.resize(std::size_t(len) * L);
+  h.resize(std::size_t(len) * L);
+  auto src = [&](int e) -> const float* {  // line position e − k, or nullptr outside a clipped line
+    int i = e - k;
+    if (cyclic) {
+      i = Raster::wrap(i, n);
+    } else if (i < 0 || i >= n) {
+      return nullptr;
+    }
+    return in + std::size_t(i) * stride;
+  };
+  for (int e = 0; e < len; ++e) {
+    const float* v = src(e);
+    float* ge = &g[std::size_t(e) * L];
+    const bool start = e % w == 0;
+    for (std::size_t l = 0; l < L; ++l) {
+      const float x = v ? v[l] : 0.f;
+      ge[l] = start ? x : std::max((ge - L)[l], x);
+    }
+  }
+  for (int e = len - 1; e >= 0; --e) {
+    const float* v = src(e);
+    float* he = &h[std::size_t(e) * L];
+    const bool end = e % w == w - 1 || e == len - 1;
+    for (std::size_t l = 0; l < L; ++l) {
+      const float x = v ? v[l] : 0.f;
+      he[l] = end ? x : std::max((he + L)[l], x);
+    }
+  }
+  for (int i = 0; i < n; ++i)
+    for (std::size_t l = 0; l < L; ++l)
+      out[std::size_t(i) * stride + l] =
+          std::max(h[std::size_t(i) * L + l], g[std::size_t(i + 2 * k) * L + l]);
+}
+
+}  // namespace
+
 // Adaptive radius: the largest r(s) any sample within r_max of a cell can have (a max filter over
 // the cells), so that a dart's neighbour search only reaches as far as its neighbourhood needs.
 void plan_rnear(Plan& P) {
@@ -102,22 +150,18 @@ void plan_rnear(Plan& P) {
   });
   const int kx = int(std::ceil(P.r_max / P.cx)) + 1, ky = int(std::ceil(P.r_max / P.cy)) + 1;
   std::vector<float> tmp(cells, 0.f);
-  auto wrapx = [&](int i) { return P.torus ? Raster::wrap(i, P.nx) : std::clamp(i, 0, P.nx - 1); };
-  auto wrapy = [&](int j) { return P.torus ? Raster::wrap(j, P.ny) : std::clamp(j, 0, P.ny - 1); };
-  tbb::parallel_for(0, P.ny, [&](int iy) {
-    for (int ix = 0; ix < P.nx; ++ix) {
-      float m = 0;
-      for (int d = -kx; d <= kx; ++d) m = std::max(m, rc[std::size_t(iy) * P.nx + wrapx(ix + d)]);
-      tmp[std::size_t(iy) * P.nx + ix] = m;
-    }
-  });
   P.rnear.assign(cells, 0.f);
   tbb::parallel_for(0, P.ny, [&](int iy) {
-    for (int ix = 0; ix < P.nx; ++ix) {
-      float m = 0;
-      for (int d = -ky; d <= ky; ++d) m = std::max(m, tmp[std::size_t(wrapy(iy + d)) * P.nx + ix]);
-      P.rnear[std::size_t(iy) * P.nx + ix] = m;
-    }
+    std::vector<float> g, h;
+    window_max(&rc[std::size_t(iy) * P.nx], &tmp[std::size_t(iy) * P.nx], P.nx, kx, P.torus, 1, 1,
+               g, h);
+  });
+  constexpr int kStrip = 64;  // columns at once: rows of the strip stay contiguous
+  tbb::parallel_for(0, (P.nx + kStrip - 1) / kStrip, [&](int strip) {
+    std::vector<float> g, h;
+    const int x0 = strip * kStrip, lanes = std::min(kStrip, P.nx - x0);
+    window_max(&tmp[std::size_t(x0)], &P.rnear[std::size_t(x0)], P.ny, ky, P.torus,
+               std::size_t(P.nx), lanes, g, h);
   });
   P.rcell = std::move(rc);
 }
