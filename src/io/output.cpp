@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <string_view>
 
 #include "bbn/core/error.hpp"
@@ -37,6 +38,10 @@ std::string to_string(Format f) {
       return "PLY";
     case Format::Off:
       return "OFF";
+    case Format::Avi:
+      return "AVI";
+    case Format::Mp4:
+      return "MP4";
   }
   return "?";
 }
@@ -55,11 +60,14 @@ std::string lower_extension(const std::string& path) {
   return e;
 }
 
-// ---- the temporaries of a commit in progress, for the signal handler ------------------------
-// Plain arrays and sig_atomic_t only: the handler may use nothing else (async-signal safety).
+// ---- the temporaries of a commit in progress or of a TemporaryFile, for the signal handler ----
+// Plain arrays and sig_atomic_t only: the handler may use nothing else (async-signal safety). A
+// slot is in use while its first byte is not NUL; g_temp_count is the highest slot ever used + 1.
 constexpr int kMaxTemps = 64;
 char g_temps[kMaxTemps][PATH_MAX];
 volatile std::sig_atomic_t g_temp_count = 0;
+std::mutex g_registry_mutex;  // between threads registering (the handler takes no lock)
+std::atomic<unsigned> g_serial{0};
 // Who owns the temporaries now: the commit may claim the renames only while no handler runs, and a
 // handler (on whichever thread the signal lands) may remove them only while no renames run.
 enum State : int { kIdle = 0, kRenaming = 1, kHandling = 2 };
@@ -101,14 +109,38 @@ extern "C" void on_interrupt(int sig) {
   for (;;) ::pause();
 }
 
-void clear_temps() {
-  g_temp_count = 0;
+// The renames are done: a signal that arrived meanwhile is handled now.
+void finish_renames() {
+  g_written = 1;
+  g_state.store(kIdle);
+  if (g_pending) {
+    const int sig = g_pending;
+    write_stderr(sig == SIGINT ? "bbn: interrupted (SIGINT) after the outputs were written\n"
+                               : "bbn: terminated (SIGTERM) after the outputs were written\n");
+    ::_exit(128 + sig);
+  }
 }
 
-// A failed commit: its temporaries go, and the registry is empty again.
-void discard_temps() {
-  remove_temps();
-  clear_temps();
+// Registers a temporary's path in a free slot before the file exists; the first byte is written
+// last, so that the handler sees either nothing or the whole path. -1 if every slot is taken.
+int register_temp(const std::string& path) {
+  const std::lock_guard<std::mutex> lock(g_registry_mutex);
+  for (int i = 0; i < kMaxTemps; ++i) {
+    if (g_temps[i][0]) continue;
+    std::memcpy(g_temps[i] + 1, path.c_str() + 1, path.size());  // the NUL included
+    if (i >= g_temp_count) g_temp_count = i + 1;
+    std::atomic_signal_fence(std::memory_order_seq_cst);
+    std::atomic_thread_fence(std::memory_order_seq_cst);
+    g_temps[i][0] = path[0];
+    return i;
+  }
+  return -1;
+}
+
+void release_temp(int slot) {
+  if (slot < 0) return;
+  const std::lock_guard<std::mutex> lock(g_registry_mutex);
+  g_temps[slot][0] = 0;
 }
 
 struct FileId {
@@ -125,6 +157,44 @@ FileId stat_id(const std::string& p) {
     id.dev = std::uint64_t(st.st_dev), id.ino = std::uint64_t(st.st_ino);
   }
   return id;
+}
+
+// Creates the empty temporary `.NAME.bbn-PID-K.tmp` + `suffix` beside `target`, registered for the
+// signal handler before it exists (a signal between open() and the registration cannot leak it).
+// Returns its descriptor and sets `tmp` and `slot`; -1 with errno set on failure (EMFILE: the
+// registry is full).
+int open_temp(const fs::path& target, const std::string& suffix, std::string& tmp, int& slot) {
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    tmp = (target.parent_path() / fmt::format(".{}.bbn-{}-{}.tmp{}", target.filename().string(),
+                                              ::getpid(), g_serial++, suffix))
+              .string();
+    if (tmp.size() >= PATH_MAX) {
+      errno = ENAMETOOLONG;
+      return -1;
+    }
+    if ((slot = register_temp(tmp)) < 0) {
+      errno = EMFILE;
+      return -1;
+    }
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      const int err = errno;
+      release_temp(slot);
+      slot = -1;
+      if (err != EEXIST) {
+        errno = err;
+        return -1;
+      }
+      continue;
+    }
+    if (g_state.load() == kHandling) {  // it may have swept before this file existed
+      ::unlink(tmp.c_str());
+      await_handler();
+    }
+    return fd;
+  }
+  errno = EEXIST;
+  return -1;
 }
 
 // Follows a chain of symlinks to the path that would be written (which may not exist yet).
@@ -167,7 +237,8 @@ bool write_all(int fd, const std::string& bytes) {
 
 bool format_of_extension(const std::string& path, Format& out) {
   const std::string e = lower_extension(path);
-  for (Format f : {Format::Csv, Format::Svg, Format::Png, Format::Json, Format::Ply, Format::Off})
+  for (Format f : {Format::Csv, Format::Svg, Format::Png, Format::Json, Format::Ply, Format::Off,
+                   Format::Avi, Format::Mp4})
     if (e == extension(f)) {
       out = f;
       return true;
@@ -315,40 +386,29 @@ void OutputSet::put(const std::string& path, Format format, std::string bytes,
 
 void OutputSet::commit() {
   std::vector<std::pair<std::string, const Target*>> temps;  // (temporary, target)
+  std::vector<int> slots;                                    // theirs in the registry
+  auto release = [&] {
+    for (int s : slots) release_temp(s);
+    slots.clear();
+  };
+  auto discard = [&] {
+    for (const auto& t : temps) ::unlink(t.first.c_str());
+    release();
+  };
   auto fail = [&](const std::string& path, int err) {
-    discard_temps();
+    discard();
     throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(err)));
   };
   // 1. Every regular target to a temporary file in its folder.
-  clear_temps();
-  int serial = 0;
   for (const Target& t : targets_) {
     if (!t.ready || t.through || t.is_stdout) continue;
-    if (g_temp_count >= kMaxTemps) fail(t.path, EMFILE);
-    const fs::path target(t.resolved);
     const FileId old = stat_id(t.resolved);
-    int fd = -1;
     std::string tmp;
-    for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
-      tmp = (target.parent_path() /
-             fmt::format(".{}.bbn-{}-{}.tmp", target.filename().string(), ::getpid(), serial++))
-                .string();
-      if (tmp.size() >= PATH_MAX) fail(t.path, ENAMETOOLONG);
-      // Registered before it exists, so that a signal between open() and here cannot leak it.
-      std::memcpy(g_temps[g_temp_count], tmp.c_str(), tmp.size() + 1);
-      g_temp_count = g_temp_count + 1;
-      fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-      if (fd < 0) {
-        const int err = errno;
-        g_temp_count = g_temp_count - 1;
-        if (err != EEXIST) fail(t.path, err);
-      } else if (g_state.load() == kHandling) {  // it may have swept before this file existed
-        ::unlink(tmp.c_str());
-        await_handler();
-      }
-    }
-    if (fd < 0) fail(t.path, EEXIST);
+    int slot = -1;
+    const int fd = open_temp(fs::path(t.resolved), "", tmp, slot);
+    if (fd < 0) fail(t.path, errno);
     temps.emplace_back(tmp, &t);
+    slots.push_back(slot);
     if (old.exists) (void)::fchmod(fd, old.mode & 07777);  // a replaced file keeps its mode
     const bool ok = write_all(fd, t.bytes);
     const int err = errno;
@@ -361,7 +421,7 @@ void OutputSet::commit() {
       std::fflush(stdout);
       if (!write_all(t.fd, t.bytes)) {
         if (errno != EPIPE) fail(t.path, errno);
-        discard_temps();
+        discard();
         throw OutputClosed("standard output was closed before everything was written");
       }
       continue;
@@ -380,7 +440,7 @@ void OutputSet::commit() {
     if (::rename(temps[k].first.c_str(), temps[k].second->resolved.c_str()) != 0) {
       const int err = errno;
       for (std::size_t j = k; j < temps.size(); ++j) ::unlink(temps[j].first.c_str());
-      clear_temps();
+      release();
       g_state.store(kIdle);
       if (g_pending) ::_exit(128 + g_pending);
       throw InputError(fmt::format("cannot write '{}': {}{}", temps[k].second->path,
@@ -388,16 +448,53 @@ void OutputSet::commit() {
                                    k > 0 ? " (the outputs before it were written)" : ""));
     }
   }
-  clear_temps();
-  g_written = 1;
-  g_state.store(kIdle);
-  if (g_pending) {
-    const int sig = g_pending;
-    write_stderr(sig == SIGINT ? "bbn: interrupted (SIGINT) after the outputs were written\n"
-                               : "bbn: terminated (SIGTERM) after the outputs were written\n");
-    ::_exit(128 + sig);
-  }
+  release();
+  finish_renames();
   for (Target& t : targets_) t.ready = false, t.bytes.clear();
+}
+
+TemporaryFile::TemporaryFile(const std::string& path, Format format, const std::string& option,
+                             const std::vector<std::string>& inputs)
+    : target_(path) {
+  if (path == "-" || descriptor_of(path) >= 0 || is_special_file(path))
+    throw InputError(fmt::format(
+        "{} '{}': a {} is written to a temporary file and renamed into place, which standard "
+        "output, a device or a FIFO cannot take; name a regular file",
+        option, path, to_string(format)));
+  OutputSet o;
+  for (const std::string& in : inputs) o.add_input(in);
+  o.plan(path, format, option);
+  resolved_ = resolve_links(path);
+  const int fd = open_temp(fs::path(resolved_), named_extension(path), temp_, slot_);
+  if (fd < 0) throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+  ::close(fd);
+}
+
+TemporaryFile::~TemporaryFile() {
+  if (committed_ || slot_ < 0) return;
+  ::unlink(temp_.c_str());
+  release_temp(slot_);
+}
+
+void TemporaryFile::commit() {
+  if (committed_) return;
+  const FileId old = stat_id(resolved_);
+  if (old.exists) (void)::chmod(temp_.c_str(), old.mode & 07777);  // keeps its mode
+  int idle = kIdle;
+  if (!g_state.compare_exchange_strong(idle, kRenaming)) await_handler();
+  if (::rename(temp_.c_str(), resolved_.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(temp_.c_str());
+    release_temp(slot_);
+    slot_ = -1;
+    g_state.store(kIdle);
+    if (g_pending) ::_exit(128 + g_pending);
+    throw InputError(fmt::format("cannot write '{}': {}", target_, std::strerror(err)));
+  }
+  release_temp(slot_);
+  slot_ = -1;
+  committed_ = true;
+  finish_renames();
 }
 
 void write_output(const std::string& path, Format format, std::string bytes) {

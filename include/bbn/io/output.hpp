@@ -9,13 +9,16 @@
 //   - a target that exists and is not a regular file (a device such as /dev/null, a FIFO, a
 //     socket) is written through in place, never replaced; a symlink is followed to its target
 //     (which is replaced, the link kept); "-" is standard output.
+// An encoder that writes a file itself (OpenCV's video writer) gets a TemporaryFile instead: the
+// same checks, a temporary in the target's folder registered with the same SIGINT / SIGTERM
+// cleanup, and a rename into place when it is done.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace bbn::io {
 
-enum class Format { Csv, Svg, Png, Json, Ply, Off };
+enum class Format { Csv, Svg, Png, Json, Ply, Off, Avi, Mp4 };
 
 /// "CSV", "SVG", … and the extension that goes with each (".csv", …).
 std::string to_string(Format f);
@@ -69,6 +72,35 @@ class OutputSet {
 
 /// An existing device, FIFO or socket (links followed): written through, never replaced.
 bool is_special_file(const std::string& path);
+
+/// A file written by a library that wants a path to write to (OpenCV's video encoder), under the
+/// output layer's rules: the target is checked as OutputSet::plan checks it (with `inputs` as the
+/// run's inputs), then an empty temporary `.NAME.bbn-PID-K.tmp.EXT` is created in the target's
+/// folder, keeping the target's extension EXT (the encoder picks its container from it), and
+/// registered with the SIGINT / SIGTERM cleanup until commit() renames it onto the target or the
+/// object is destroyed (which removes it and leaves the target as it was). A target that cannot
+/// be replaced by a rename (standard output, a device, a FIFO, a socket, an open descriptor) is
+/// refused. Throws InputError.
+class TemporaryFile {
+ public:
+  TemporaryFile(const std::string& path, Format format, const std::string& option,
+                const std::vector<std::string>& inputs = {});
+  ~TemporaryFile();
+  TemporaryFile(const TemporaryFile&) = delete;
+  TemporaryFile& operator=(const TemporaryFile&) = delete;
+
+  const std::string& path() const { return temp_; }      ///< the temporary: write here
+  const std::string& target() const { return target_; }  ///< as given
+  /// Renames the temporary onto the target (a replaced file keeps its permissions; a symlink is
+  /// followed, the link kept); SIGINT / SIGTERM wait until the rename is done. Throws InputError.
+  void commit();
+  bool committed() const { return committed_; }
+
+ private:
+  std::string target_, resolved_, temp_;
+  int slot_ = -1;  // in the signal handler's registry
+  bool committed_ = false;
+};
 
 /// One output on its own: plan, put and commit.
 void write_output(const std::string& path, Format format, std::string bytes);

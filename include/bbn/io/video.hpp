@@ -19,9 +19,9 @@ namespace bbn::io {
 
 struct VideoInfo {
   int width = 0, height = 0;
-  double fps = 0;             ///< frames per second as the container states it (25 if it does not)
+  double fps = 0;              ///< frames per second as the container states it (25 if it does not)
   long long frame_count = -1;  ///< as the container states it; −1 when unknown
-  std::string backend;        ///< OpenCV's backend name (e.g. "FFMPEG")
+  std::string backend;         ///< OpenCV's backend name (e.g. "FFMPEG")
 };
 
 /// One decoded frame.
@@ -65,6 +65,14 @@ class VideoReader {
 /// part of reading bbn does itself, and the target of the frame fuzzer.
 void convert_frame(const std::uint8_t* data, std::size_t bytes, int width, int height, int depth,
                    int channels, std::size_t step, VideoFrame& out);
+
+/// The reader's check that frame `index` (counting from 0) of `path` is as large as its first
+/// frame: InputError "video 'PATH': frame 12 is 320×240 but the video started at 640×480". On its
+/// own so that it can be tested: OpenCV 4.6's FFmpeg backend scales the frames of a stream whose
+/// size changes to the first frame's size, so no file decoded here reaches it (another backend or
+/// version may).
+void check_frame_size(const std::string& path, long long index, int width, int height,
+                      int first_width, int first_height);
 
 struct VideoWriterOptions {
   int width = 0, height = 0;  ///< every frame must have this size
