@@ -90,16 +90,46 @@ TEST(VideoStipple, AStaticSceneKeepsItsSamples) {
   }
 }
 
-TEST(VideoStipple, TheCountFollowsTheWeightedLiftedArea) {
-  // The dark square grows by 8 % of its side per frame: the darkness, so W_t, goes up, and with
-  // the radius fixed the count follows W_t (target N·W_t/W_0), not N.
-  const auto frames = run_sequence(small_options(1500), 5, 0, 0, 160, 120, 0.08);
-  const double w0 = frames[0].stats.weighted_area;
-  EXPECT_GT(frames.back().stats.weighted_area, 1.1 * w0);
-  for (const Frame& f : frames) {
-    const double expected = 1500.0 * f.stats.weighted_area / w0;
-    EXPECT_NEAR(double(f.stats.count), expected, 0.03 * expected) << "frame " << f.stats.frame;
-  }
+TEST(VideoStipple, TheGapsAreFilledAtTheDensityOfAFreshRun) {
+  // The dark square grows by 12 % of its side per frame: the darkness, so W_t, goes up, the count
+  // follows (the radius is fixed), and the new samples must land where the square grew, as densely
+  // as a fresh run of the last frame at the same radius and count puts them there.
+  const int w = 160, h = 120;
+  const double grow = 0.12;
+  const auto frames = run_sequence(small_options(1500), 5, 0, 0, w, h, grow);
+  EXPECT_GT(frames.back().stats.weighted_area, 1.1 * frames[0].stats.weighted_area);
+  EXPECT_GT(frames.back().stats.count, frames[0].stats.count * 108 / 100);
+  // The fresh run: the last frame stippled from scratch with the video's radius and count.
+  const auto last = test::moving_frame(w, h, 4, 0, 0, 1.0 + grow * 4);
+  VideoStippleOptions o = small_options(1500);
+  VideoStippler v(o);  // frame 0 alone: the radius the video ran with
+  const auto first = test::moving_frame(w, h, 0, 0, 0);
+  v.step(first.rgb, first.grey);
+  const StipplePlan plan = plan_stipple(last.rgb, o.stipple);
+  DartThrowingOptions d = stipple_darts(plan, o.stipple);
+  d.importance_max = 1;
+  d.radius = v.radius();
+  d.target_count = frames.back().stats.count;
+  d.seed = 99;
+  const StippleResult fresh = stipple(plan, d, last.rgb, o.stipple);
+  // The ring the square grew into (scene coordinates of moving_frame: side 0.25·min(w, h)·scale
+  // about (0.55 w, 0.45 h)), one pixel inside its old and new borders.
+  const double s0 = 0.25 * std::min(w, h), s1 = s0 * (1 + grow * 4);
+  const double px = 1.0 / std::sqrt(double(w) * h);
+  auto in_ring = [&](double x, double y) {
+    const double dx = std::abs(x / px - 0.55 * w), dy = std::abs(y / px - 0.45 * h);
+    const double m = std::max(dx, dy);
+    return m > s0 / 2 + 1 && m < s1 / 2 - 1;
+  };
+  auto count_ring = [&](const std::vector<double>& p) {
+    std::size_t c = 0;
+    for (std::size_t i = 0; i < p.size(); i += 2) c += in_ring(p[i], p[i + 1]);
+    return double(c);
+  };
+  const double video = count_ring(frames.back().positions);
+  const double oracle = count_ring(fresh.sampling.samples.positions);
+  ASSERT_GT(oracle, 30);
+  EXPECT_NEAR(video, oracle, 0.15 * oracle) << "samples in the ring the square grew into";
 }
 
 TEST(VideoStipple, SameSeedSameBytesWhateverTheThreads) {

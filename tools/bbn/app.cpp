@@ -16,8 +16,8 @@ namespace bbn::cli {
 
 namespace {
 
-constexpr std::array<const char*, 5> kCommands = {"sample", "stipple", "mesh", "analyze",
-                                                  "compare"};
+constexpr std::array<const char*, 6> kCommands = {"sample",  "stipple", "mesh",
+                                                  "analyze", "compare", "video"};
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -46,13 +46,13 @@ bool check_command_word(int argc, const char* const* argv) {
       if (edit_distance(w, c) <= 2) near = c;
     std::fprintf(stderr,
                  "bbn: error: unknown command '%s'%s; the commands are sample, stipple, "
-                 "mesh, analyze and compare (see --help)\n",
+                 "mesh, analyze, compare and video (see --help)\n",
                  w.c_str(), near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near).c_str());
     return false;
   }
   std::fprintf(stderr,
-               "bbn: error: a command is needed: sample, stipple, mesh, analyze or compare (see "
-               "--help)\n");
+               "bbn: error: a command is needed: sample, stipple, mesh, analyze, compare or video "
+               "(see --help)\n");
   return false;
 }
 
