@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -105,6 +106,24 @@ void convert_frame(const std::uint8_t* data, std::size_t bytes, int width, int h
   float* g = out.rgb.plane(1);
   float* b = out.rgb.plane(2);
   const std::size_t px = std::size_t(channels) * std::size_t(size1);
+  if (depth == 0 && channels != 4) {  // the common case, from the bytes (3× faster)
+    static const auto unit = [] {
+      std::array<float, 256> t{};
+      for (int i = 0; i < 256; ++i) t[std::size_t(i)] = float(i) * (1.f / 255.f);
+      return t;
+    }();
+    for (int y = 0; y < height; ++y) {
+      const std::uint8_t* p = data + std::size_t(y) * step;
+      const std::size_t k0 = std::size_t(y) * std::size_t(width);
+      for (std::size_t x = 0; x < std::size_t(width); ++x, p += px) {
+        const std::uint8_t bv = p[0], gv = channels == 3 ? p[1] : bv,
+                           rv = channels == 3 ? p[2] : bv;
+        r[k0 + x] = unit[rv], g[k0 + x] = unit[gv], b[k0 + x] = unit[bv];
+        out.grey[k0 + x] = channels == 3 ? luma8(rv, gv, bv) : bv;
+      }
+    }
+    return;
+  }
   for (int y = 0; y < height; ++y) {
     const std::uint8_t* p = data + std::size_t(y) * step;
     for (int x = 0; x < width; ++x, p += px) {

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 
 #include "bbn/core/error.hpp"
@@ -133,6 +135,71 @@ TEST(OutputSet, SymlinksAreFollowedAndKept) {
               io::write_output(dir + "/loop1.csv", io::Format::Csv, "x");
             }).find("symbolic links"),
             std::string::npos);
+}
+
+TEST(TemporaryFile, IsRenamedIntoPlaceOnCommitAndRemovedOtherwise) {
+  const std::string dir = test::temp_dir("out-tempfile");
+  const std::string target = dir + "/v.avi";
+  test::write_bytes(target, "old");
+  ::chmod(target.c_str(), 0600);
+  {
+    io::TemporaryFile t(target, io::Format::Avi, "--video");
+    EXPECT_EQ(fs::path(t.path()).parent_path(), fs::path(dir));
+    EXPECT_EQ(fs::path(t.path()).extension(), ".avi");  // the encoder picks its container by it
+    EXPECT_TRUE(test::file_exists(t.path()));
+    test::write_bytes(t.path(), "new");
+    EXPECT_EQ(test::read_file(target), "old");
+  }  // not committed: removed, the target as it was
+  EXPECT_EQ(test::read_file(target), "old");
+  EXPECT_EQ(entries(dir), 1u);
+  io::TemporaryFile t(target, io::Format::Avi, "--video");
+  test::write_bytes(t.path(), "new");
+  t.commit();
+  EXPECT_TRUE(t.committed());
+  EXPECT_EQ(test::read_file(target), "new");
+  struct stat st {};
+  ASSERT_EQ(::stat(target.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);  // a replaced file keeps its mode
+  EXPECT_EQ(entries(dir), 1u);
+  // The checks of OutputSet::plan, and no replacing of what a rename cannot replace.
+  EXPECT_NE(error_of([&] {
+              io::TemporaryFile x(dir + "/v.mp4", io::Format::Avi, "--video");
+            }).find("give it a name ending in .avi"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              io::TemporaryFile x(target, io::Format::Avi, "--video", {target});
+            }).find("is one of this run's inputs"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              io::TemporaryFile x("-", io::Format::Avi, "--video");
+            }).find("name a regular file"),
+            std::string::npos);
+  ASSERT_EQ(::mkfifo((dir + "/f.avi").c_str(), 0600), 0);
+  EXPECT_NE(error_of([&] {
+              io::TemporaryFile x(dir + "/f.avi", io::Format::Avi, "--video");
+            }).find("name a regular file"),
+            std::string::npos);
+}
+
+TEST(TemporaryFile, StaysRegisteredAcrossAnOutputSetCommit) {
+  // The encoder's temporary is alive while a report is committed: that commit must not drop it
+  // from the signal handler's registry, nor remove it.
+  const std::string dir = test::temp_dir("out-tempfile-commit");
+  io::TemporaryFile t(dir + "/v.avi", io::Format::Avi, "--video");
+  io::write_output(dir + "/r.json", io::Format::Json, "{}\n");
+  EXPECT_TRUE(test::file_exists(t.path()));
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    io::install_interrupt_handlers();
+    ::raise(SIGTERM);
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_EQ(WEXITSTATUS(status), 143);
+  EXPECT_FALSE(test::file_exists(t.path()));  // the child's handler removed it
+  EXPECT_TRUE(test::file_exists(dir + "/r.json"));
 }
 
 }  // namespace bbn

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -130,6 +131,24 @@ TEST(Video, MotionJpegRoundTripKeepsSizeRateCountAndPixels) {
   }
   EXPECT_EQ(n, kFrames);
   EXPECT_FALSE(r.read(f));
+}
+
+TEST(Video, TheSameFramesGiveTheSameBytesAtAnyThreadCount) {
+  const std::string dir = test::temp_dir("video-bytes");
+  for (const char* ext : {".avi", ".mp4"}) {
+    std::vector<std::string> bytes;
+    for (int threads : {1, 2, 2}) {
+      const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                      std::size_t(threads));
+      const std::string path = dir + "/v" + std::to_string(bytes.size()) + ext;
+      io::VideoWriter w(path, options(25));
+      for (int t = 0; t < kFrames; ++t) w.write(pattern(kW, kH, t));
+      w.finish();
+      bytes.push_back(test::read_file(w.path()));
+    }
+    EXPECT_EQ(bytes[0], bytes[1]) << ext << ": 1 and 2 threads";
+    EXPECT_EQ(bytes[1], bytes[2]) << ext << ": twice at 2 threads";
+  }
 }
 
 TEST(Video, SkipThenReadGivesThatFrame) {
