@@ -59,6 +59,8 @@ void convert_mat(const cv::Mat& m, VideoFrame& out) {
                 m.step[0], out);
 }
 
+constexpr int kMinWidth = 16;
+
 std::uint8_t to8(float v) {
   return std::uint8_t(std::lround(std::clamp(v, 0.f, 1.f) * 255.f));
 }
@@ -199,9 +201,13 @@ VideoWriter::VideoWriter(const std::string& path, const VideoWriterOptions& opti
         "video '{}': bbn writes .avi (Motion-JPEG) or .mp4 (H.264 or MPEG-4); give the video a "
         "name ending in one of them",
         path));
-  if (options.width < 2 || options.height < 2)
-    throw InputError(fmt::format("video '{}': frames of {}×{} pixels; at least 2×2 are needed",
-                                 path, options.width, options.height));
+  // OpenCV 4.6's FFmpeg writer corrupts the heap on frames 2 to 7 pixels wide (measured: 2×1000,
+  // 6×1000, 4×2500 abort in release(), Motion-JPEG, H.264 and MPEG-4 alike; 270 runs of widths
+  // 8-50 did not): 16 across is required, with a margin.
+  if (options.width < kMinWidth || options.height < 2)
+    throw InputError(
+        fmt::format("video '{}': frames of {}×{} pixels; at least {} across and 2 down are needed",
+                    path, options.width, options.height, kMinWidth));
   if (!(std::isfinite(options.fps) && options.fps > 0 && options.fps <= 1000))
     throw InputError(fmt::format("video '{}': {} frames per second; give a rate in (0, 1000]", path,
                                  options.fps));

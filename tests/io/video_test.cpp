@@ -359,10 +359,15 @@ TEST(Video, BadTargetsAreRefusedBeforeAnyFrame) {
   ASSERT_EQ(::mkfifo((dir + "/fifo.avi").c_str(), 0600), 0);
   EXPECT_NE(msg(dir + "/fifo.avi").find("name a regular file"), std::string::npos);
   EXPECT_NE(msg("-").find("give the video a name ending in"), std::string::npos);
-  io::VideoWriterOptions tiny = o;
-  tiny.width = 1;
-  EXPECT_NE(error_of([&] { io::VideoWriter w(dir + "/t.avi", tiny); }).find("at least 2×2"),
-            std::string::npos);
+  for (auto [w, h] : {std::pair{15, 48}, {6, 1000}, {1, 1}, {64, 1}}) {
+    io::VideoWriterOptions tiny = o;
+    tiny.width = w, tiny.height = h;
+    EXPECT_NE(error_of([&] {
+                io::VideoWriter v(dir + "/t.avi", tiny);
+              }).find("at least 16 across and 2 down"),
+              std::string::npos)
+        << w << "×" << h;
+  }
   for (double fps : {0.0, -1.0, std::nan(""), 1e6}) {
     io::VideoWriterOptions f = o;
     f.fps = fps;

@@ -36,7 +36,8 @@ class VideoReader {
  public:
   /// Opens `path` and decodes its first frame (kept for the first read()). Throws InputError:
   /// "cannot read video 'PATH': no such file" / "…: not a video OpenCV can decode" / "…: the video
-  /// has no frames".
+  /// has no frames"; also "…: it is a folder, not a video", "…: the file is empty (0 bytes)" and
+  /// the system's reason ("…: Permission denied").
   explicit VideoReader(const std::string& path);
   ~VideoReader();
   VideoReader(const VideoReader&) = delete;
@@ -44,7 +45,7 @@ class VideoReader {
 
   const VideoInfo& info() const;
   /// Skips `count` frames (decoded and dropped: exact for every codec). False if the video ended
-  /// first.
+  /// first. A negative count is an InputError.
   bool skip(long long count);
   /// The next frame; false at the end of the video. Throws InputError if a frame's size differs
   /// from the first frame's ("frame 12 is 320×240 but the video started at 640×480") or a frame
@@ -85,7 +86,12 @@ class VideoWriter {
   /// Opens an encoder for `path`: ".avi" writes Motion-JPEG (MJPG, which every player opens);
   /// ".mp4" tries H.264 ("avc1") then MPEG-4 part 2 ("mp4v"), and if OpenCV cannot write either,
   /// falls back to MJPG in PATH with ".avi" instead of ".mp4" and says so in note(). Other
-  /// extensions, a missing folder, or a target that is one of `inputs` are an InputError.
+  /// extensions, a missing folder, or a target that is one of `inputs` are an InputError; so are
+  /// the other checks of OutputSet::plan (a folder, an unwritable folder), a target a rename
+  /// cannot replace (standard output, a device, a FIFO: refused, never written through), frames
+  /// under 16 pixels across or 2 down (OpenCV 4.6's FFmpeg writer corrupts memory on frames
+  /// 2-7 pixels wide) and a rate outside (0, 1000] frames per second. The file is an
+  /// io::TemporaryFile.
   VideoWriter(const std::string& path, const VideoWriterOptions& options,
               const std::vector<std::string>& inputs = {});
   ~VideoWriter();  ///< without finish(): the temporary file is removed, the target left as it was
@@ -94,7 +100,8 @@ class VideoWriter {
 
   /// Appends a frame (grey or RGB raster in [0, 1], the stated size; InputError otherwise).
   void write(const Raster& frame);
-  /// Closes the encoder and renames the temporary file into place (InputError on failure).
+  /// Closes the encoder and renames the temporary file into place (InputError on failure, and
+  /// when no frame was written: an empty video is not saved). Once finished, write() throws.
   void finish();
   const std::string& path() const;   ///< where the video goes (after a fallback: the .avi path)
   const std::string& codec() const;  ///< "MJPG", "avc1" or "mp4v"
