@@ -16,11 +16,12 @@ SANITIZE_TESTS ?= -L fast
 SANITIZER_LOGS  = $(abspath $(SANITIZE_BUILD))/sanitizer-logs
 # halt_on_error: the first report ends the process; log_path: reports from the bbn processes the
 # CLI tests start are collected too (a test may not look at their stderr); exitcode 23 tells a
-# sanitizer's exit from bbn's own 1 and 2.
+# sanitizer's exit from bbn's own 1 and 2; tests/lsan.supp: leaks inside third-party libraries
+# (libx264), not printed (print_suppressions=0) so that the log folder stays empty.
 SANITIZER_ENV = \
   ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1:exitcode=23:log_path=$(SANITIZER_LOGS)/asan \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=23:log_path=$(SANITIZER_LOGS)/ubsan \
-  LSAN_OPTIONS=exitcode=23
+  LSAN_OPTIONS=exitcode=23:suppressions=$(abspath tests/lsan.supp):print_suppressions=0
 
 .PHONY: all deps deps-sanitize build demo test test-fast test-sanitize fuzz bench format clean
 
