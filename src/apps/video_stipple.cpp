@@ -71,6 +71,12 @@ struct VideoStippler::Impl {
       throw InputError("video_stipple: the grey frame does not match the colour frame's size");
     FrameStats st;
     st.frame = frames;
+    auto lap = [last = t0]() mutable {
+      const auto now = std::chrono::steady_clock::now();
+      const double s = std::chrono::duration<double>(now - last).count();
+      last = now;
+      return s;
+    };
 
     const StipplePlan plan = plan_stipple(rgb, o.stipple);
     DartThrowingOptions d = stipple_darts(plan, o.stipple);
@@ -78,6 +84,7 @@ struct VideoStippler::Impl {
     d.seed = frame_seed();
     d.progress = {};
     st.weighted_area = dart_weighted_area(plan.domain, d);
+    st.plan_seconds = lap();
     SampleSet fixed(2, 0);
     std::vector<std::uint64_t> fixed_ids;
     if (frames == 0) {
@@ -85,6 +92,7 @@ struct VideoStippler::Impl {
       st.target = o.stipple.dots;
     } else {
       of.compute(prev_grey.data(), grey.data(), width, height, flow);
+      st.flow_seconds = lap();
       st.advected = cur.size();
       fixed.positions = advect(fixed_ids);
       st.left_frame = st.advected - fixed.size();
@@ -102,10 +110,13 @@ struct VideoStippler::Impl {
       st.target = std::size_t(std::llround(double(o.stipple.dots) * st.weighted_area / w0));
       st.target = std::max<std::size_t>(st.target, 1);
       d.fixed = &fixed;
+      st.remove_seconds = lap();
     }
     d.target_count = std::max(st.target, fixed.size());
     if (d.target_count == 0) d.target_count = 1;
     cur = stipple(plan, d, rgb, o.stipple);
+    st.add_seconds = cur.sampling.seconds;  // throw_darts' own clock; the rest is the dots
+    st.dots_seconds = lap() - st.add_seconds;
     if (frames == 0) r0 = cur.sampling.radius;
     st.count = cur.size();
     st.added = st.count - fixed.size();
@@ -113,7 +124,10 @@ struct VideoStippler::Impl {
     ids = std::move(fixed_ids);
     for (std::size_t i = ids.size(); i < st.count; ++i) ids.push_back(next_id++);
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (o.measure) measure(st, plan);
+    if (o.measure) {
+      measure(st, plan);
+      st.measure_seconds = lap();
+    }
     prev_grey = grey;
     stats = st;
     ++frames;

@@ -192,7 +192,7 @@ void run(VideoArgs a, const CLI::App& c) {
     j["codec"] = writer.codec();
     if (!writer.note().empty()) j["note"] = writer.note();
     j["metric"] = to_string(o.stipple.metric);
-    add_video_summary(j, s, a.n, o.measure);
+    add_video_summary(j, s, a.n, o.measure && !a.no_measures);
     j["peak_memory_mib"] = peak_memory_mib();
     out.put(a.report, io::Format::Json, report_bytes(j));
   }
@@ -248,7 +248,8 @@ void register_video(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--fps", a->fps, "frame rate of the output video [default: the input's]");
   c->add_flag("--no-measures", a->no_measures,
-              "skip the per-frame measures (ρ, tone, edges, flicker): faster");
+              "skip the per-frame measures (ρ, tone, edges, flicker) even with --report: faster "
+              "(without --report they are not computed anyway)");
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
   a->look.add_to(*c);
   c->callback([a, c] { run(*a, *c); });

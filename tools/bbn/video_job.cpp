@@ -52,6 +52,12 @@ nlohmann::json frame_json(const FrameStats& s, bool measured) {
   j["saturated"] = s.saturated;
   j["weighted_area"] = s.weighted_area;
   j["seconds"] = s.seconds;
+  j["plan_seconds"] = s.plan_seconds;
+  j["flow_seconds"] = s.flow_seconds;
+  j["remove_seconds"] = s.remove_seconds;
+  j["add_seconds"] = s.add_seconds;
+  j["dots_seconds"] = s.dots_seconds;
+  j["measure_seconds"] = s.measure_seconds;
   if (measured) {
     j["rho"] = s.rho;
     j["rho_spatial"] = s.rho_spatial;
@@ -82,7 +88,8 @@ VideoStippleOptions video_options(const VideoArgs& a, StippleMetric metric) {
   VideoStippleOptions o;
   o.stipple = a.look.options(std::size_t(a.n), metric);
   o.flow = parse_flow_method(a.flow);
-  o.measure = !a.no_measures;
+  // The measures are report content: without a report (or a sheet) they are not computed.
+  o.measure = !a.no_measures && (!a.report.empty() || !a.compare.empty());
   o.measure_options = a.look.measure_options();
   return o;
 }

@@ -63,6 +63,10 @@ struct FrameStats {
   double flicker = 0;        ///< mean |blur(render_t) − blur(render_{t−1})| (0 on frame 0)
   double flicker_input = 0;  ///< the same for the input frames' luma
   double seconds = 0;        ///< this frame's stylization (flow to dots; not decode or encode)
+  /// Where the time went (seconds): the frame's plan (luma, importance, feature fit, W_t), the
+  /// flow, advect + remove, dart throwing, dot sizes, and the measures (not in `seconds`).
+  double plan_seconds = 0, flow_seconds = 0, remove_seconds = 0, add_seconds = 0,
+         dots_seconds = 0, measure_seconds = 0;
 };
 
 /// The stylizer: feed it frames in order.
