@@ -136,6 +136,7 @@ TEST(VideoCli, BadInputIsOneLineAndLeavesTheOutputAlone) {
       {clip + " --start-frame 5", "--start-frame 5"},
       {clip + " --max-frames 0", "--max-frames must be at least 1"},
       {clip + " --sigma-v=-1", "--sigma-v must be"},
+      {clip + " --points-dir " + out, "exists and is not a folder"},
   };
   for (const Case& c : cases) {
     const auto r = test::run_cli("video " + c.args + " -o " + out);
@@ -143,6 +144,20 @@ TEST(VideoCli, BadInputIsOneLineAndLeavesTheOutputAlone) {
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
     EXPECT_EQ(test::count_lines(r.err), 1) << c.args << ": " << r.err;
     EXPECT_EQ(test::read_file(out), "previous") << c.args;
+  }
+  for (const Case& c : std::vector<Case>{
+           {"--stills 0,a", "expected frame numbers separated by commas"},
+           {"--stills 0,1,2,3,4,5,6", "at most 6 frames"},
+           {"--stills 0,9", "frame 9 is past the end of the clip (2 frames)"},
+           {"--stills 0", "--stills has no effect without --compare"},
+       }) {
+    const bool compare = c.args != "--stills 0";
+    const auto r = test::run_cli("video " + clip + " " + c.args +
+                                 (compare ? " --compare " + dir + "/sheet.png" : ""));
+    EXPECT_NE(r.exit_code, 0) << c.args;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_EQ(test::count_lines(r.err), 1) << c.args << ": " << r.err;
+    EXPECT_FALSE(test::file_exists(dir + "/sheet.png")) << c.args;
   }
   const auto png = test::run_cli("video " + clip + " -o " + dir + "/out.png");
   EXPECT_NE(png.exit_code, 0);
