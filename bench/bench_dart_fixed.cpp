@@ -87,6 +87,7 @@ void report(benchmark::State& state, const DartThrowingResult& r, std::size_t fi
   state.counters["new"] = double(r.samples.size() - fixed);
   state.counters["darts"] = double(r.attempts);
   state.counters["saturated"] = r.saturated;
+  state.counters["rounds"] = r.rounds;
 }
 
 void BM_Fresh(benchmark::State& state) {

@@ -191,6 +191,9 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     if (opt.fixed->position_dim != 2)
       throw InputError(fmt::format("fixed samples must have 2-D positions, got position_dim {}",
                                    opt.fixed->position_dim));
+    if (opt.fixed->positions.size() % 2)
+      throw InputError(fmt::format("fixed samples: {} coordinates are not (x, y) pairs",
+                                   opt.fixed->positions.size()));
     fixed = opt.fixed->positions;
     check_fixed(domain, opt, fixed, "fixed samples");
   }

@@ -373,6 +373,35 @@ TEST(DartFixed, ConflictingFixedSamplesAreKeptAndAvoided) {
   }
 }
 
+// Adaptive radii, fixed samples where the importance is zero (no dart goes there, and they have the
+// largest radius, r × max_radius_ratio): the new samples next to that region still keep their
+// distance to them under every rule.
+TEST(DartFixed, FixedSamplesInAZeroImportanceRegionAreAvoided) {
+  for (bool torus : {false, true})
+    for (ConflictRule rule : {ConflictRule::Mean, ConflictRule::Max, ConflictRule::Min}) {
+      SCOPED_TRACE(std::string(to_string(rule)) + (torus ? " torus" : " plane"));
+      const PlanarDomain d = PlanarDomain::analytic(AnalyticFeature::Ramp, torus, 128);
+      Raster imp(d.raster_width(), d.raster_height(), 1);
+      for (int y = 0; y < imp.height; ++y)
+        for (int x = 0; x < imp.width; ++x) imp.at(x, y, 0) = x < 64 ? 0.f : 1.f;
+      SampleSet fixed(2, 0);
+      for (int j = 0; j < 20; ++j)
+        for (int i = 0; i < 10; ++i)
+          fixed.push_back(std::vector<double>{0.02 + 0.05 * i, 0.025 + 0.05 * j}, {});
+      for (const Path& p : {kPaths[1], kPaths[3]}) {
+        DartThrowingOptions o = options(p, 3000, &imp);
+        o.conflict = rule;
+        o.radius = 0.01;
+        o.fixed = &fixed;
+        const DartThrowingResult r = throw_darts(d, o);
+        ASSERT_GT(r.samples.size(), 1000u);
+        EXPECT_FLOAT_EQ(float(r.samples.radius[0]), 0.08f);  // r × max_radius_ratio
+        EXPECT_EQ(brute_conflicts(r.samples, fixed.size(), o.metric, o.radius, rule, d), 0u)
+            << p.name;
+      }
+    }
+}
+
 TEST(DartFixed, RejectsBadFixedSamples) {
   const PlanarDomain d = PlanarDomain::unit_square(false);
   DartThrowingOptions o;

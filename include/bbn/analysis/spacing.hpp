@@ -73,6 +73,9 @@ std::size_t count_conflicts(const SampleSet& s, const BilateralMetric& metric, d
                             ConflictRule rule, const Periodicity& periodic = {});
 
 /// The conflicting pairs themselves (i < j), sorted by (i, j): the pairs count_conflicts counts.
+/// Each sample is searched within its own radius only (the threshold of every rule is at most
+/// max(r_i, r_j)), so the cost is O(N) however the radii vary; parallel, the same output on any
+/// number of threads. Per-sample radii need s.radius.size() == s.size() (else InputError).
 std::vector<std::pair<std::uint32_t, std::uint32_t>> find_conflicts(
     const SampleSet& s, const BilateralMetric& metric, double radius, ConflictRule rule,
     const Periodicity& periodic = {});

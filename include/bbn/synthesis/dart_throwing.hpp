@@ -51,9 +51,9 @@ struct DartThrowingOptions {
   /// counts them: at most target_count − fixed->size() new samples are added (none if there are
   /// already that many). Needs a given radius (radius > 0). Fixed samples that conflict with each
   /// other are kept as they are (the guarantee covers every pair with a new sample; remove such
-  /// pairs first with keep_conflict_free, analysis/spacing.hpp); a fixed sample outside the domain is an InputError.
-  /// In the result the fixed samples come first, in the given order (sample i < fixed->size() is
-  /// fixed sample i), then the new ones.
+  /// pairs first with keep_conflict_free, analysis/spacing.hpp); a fixed sample outside the domain
+  /// is an InputError. In the result the fixed samples come first, in the given order (sample i <
+  /// fixed->size() is fixed sample i), then the new ones.
   const SampleSet* fixed = nullptr;
 };
 
@@ -86,6 +86,8 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
 /// options) evaluates a dart there: features from the domain and, with an importance field, the
 /// conflict radius r(s) (SampleSet::radius) for options.radius (which must be > 0). What the
 /// conflict test of a run with these options sees, so keep_conflict_free and throw_darts agree.
+/// Throws InputError for a radius ≤ 0, an odd number of coordinates, a position outside the domain
+/// and an importance field that does not fit the domain (as throw_darts).
 SampleSet evaluate_samples(const PlanarDomain& domain, const DartThrowingOptions& options,
                            std::span<const double> positions);
 

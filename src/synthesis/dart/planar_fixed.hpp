@@ -13,8 +13,8 @@
 // * Otherwise: the sample is linked into its column (indices 0 … F − 1) and culls the cells
 //   around it: every cell its ball surely covers dies (as cull_around does for the run's own
 //   samples with adaptive radii), and the others it reaches lose their covered sub-cells
-//   (covered_mask, as after a failed dart that hit it): exact bounds, so culling still never
-//   removes a place a sample could go.
+//   (covered_mask, as after a failed dart that hit it): the bounds of the run's own culling, so
+//   the fill culls nothing the run would not (and never decides whether a pair may conflict).
 // * The dead cells then leave the tiles' live lists (compact), and the run starts with F samples
 //   counted towards its target. finish() writes only the new samples; the driver puts the fixed
 //   ones first.
