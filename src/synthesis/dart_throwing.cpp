@@ -85,10 +85,9 @@ bool run_planar(const Plan& P, std::size_t target, bool parallel, const Progress
   return reached;
 }
 
-// r(s)/r0 per pixel for an importance field (validated here), empty when uniform; `density` (the
-// area element, or empty for flat 1) is multiplied by importance_eff when given.
-Raster radius_ratio(const PlanarDomain& domain, const DartThrowingOptions& opt, Raster* density) {
-  if (!opt.importance) return {};
+// The importance that counts as full, after validating the field against the domain: the field's
+// maximum, or importance_max when given (values above it count as full).
+double full_importance(const PlanarDomain& domain, const DartThrowingOptions& opt) {
   const Raster& I = *opt.importance;
   if (!domain.has_raster() || I.width != domain.raster_width() ||
       I.height != domain.raster_height() || I.channels != 1)
@@ -102,23 +101,46 @@ Raster radius_ratio(const PlanarDomain& domain, const DartThrowingOptions& opt, 
     imax = std::max(imax, v);
   }
   if (!(imax > 0)) throw InputError("the importance field is zero everywhere: nothing to sample");
-  // The full importance: the field's maximum, or the one given (values above it count as full).
-  const double full = opt.importance_max > 0 ? opt.importance_max : double(imax);
+  return opt.importance_max > 0 ? opt.importance_max : double(imax);
+}
+
+// importance_eff of a pixel: its share of the full importance, at most 1, at least the floor.
+double importance_eff(float importance, double full, double floor_importance) {
+  return std::max(std::min(double(importance) / full, 1.0), floor_importance);
+}
+// r(s)/r0 of a pixel, and r(s) for r0: what the per-pixel rasters hold.
+float radius_unit(double ieff) {
+  return float(1.0 / std::sqrt(ieff));
+}
+float radius_at(float unit, double r0) {
+  return float(unit * r0);
+}
+
+// r(s)/r0 per pixel for an importance field (validated here), empty when uniform; `density` (the
+// area element, or empty for flat 1) is multiplied by importance_eff when given.
+Raster radius_ratio(const PlanarDomain& domain, const DartThrowingOptions& opt, Raster* density) {
+  if (!opt.importance) return {};
+  const Raster& I = *opt.importance;
+  const double full = full_importance(domain, opt);
   const double floor_importance = 1.0 / (opt.max_radius_ratio * opt.max_radius_ratio);
   if (density && density->empty()) *density = Raster(I.width, I.height, 1, 1.f);
   Raster runit(I.width, I.height, 1);
-  for (std::size_t i = 0; i < I.pixels(); ++i) {
-    const double ieff = std::max(std::min(double(I.data[i]) / full, 1.0), floor_importance);
-    if (density) density->data[i] = I.data[i] > 0 ? float(density->data[i] * ieff) : 0.f;
-    runit.data[i] = float(1.0 / std::sqrt(ieff));
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, I.pixels(), 4096), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const double ieff = importance_eff(I.data[i], full, floor_importance);
+      if (density) density->data[i] = I.data[i] > 0 ? float(density->data[i] * ieff) : 0.f;
+      runit.data[i] = radius_unit(ieff);
+    }
+  });
   return runit;
 }
 
 // r(s) per pixel for r0 (the plan's radius raster).
 Raster radius_raster(const Raster& runit, double r0) {
   Raster rpix = runit;
-  for (float& r : rpix.data) r = float(r * r0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rpix.data.size(), 4096), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) rpix.data[i] = radius_at(rpix.data[i], r0);
+  });
   return rpix;
 }
 
@@ -285,29 +307,32 @@ SampleSet evaluate_samples(const PlanarDomain& domain, const DartThrowingOptions
     throw InputError(
         fmt::format("evaluate_samples: {} coordinates are not (x, y) pairs", positions.size()));
   check_fixed(domain, opt, positions, "evaluate_samples");
-  const Raster runit = radius_ratio(domain, opt, nullptr);
+  // The radius raster's value at each position's pixel, computed for that pixel alone (the same
+  // expressions as radius_ratio and radius_raster, so the same floats).
   Plan P;
   P.domain = &domain;
   P.metric = opt.metric;
   P.nv = domain.feature_dim();
   P.r0 = opt.radius;
-  P.adaptive = !runit.empty();
-  Raster rpix;
-  if (P.adaptive) {
-    rpix = radius_raster(runit, P.r0);
-    P.r_pixel = rpix.data.data();
-    P.pw = rpix.width, P.ph = rpix.height;
+  const bool adaptive = opt.importance != nullptr;
+  const double full = adaptive ? full_importance(domain, opt) : 0;
+  const double floor_importance = 1.0 / (opt.max_radius_ratio * opt.max_radius_ratio);
+  if (adaptive) {
+    P.pw = opt.importance->width, P.ph = opt.importance->height;
     P.to_pixel = opt.metric.sigma_p / domain.pixel_size();
   }
   const std::size_t n = positions.size() / 2;
   SampleSet s(2, P.nv);
   s.positions.assign(positions.begin(), positions.end());
   s.features.resize(std::size_t(P.nv) * n);
-  if (P.adaptive) s.radius.resize(n);
+  if (adaptive) s.radius.resize(n);
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     const auto d = dart::fixed_dart<2>(P, positions[2 * i], positions[2 * i + 1],
                                        &s.features[std::size_t(P.nv) * i]);
-    if (P.adaptive) s.radius[i] = d.r;
+    if (adaptive) {
+      const float I = opt.importance->data[P.pixel_index(d.q[0], d.q[1])];
+      s.radius[i] = radius_at(radius_unit(importance_eff(I, full, floor_importance)), P.r0);
+    }
   });
   return s;
 }
