@@ -133,7 +133,12 @@ void Run<D>::cover_fixed(std::uint32_t c, const Dart& d) {
     const double gy = std::max({0.0, y0 - d.q[1], d.q[1] - y1});
     if (gy >= tbox) continue;
     const double fy = std::max(std::abs(y0 - d.q[1]), std::abs(y1 - d.q[1]));
-    for (int dx = -kx; dx <= kx; ++dx) {
+    // Only the cells of the row within the chord of the ball (as in accept; padded).
+    const double sch = std::sqrt(tbox * tbox - gy * gy) * (1 + 1e-9) + 1e-12 * P_.cx;
+    const double fx0 = d.q[0] - ix * P_.cx;
+    const int hi = std::min(kx, int((sch + fx0) / P_.cx));
+    const int lo = -std::min(kx, int((sch - fx0) / P_.cx + 1));
+    for (int dx = lo; dx <= hi; ++dx) {
       int jx = ix + dx;
       double sx = 0;
       if (jx < 0 || jx >= P_.nx) {
