@@ -13,8 +13,8 @@
 // * Otherwise: the sample is linked into its column (indices 0 … F − 1) and culls the cells
 //   around it: every cell its ball surely covers dies (as cull_around does for the run's own
 //   samples with adaptive radii), and the others it reaches lose their covered sub-cells
-//   (covered_mask, as after a failed dart that hit it): exact bounds, so culling still never
-//   removes a place a sample could go.
+//   (covered_mask, as after a failed dart that hit it): the bounds of the run's own culling, so
+//   the fill culls nothing the run would not (and never decides whether a pair may conflict).
 // * The dead cells then leave the tiles' live lists (compact), and the run starts with F samples
 //   counted towards its target. finish() writes only the new samples; the driver puts the fixed
 //   ones first.
@@ -133,7 +133,12 @@ void Run<D>::cover_fixed(std::uint32_t c, const Dart& d) {
     const double gy = std::max({0.0, y0 - d.q[1], d.q[1] - y1});
     if (gy >= tbox) continue;
     const double fy = std::max(std::abs(y0 - d.q[1]), std::abs(y1 - d.q[1]));
-    for (int dx = -kx; dx <= kx; ++dx) {
+    // Only the cells of the row within the chord of the ball (as in accept; padded).
+    const double sch = std::sqrt(tbox * tbox - gy * gy) * (1 + 1e-9) + 1e-12 * P_.cx;
+    const double fx0 = d.q[0] - ix * P_.cx;
+    const int hi = std::min(kx, int((sch + fx0) / P_.cx));
+    const int lo = -std::min(kx, int((sch - fx0) / P_.cx + 1));
+    for (int dx = lo; dx <= hi; ++dx) {
       int jx = ix + dx;
       double sx = 0;
       if (jx < 0 || jx >= P_.nx) {
