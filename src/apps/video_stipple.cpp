@@ -15,6 +15,14 @@
 
 namespace bbn {
 
+namespace {
+// A target no frame reaches: every frame is filled until dart throwing finds no more room.
+constexpr std::size_t kSaturate = std::size_t(1) << 31;
+// A fill with max_failures 8 places about this fraction of the samples a fill with 48 does
+// (a pan over camera.png and vtest.avi at 20,000 samples, bilateral and adaptive: 0.93–0.95).
+constexpr double kTrialFullness = 0.94;
+}  // namespace
+
 struct VideoStippler::Impl {
   VideoStippleOptions o;
   StippleResult cur;
@@ -78,21 +86,42 @@ struct VideoStippler::Impl {
       return s;
     };
 
-    const StipplePlan plan = plan_stipple(rgb, o.stipple);
+    StipplePlan plan;
+    try {
+      plan = plan_stipple(rgb, o.stipple);
+    } catch (const InputError&) {
+      if (frames == 0) throw;  // nothing to stipple in the first frame: the user should know
+      blank_frame(st, grey);   // a white frame later (a fade): no dots, and the video goes on
+      return;
+    }
     DartThrowingOptions d = stipple_darts(plan, o.stipple);
     d.importance_max = 1;
     d.seed = frame_seed();
     d.progress = {};
-    st.weighted_area = dart_weighted_area(plan.domain, d);
+    // Frame 0 is filled to dart throwing's usual saturation, later frames with fill_failures: the
+    // first set is then as full as a maximal one, and a later fill has only the holes to find.
+    d.max_failures = frames == 0 ? DartThrowingOptions{}.max_failures : o.fill_failures;
+    d.target_count = kSaturate;
     st.plan_seconds = lap();
     SampleSet fixed(2, 0);
     std::vector<std::uint64_t> fixed_ids;
     if (frames == 0) {
-      w0 = st.weighted_area;
-      st.target = o.stipple.dots;
+      // The radius whose saturated set has about N samples: a first saturated run at the radius
+      // dart throwing derives for N, then that radius scaled by √(count / N) (a saturated set's
+      // count goes as 1/r²), which the frame is thrown with.
+      w0 = dart_weighted_area(plan.domain, d);
+      const double r_try = o.stipple.rho_target * hexagonal_spacing(w0, double(o.stipple.dots));
+      DartThrowingOptions trial = d;
+      trial.radius = r_try;
+      trial.max_failures = 8;  // a quick fill for the count (kTrialFullness of a full one)
+      const std::size_t n_try = throw_darts(plan.domain, trial).samples.size();
+      r0 = r_try * std::sqrt(double(n_try) / (double(o.stipple.dots) * kTrialFullness));
+      d.radius = r0;
     } else {
-      of.compute(prev_grey.data(), grey.data(), width, height, flow);
-      st.flow_seconds = lap();
+      if (!prev_grey.empty()) {
+        of.compute(prev_grey.data(), grey.data(), width, height, flow);
+        st.flow_seconds = lap();
+      }
       st.advected = cur.size();
       fixed.positions = advect(fixed_ids);
       st.left_frame = st.advected - fixed.size();
@@ -107,17 +136,14 @@ struct VideoStippler::Impl {
       for (std::size_t k = 0; k < keep.size(); ++k) kept_ids[k] = fixed_ids[keep[k]];
       fixed_ids = std::move(kept_ids);
       st.survival = st.advected ? double(fixed.size()) / double(st.advected) : 1.0;
-      st.target = std::size_t(std::llround(double(o.stipple.dots) * st.weighted_area / w0));
-      st.target = std::max<std::size_t>(st.target, 1);
       d.fixed = &fixed;
       st.remove_seconds = lap();
     }
-    d.target_count = std::max(st.target, fixed.size());
-    if (d.target_count == 0) d.target_count = 1;
     cur = stipple(plan, d, rgb, o.stipple);
     st.add_seconds = cur.sampling.seconds;  // throw_darts' own clock; the rest is the dots
     st.dots_seconds = lap() - st.add_seconds;
-    if (frames == 0) r0 = cur.sampling.radius;
+    st.weighted_area = cur.sampling.weighted_area;
+    st.target = std::size_t(std::llround(double(o.stipple.dots) * st.weighted_area / w0));
     st.count = cur.size();
     st.added = st.count - fixed.size();
     st.saturated = cur.sampling.saturated;
@@ -129,6 +155,22 @@ struct VideoStippler::Impl {
       st.measure_seconds = lap();
     }
     prev_grey = grey;
+    stats = st;
+    ++frames;
+  }
+
+  // A white frame after the first: every sample goes (nothing to draw), the render is white, and
+  // the next frame starts again from dart throwing alone.
+  void blank_frame(FrameStats& st, const std::vector<std::uint8_t>& grey) {
+    st.advected = cur.size();
+    st.removed = cur.size();
+    st.survival = st.advected ? 0.0 : 1.0;
+    cur.sampling.samples = SampleSet(2, cur.sampling.samples.feature_dim);
+    cur.dot_radii.clear();
+    cur.dot_colors.clear();
+    ids.clear();
+    prev_grey = grey;
+    prev_render = Raster();
     stats = st;
     ++frames;
   }
@@ -156,7 +198,7 @@ struct VideoStippler::Impl {
     st.edge_area_fraction = m.edge_area_fraction;
     render_stipple_luma(cur, render);
     const double sigma = std::sqrt(double(width) * height / double(std::max<std::size_t>(1, st.count)));
-    if (frames > 0) {
+    if (frames > 0 && !prev_render.empty()) {
       st.flicker = blurred_difference(render, prev_render, sigma);
       st.flicker_input = blurred_difference(plan.grey, prev_input, sigma);
     }

@@ -181,6 +181,47 @@ int threads() {
 
 }  // namespace dart
 
+namespace {
+
+// The dart density importance_eff · √det(JᵀJ) per pixel (flat regions at full importance: 1;
+// empty when uniform and without features), r(s)/r0 per pixel (adaptive only), A_M and the
+// importance-weighted area, all in lifted units. Computed once per run (and by
+// dart_weighted_area, so that a caller's W_t is the run's).
+struct DartDensities {
+  Raster density, runit;
+  double lifted_area = 0, weighted_area = 0;
+};
+DartDensities dart_densities(const PlanarDomain& domain, const DartThrowingOptions& opt) {
+  DartDensities d;
+  const double sp = opt.metric.sigma_p, px2 = domain.pixel_size() * domain.pixel_size() / (sp * sp);
+  const bool lifted = !opt.metric.spatial_only() && domain.feature_dim() > 0;
+  // The area element per pixel, computed once: it gives A_M and the dart density.
+  d.density = lifted ? domain.area_element_raster(opt.metric) : Raster();
+  if (d.density.empty()) {
+    d.lifted_area = domain.lifted_area(opt.metric);
+  } else {
+    double s = 0;
+    for (float v : d.density.data) s += v;
+    d.lifted_area = s * px2;
+  }
+  d.runit = radius_ratio(domain, opt, &d.density);
+  if (!d.density.empty()) {
+    double s = 0;
+    for (float v : d.density.data) s += v;
+    d.weighted_area = s * px2;
+  } else {
+    d.weighted_area = domain.width() / sp * domain.height() / sp;
+  }
+  return d;
+}
+
+}  // namespace
+
+double dart_weighted_area(const PlanarDomain& domain, const DartThrowingOptions& options) {
+  options.metric.validate();
+  return dart_densities(domain, options).weighted_area;
+}
+
 DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   dart::validate_options(opt);
@@ -197,17 +238,7 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
   const double sp = opt.metric.sigma_p;
   P.W = domain.width() / sp, P.H = domain.height() / sp;
 
-  // The dart density: importance_eff · √det(JᵀJ) per pixel (flat regions at full importance: 1).
   DartThrowingResult result;
-  // The area element per pixel, computed once: it gives A_M and the dart density.
-  Raster density = P.nv_lift > 0 ? domain.area_element_raster(opt.metric) : Raster();
-  if (density.empty()) {
-    result.lifted_area = domain.lifted_area(opt.metric);
-  } else {
-    double s = 0;
-    for (float v : density.data) s += v;
-    result.lifted_area = s * domain.pixel_size() * domain.pixel_size() / (sp * sp);
-  }
   std::span<const double> fixed;
   if (opt.fixed) {
     if (opt.fixed->position_dim != 2)
@@ -219,18 +250,17 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     fixed = opt.fixed->positions;
     check_fixed(domain, opt, fixed, "fixed samples");
   }
-  const Raster runit = radius_ratio(domain, opt, &density);  // r(s)/r0 per pixel
+  const DartDensities dens = dart_densities(domain, opt);
+  const Raster& density = dens.density;
+  const Raster& runit = dens.runit;  // r(s)/r0 per pixel
+  result.lifted_area = dens.lifted_area;
+  result.weighted_area = dens.weighted_area;
   Raster rpix;
   P.adaptive = !runit.empty();
   if (!density.empty()) {
     P.density = density.data.data();
     P.pw = density.width, P.ph = density.height;
     P.to_pixel = sp / domain.pixel_size();
-    double s = 0;
-    for (float v : density.data) s += v;
-    result.weighted_area = s * domain.pixel_size() * domain.pixel_size() / (sp * sp);
-  } else {
-    result.weighted_area = P.W * P.H;
   }
 
   const std::size_t N = opt.target_count;

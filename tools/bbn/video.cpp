@@ -250,6 +250,11 @@ void register_video(CLI::App& app) {
   c->add_flag("--no-measures", a->no_measures,
               "skip the per-frame measures (ρ, tone, edges, flicker) even with --report: faster "
               "(without --report they are not computed anyway)");
+  c->add_option("--fill-failures", a->fill_failures,
+                "failed darts in a row after which the fill gives up on a cell (1: fills the holes "
+                "motion opens, fast; higher: fuller, slower)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
   a->look.add_to(*c);
   c->callback([a, c] { run(*a, *c); });

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <future>
 
 #include "bbn/core/error.hpp"
 #include "bbn/io/image.hpp"
@@ -91,6 +92,7 @@ VideoStippleOptions video_options(const VideoArgs& a, StippleMetric metric) {
   // The measures are report content: without a report (or a sheet) they are not computed.
   o.measure = !a.no_measures && (!a.report.empty() || !a.compare.empty());
   o.measure_options = a.look.measure_options();
+  o.fill_failures = a.fill_failures;
   return o;
 }
 
@@ -110,7 +112,6 @@ Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writ
   long long total = out.info.frame_count > 0 ? out.info.frame_count - a.start_frame : -1;
   if (a.max_frames > 0) total = total > 0 ? std::min(total, a.max_frames) : a.max_frames;
   VideoStippler v(o);
-  io::VideoFrame frame;
   VideoSummary& sum = out.sum;
   const ProgressCallback bar = progress_bar(fmt::format("video ({})", to_string(metric)), [&] {
     const double s =
@@ -119,18 +120,35 @@ Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writ
                        total > 0 ? fmt::format("/{}", total) : std::string(),
                        s > 0 ? double(sum.frames) / s : 0.0);
   });
-  while ((a.max_frames < 0 || sum.frames < a.max_frames) && in.read(frame)) {
-    v.step(frame.rgb, frame.grey);
+  // Decoding the next frame and encoding the last render run on a thread of their own while the
+  // frame in between is stylized (the stylizer's own work is parallel; decoding and encoding are
+  // serial in FFmpeg): the frames and their order are the same, the wall clock shorter.
+  io::VideoFrame frame, next;
+  Raster pending;  // the last render, not yet encoded
+  auto more = [&] { return a.max_frames < 0 || sum.frames < a.max_frames; };
+  bool have = more() && in.read(next);
+  while (have) {
+    std::swap(frame, next);
+    const bool want_next = a.max_frames < 0 || sum.frames + 1 < a.max_frames;
+    auto side = std::async(std::launch::async, [&] {
+      if (writer && !pending.empty()) writer->write(pending);
+      return want_next && in.read(next);
+    });
+    try {
+      v.step(frame.rgb, frame.grey);
+    } catch (...) {
+      side.wait();
+      throw;
+    }
     const StippleResult& r = v.current();
     const long long k = v.frames() - 1;
-    if (writer) writer->write(render_stipple(r, a.scale));
+    Raster render = writer || !a.png_dir.empty() ? render_stipple(r, a.scale) : Raster();
     if (!a.points_dir.empty())
       io::write_output(frame_file(a.points_dir, k, "csv"), io::Format::Csv, points_bytes(v));
     if (!a.svg_dir.empty())
       io::write_output(frame_file(a.svg_dir, k, "svg"), io::Format::Svg, stipple_svg(r));
     if (!a.png_dir.empty())
-      io::write_output(frame_file(a.png_dir, k, "png"), io::Format::Png,
-                       io::encode_png(render_stipple(r, a.scale)));
+      io::write_output(frame_file(a.png_dir, k, "png"), io::Format::Png, io::encode_png(render));
     if (std::find(stills.begin(), stills.end(), k) != stills.end()) {
       out.stills.emplace_back(k, render_stipple(r, still_scale));
       out.still_stats.push_back(v.stats());
@@ -138,7 +156,10 @@ Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writ
     sum.add(v.stats());
     out.per_frame.push_back(frame_json(v.stats(), o.measure));
     if (bar) bar(total > 0 ? std::min(0.999, double(sum.frames) / double(total)) : 0.0);
+    have = side.get();  // rethrows a decoding or encoding error
+    pending = std::move(render);
   }
+  if (writer && !pending.empty()) writer->write(pending);
   end_progress();
   if (sum.frames == 0)
     throw InputError(fmt::format("'{}': no frames to stylize after --start-frame {}", a.input,

@@ -16,7 +16,7 @@ struct VideoArgs {
                                                                flow = "dis", compare, stills;
   long long n = 20000, start_frame = 0, max_frames = -1;
   double scale = 1.0, fps = 0;
-  int threads = 0, panel = 360;
+  int threads = 0, panel = 360, fill_failures = VideoStippleOptions{}.fill_failures;
   bool no_measures = false;
   StippleLook look;
 };

@@ -2,27 +2,29 @@
 // Video stylization (paper, Section 6.4 and Figure 11, after Vanderhaeghe et al. 2007): bilateral
 // blue-noise stippling that moves with the video.
 //
-// Frame 0 is stippled as `bbn stipple` does (dart throwing, N dots, the radius derived from N).
-// Every later frame t:
+// Frame 0 is stippled as `bbn stipple` does (bilateral dart throwing, the importance from the
+// tone curve), filled until no cell has room (see fill_failures), at the radius whose filled set
+// has about N samples. Every later frame t:
 //   1. advect: each sample moves with the optical flow from frame t−1 to t at its position
 //      (bilinear in the flow field); samples that leave the frame are dropped;
 //   2. remove: the survivors are evaluated on frame t (its feature and tone, so its r(s)) and the
 //      conflicting pairs under frame t's bilateral distance are resolved greedily, the older sample
 //      (the lower id) surviving (keep_conflict_free);
-//   3. add: dart throwing with the survivors fixed fills the gaps under the same conflict rule,
-//      the new samples taking fresh ids;
+//   3. add: dart throwing with the survivors fixed fills the gaps under the same conflict rule
+//      until no cell has room, the new samples taking fresh ids;
 //   4. dots: sizes and colours as `bbn stipple` assigns them (the density rule and the tone match
 //      on frame t).
 //
 // What stays fixed is the radius r (frame 0's), not the count: a sample's conflict radius r(s) at
 // a pixel then depends only on that pixel's tone and features, so a static region keeps exactly
-// its samples from frame to frame, and the density follows the importance-weighted lifted area W_t
-// of the frame (the count goes where the darkness and the features are). The target of frame t is
-// N·W_t/W_0; it is reached unless the gaps saturate first, so the count drifts with the content
-// (N·W_t/W_0 plus what saturation leaves out), never with the noise of the sampler. A fixed count
-// would instead change every r(s) whenever one dark object enters the frame, moving every sample.
-// The importance is normalised by black (importance_max = 1), not by the frame's darkest pixel,
-// for the same reason.
+// its samples from frame to frame, and the count follows the importance-weighted lifted area W_t
+// of the frame (N·W_t/W_0, reported as `target`), not the noise of the sampler. A fixed count
+// would instead change every r(s) whenever a dark object enters the frame, moving every sample.
+// The fill runs until saturation rather than to a count: stopping at a count spreads the new
+// samples over every sliver of free space, and the holes that motion opens (behind a walking
+// person) stay half empty — a visible wake (docs/EXPERIMENTS.md, "Video"). The importance is
+// normalised by black (importance_max = 1), not by the frame's darkest pixel, for the same reason
+// as the radius.
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -40,6 +42,12 @@ struct VideoStippleOptions {
   /// stippling itself. Off: FrameStats carries only the counts.
   bool measure = true;
   StippleMeasureOptions measure_options{};  ///< the tone blur, Canny thresholds, edge distance
+  /// Dart throwing's failure limit per cell (DartThrowingOptions::max_failures) in the fill. Every
+  /// frame is filled until no cell has room by this test: 1 fills the holes that motion opens
+  /// (a hole's cells take darts at once) and gives up at once on the slivers between samples
+  /// (where a dart rarely fits), so the fill costs what the holes need. At 48 (stippling's
+  /// default) the same fill took 8× as long for 13 % more dots (docs/BENCHMARKS.md).
+  int fill_failures = 1;
 };
 
 /// What happened in one frame, and its measures.
