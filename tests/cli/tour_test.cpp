@@ -40,7 +40,7 @@ TEST(Readme, TheTourRunsAsWritten) {
   ASSERT_GE(commands.size(), 15u);
   const std::string dir = test::temp_dir("tour");
   fs::create_directories(dir + "/data");
-  for (const char* img : {"camera.png", "coffee.png", "coins.png"})
+  for (const char* img : {"camera.png", "coffee.png", "coins.png", "tree.avi"})
     fs::copy_file(test::source_path(std::string("data/") + img), dir + "/data/" + img);
   fs::create_directories(dir + "/build");
   fs::create_symlink(BBN_CLI, dir + "/build/bbn");
@@ -73,7 +73,10 @@ TEST(Readme, TheTourRunsAsWritten) {
                         "r.csv",
                         "r_mean.png",
                         "r_anisotropy.png",
-                        "o.png"})
+                        "o.png",
+                        "tree.stipple.avi",
+                        "video.json",
+                        "video.png"})
     EXPECT_TRUE(test::file_exists(dir + "/" + f)) << f;
   EXPECT_FALSE(test::file_exists(dir + "/out.svg"));  // the --dry-run wrote nothing
 }

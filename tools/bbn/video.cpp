@@ -183,8 +183,6 @@ void run(VideoArgs a, const CLI::App& c) {
   io::VideoWriter writer(a.output, wo, {a.input});
   if (!writer.note().empty()) std::fprintf(stderr, "note: %s\n", writer.note().c_str());
   const Stylized s = stylize(a, metric, &writer);
-  std::fprintf(stderr, "%lld frames in %.1f s (%.1f frames per second)\n", s.sum.frames,
-               s.seconds, double(s.sum.frames) / s.seconds);
   if (!a.report.empty()) {
     nlohmann::json j;
     add_common_keys(j, a, s, o);
