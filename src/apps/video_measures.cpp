@@ -24,8 +24,9 @@ double video_rho(const SampleSet& s, const BilateralMetric& metric, ConflictRule
   }
   const std::vector<double> q = lift_samples(s, metric);
   const int dim = int(q.size() / n);
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<
-      nanoflann::L2_Simple_Adaptor<double, RowMajorCloud>, RowMajorCloud, -1, std::size_t>;
+  using Tree =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, RowMajorCloud>,
+                                          RowMajorCloud, -1, std::size_t>;
   RowMajorCloud cloud{q.data(), n, dim};
   Tree tree(dim, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(12));
   tree.buildIndex();

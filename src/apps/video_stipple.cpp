@@ -128,8 +128,7 @@ struct VideoStippler::Impl {
       d.radius = r0;
       // Remove: conflicts under this frame's metric and radii, the older sample surviving.
       const SampleSet evaluated = evaluate_samples(plan.domain, d, fixed.positions);
-      const std::vector<std::size_t> keep =
-          keep_conflict_free(evaluated, d.metric, r0, d.conflict);
+      const std::vector<std::size_t> keep = keep_conflict_free(evaluated, d.metric, r0, d.conflict);
       st.removed = fixed.size() - keep.size();
       fixed.keep(keep);
       std::vector<std::uint64_t> kept_ids(keep.size());
@@ -178,13 +177,12 @@ struct VideoStippler::Impl {
   void measure(FrameStats& st, const StipplePlan& plan) {
     const SampleSet& s = cur.sampling.samples;
     const ConflictRule rule = stipple_conflict(o.stipple);
-    const double w_spatial = dart_weighted_area(
-        plan.domain, [&] {
-          DartThrowingOptions d = stipple_darts(plan, o.stipple);
-          d.metric = BilateralMetric::spatial();
-          d.importance_max = 1;
-          return d;
-        }());
+    const double w_spatial = dart_weighted_area(plan.domain, [&] {
+      DartThrowingOptions d = stipple_darts(plan, o.stipple);
+      d.metric = BilateralMetric::spatial();
+      d.importance_max = 1;
+      return d;
+    }());
     // The spatial ρ takes the radii as spatial radii: for a bilateral set it shows how much
     // tighter the dots pack in the plane along features.
     st.rho_spatial = video_rho(s, BilateralMetric::spatial(), rule, r0, w_spatial);
@@ -197,7 +195,8 @@ struct VideoStippler::Impl {
     st.edge_fraction = m.edge_fraction;
     st.edge_area_fraction = m.edge_area_fraction;
     render_stipple_luma(cur, render);
-    const double sigma = std::sqrt(double(width) * height / double(std::max<std::size_t>(1, st.count)));
+    const double sigma =
+        std::sqrt(double(width) * height / double(std::max<std::size_t>(1, st.count)));
     if (frames > 0 && !prev_render.empty()) {
       st.flicker = blurred_difference(render, prev_render, sigma);
       st.flicker_input = blurred_difference(plan.grey, prev_input, sigma);
@@ -213,10 +212,20 @@ VideoStippler::~VideoStippler() = default;
 void VideoStippler::step(const Raster& rgb, const std::vector<std::uint8_t>& grey) {
   impl_->step(rgb, grey);
 }
-const StippleResult& VideoStippler::current() const { return impl_->cur; }
-const std::vector<std::uint64_t>& VideoStippler::ids() const { return impl_->ids; }
-const FrameStats& VideoStippler::stats() const { return impl_->stats; }
-double VideoStippler::radius() const { return impl_->r0; }
-long long VideoStippler::frames() const { return impl_->frames; }
+const StippleResult& VideoStippler::current() const {
+  return impl_->cur;
+}
+const std::vector<std::uint64_t>& VideoStippler::ids() const {
+  return impl_->ids;
+}
+const FrameStats& VideoStippler::stats() const {
+  return impl_->stats;
+}
+double VideoStippler::radius() const {
+  return impl_->r0;
+}
+long long VideoStippler::frames() const {
+  return impl_->frames;
+}
 
 }  // namespace bbn

@@ -40,8 +40,8 @@ std::vector<Frame> run_sequence(const VideoStippleOptions& o, int frames, double
   for (int t = 0; t < frames; ++t) {
     const auto f = test::moving_frame(w, h, t, dx, dy, 1.0 + grow * t);
     v.step(f.rgb, f.grey);
-    out.push_back({v.current().sampling.samples.positions, v.ids(), v.current().dot_radii,
-                   v.stats()});
+    out.push_back(
+        {v.current().sampling.samples.positions, v.ids(), v.current().dot_radii, v.stats()});
     // Independent check of the conflict guarantee on this frame's own distance and radii.
     const SampleSet& s = v.current().sampling.samples;
     EXPECT_EQ(count_conflicts(s, v.current().bilateral, v.radius(), ConflictRule::Mean), 0u)
@@ -123,8 +123,8 @@ TEST(VideoStipple, TheGapsAreFilledAtTheDensityOfTheRest) {
       if (k < 0) continue;
       const double imp = importance.at(i, j);
       if (!(imp > 0)) continue;
-      area[k] += std::max(imp, 1.0 / 64) * r.domain.area_element((i + 0.5) * hpx, (j + 0.5) * hpx,
-                                                                   r.bilateral);
+      area[k] += std::max(imp, 1.0 / 64) *
+                 r.domain.area_element((i + 0.5) * hpx, (j + 0.5) * hpx, r.bilateral);
     }
   const auto& p = r.sampling.samples.positions;
   for (std::size_t i = 0; i < p.size(); i += 2) {
@@ -133,8 +133,8 @@ TEST(VideoStipple, TheGapsAreFilledAtTheDensityOfTheRest) {
   }
   ASSERT_GT(count[1], 30);
   const double ring = count[1] / area[1], rest = count[0] / area[0];
-  EXPECT_NEAR(ring / rest, 1.0, 0.2) << "ring " << count[1] << " / " << area[1] << ", rest "
-                                     << count[0] << " / " << area[0];
+  EXPECT_NEAR(ring / rest, 1.0, 0.2)
+      << "ring " << count[1] << " / " << area[1] << ", rest " << count[0] << " / " << area[0];
 }
 
 TEST(VideoStipple, SameSeedSameBytesWhateverTheThreads) {

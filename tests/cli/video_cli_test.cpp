@@ -4,9 +4,9 @@
 // touching an existing output.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <cstdio>
 #include <set>
 #include <sstream>
 
@@ -45,14 +45,13 @@ std::vector<std::uint64_t> ids_of(const std::string& csv) {
 TEST(VideoCli, StylizesAClipWithTheReportKeysPointsAndVideo) {
   const std::string dir = test::temp_dir("video_cli");
   const std::string clip = make_clip(dir, 6);
-  const auto r = test::run_cli("video " + clip + " -n 800 -o " + dir + "/out.avi --report " +
-                               dir + "/r.json --points-dir " + dir + "/pts --svg-dir " + dir +
-                               "/svg");
+  const auto r = test::run_cli("video " + clip + " -n 800 -o " + dir + "/out.avi --report " + dir +
+                               "/r.json --points-dir " + dir + "/pts --svg-dir " + dir + "/svg");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(dir + "/r.json");
-  for (const char* key : {"frames", "frames_per_second", "mean_survival", "min_survival",
-                          "rho_min", "rho_mean", "count_min", "count_max", "edge_fraction_mean",
-                          "tone_psnr_mean", "flicker"})
+  for (const char* key :
+       {"frames", "frames_per_second", "mean_survival", "min_survival", "rho_min", "rho_mean",
+        "count_min", "count_max", "edge_fraction_mean", "tone_psnr_mean", "flicker"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["frames"], 6);
   EXPECT_EQ(j["command"], "video");

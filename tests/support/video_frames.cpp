@@ -20,8 +20,8 @@ SyntheticFrame moving_frame(int w, int h, double t, double dx, double dy, double
     return double(z >> 8) / double(1u << 24);
   };
   for (int k = 0; k < 24; ++k)
-    blobs.push_back({next() * w, next() * h, (0.04 + 0.08 * next()) * std::min(w, h),
-                     0.25 + 0.5 * next()});
+    blobs.push_back(
+        {next() * w, next() * h, (0.04 + 0.08 * next()) * std::min(w, h), 0.25 + 0.5 * next()});
   const double side = 0.25 * std::min(w, h) * square_scale;
   const double cx = 0.55 * w, cy = 0.45 * h;
   for (int j = 0; j < h; ++j)

@@ -200,7 +200,9 @@ namespace {
 bool g_bar_active = false;
 }
 
-ProgressCallback progress_bar(const std::string& label) { return progress_bar(label, {}); }
+ProgressCallback progress_bar(const std::string& label) {
+  return progress_bar(label, {});
+}
 
 ProgressCallback progress_bar(const std::string& label, std::function<std::string()> detail) {
   if (!::isatty(STDERR_FILENO)) return {};
@@ -212,9 +214,8 @@ ProgressCallback progress_bar(const std::string& label, std::function<std::strin
     constexpr int width = 40;
     const int full = int(std::clamp(f, 0.0, 1.0) * width);
     const std::string extra = detail ? "  " + detail() : std::string();
-    std::fprintf(stderr, "\r%s [%s%s] %3d%%%s\033[K", label.c_str(),
-                 std::string(full, '#').c_str(), std::string(width - full, ' ').c_str(),
-                 int(f * 100), extra.c_str());
+    std::fprintf(stderr, "\r%s [%s%s] %3d%%%s\033[K", label.c_str(), std::string(full, '#').c_str(),
+                 std::string(width - full, ' ').c_str(), int(f * 100), extra.c_str());
     std::fflush(stderr);
     g_bar_active = true;
   };

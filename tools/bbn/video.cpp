@@ -119,7 +119,8 @@ void add_common_keys(nlohmann::json& j, const VideoArgs& a, const Stylized& s,
 }
 
 void run_compare(const VideoArgs& a, io::OutputSet& out) {
-  std::vector<long long> stills = a.stills.empty() ? std::vector<long long>{} : parse_stills(a.stills);
+  std::vector<long long> stills =
+      a.stills.empty() ? std::vector<long long>{} : parse_stills(a.stills);
   if (stills.empty()) {  // first, middle and last of the window (a guess if the length is unknown)
     io::VideoReader probe(a.input);
     long long total = probe.info().frame_count > 0 ? probe.info().frame_count - a.start_frame : 30;

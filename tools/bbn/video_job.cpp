@@ -162,8 +162,8 @@ Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writ
   if (writer && !pending.empty()) writer->write(pending);
   end_progress();
   if (sum.frames == 0)
-    throw InputError(fmt::format("'{}': no frames to stylize after --start-frame {}", a.input,
-                                 a.start_frame));
+    throw InputError(
+        fmt::format("'{}': no frames to stylize after --start-frame {}", a.input, a.start_frame));
   if (writer) writer->finish();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   out.radius = v.radius();
@@ -193,8 +193,7 @@ void add_video_summary(nlohmann::json& j, const Stylized& s, long long n, bool m
     j["tone_psnr_mean"] = sum.tone_sum / f;
     j["flicker"] = later > 0 ? sum.flicker_sum / double(later) : 0.0;
     j["flicker_input"] = later > 0 ? sum.flicker_input_sum / double(later) : 0.0;
-    j["flicker_ratio"] =
-        sum.flicker_input_sum > 0 ? sum.flicker_sum / sum.flicker_input_sum : 0.0;
+    j["flicker_ratio"] = sum.flicker_input_sum > 0 ? sum.flicker_sum / sum.flicker_input_sum : 0.0;
   }
   j["per_frame"] = s.per_frame;
 }

@@ -13,7 +13,7 @@ namespace bbn::cli {
 
 struct VideoArgs {
   std::string input, output, points_dir, svg_dir, png_dir, report, metric = "bilateral",
-                                                               flow = "dis", compare, stills;
+                                                                   flow = "dis", compare, stills;
   long long n = 20000, start_frame = 0, max_frames = -1;
   double scale = 1.0, fps = 0;
   int threads = 0, panel = 360, fill_failures = VideoStippleOptions{}.fill_failures;

@@ -54,16 +54,16 @@ struct VideoStippleOptions {
 struct FrameStats {
   long long frame = 0;  ///< index from the first processed frame (0)
   std::size_t count = 0, target = 0;
-  std::size_t advected = 0;      ///< samples of the previous frame (before this frame's steps)
-  std::size_t left_frame = 0;    ///< dropped: advected out of the frame
-  std::size_t removed = 0;       ///< dropped: in conflict with an older sample
-  std::size_t added = 0;         ///< new samples from dart throwing
-  double survival = 1;           ///< (advected − left − removed) / advected (1 on frame 0)
-  bool saturated = false;        ///< the gaps filled before the target was reached
-  double weighted_area = 0;      ///< W_t, the importance-weighted lifted area
+  std::size_t advected = 0;    ///< samples of the previous frame (before this frame's steps)
+  std::size_t left_frame = 0;  ///< dropped: advected out of the frame
+  std::size_t removed = 0;     ///< dropped: in conflict with an older sample
+  std::size_t added = 0;       ///< new samples from dart throwing
+  double survival = 1;         ///< (advected − left − removed) / advected (1 on frame 0)
+  bool saturated = false;      ///< the gaps filled before the target was reached
+  double weighted_area = 0;    ///< W_t, the importance-weighted lifted area
   // Measures (VideoStippleOptions::measure):
-  double rho = 0;          ///< normalised ρ under the frame's metric (see video_rho)
-  double rho_spatial = 0;  ///< the same with σv = ∞
+  double rho = 0;            ///< normalised ρ under the frame's metric (see video_rho)
+  double rho_spatial = 0;    ///< the same with σv = ∞
   double rho_bilateral = 0;  ///< the same under the bilateral metric (= rho when bilateral)
   double tone_psnr = 0;      ///< dB, as bbn stipple's tone_psnr
   double edge_fraction = 0;  ///< dots within one spacing of a Canny edge
@@ -73,8 +73,8 @@ struct FrameStats {
   double seconds = 0;        ///< this frame's stylization (flow to dots; not decode or encode)
   /// Where the time went (seconds): the frame's plan (luma, importance, feature fit, W_t), the
   /// flow, advect + remove, dart throwing, dot sizes, and the measures (not in `seconds`).
-  double plan_seconds = 0, flow_seconds = 0, remove_seconds = 0, add_seconds = 0,
-         dots_seconds = 0, measure_seconds = 0;
+  double plan_seconds = 0, flow_seconds = 0, remove_seconds = 0, add_seconds = 0, dots_seconds = 0,
+         measure_seconds = 0;
 };
 
 /// The stylizer: feed it frames in order.
