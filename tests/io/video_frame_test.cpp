@@ -3,6 +3,8 @@
 // rows padded (the step is honoured, the padding ignored), and every bad field refused.
 #include <gtest/gtest.h>
 
+#include "support/helpers.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -16,14 +18,7 @@ namespace bbn {
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::error_of;
 
 // A 2×2 frame of `samples` (row-major, interleaved), each row followed by `pad` bytes of 0xAB.
 template <class T>

@@ -25,14 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::error_of;
 
 // Everything in `dir` but `keep`: the temporaries a writer must not leave behind.
 std::vector<std::string> others(const std::string& dir, const std::vector<std::string>& keep) {

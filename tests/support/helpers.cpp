@@ -1,5 +1,7 @@
 #include "support/helpers.hpp"
 
+#include "bbn/core/error.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -84,6 +86,15 @@ int count_lines(const std::string& s) {
 
 std::string source_path(const std::string& rel) {
   return std::string(BBN_SOURCE_DIR) + "/" + rel;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 }  // namespace bbn::test

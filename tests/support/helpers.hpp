@@ -1,6 +1,7 @@
 #pragma once
 // Small helpers shared by the tests: brute-force checks that do not reuse the code under test,
 // temporary folders and running the bbn binary.
+#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
@@ -35,6 +36,8 @@ nlohmann::json read_json(const std::string& path);
 /// The number of '\n' in `s` (lines of a text file whose last line is terminated).
 int count_lines(const std::string& s);
 
+/// The message of the InputError `f` throws, or "no error".
+std::string error_of(const std::function<void()>& f);
 /// Path of a file under the source tree (data/camera.png...).
 std::string source_path(const std::string& rel);
 

@@ -124,18 +124,7 @@ void run(StippleArgs a, const CLI::App& c) {
   if (!a.svg.empty()) out.put(a.svg, io::Format::Svg, stipple_svg(r, path.order));
   if (!a.png.empty()) out.put(a.png, io::Format::Png, io::encode_png(render_stipple(r, a.scale)));
   if (!a.points.empty()) {
-    // Extra columns: the drawn dot's radius (pixels) and colour (RGB in [0, 1]; black without
-    // --color).
-    const std::size_t n = r.size();
-    std::vector<io::ExtraColumn> extra{
-        {"dot_radius_px", {}}, {"dot_red", {}}, {"dot_green", {}}, {"dot_blue", {}}};
-    for (auto& e : extra) e.values.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      extra[0].values[i] = r.dot_radii[i];
-      for (int c = 0; c < 3; ++c)
-        extra[1 + c].values[i] = r.dot_colors.empty() ? 0.0 : r.dot_colors[3 * i + c];
-    }
-    out.put(a.points, io::Format::Csv, io::format_points(r.sampling.samples, extra));
+    out.put(a.points, io::Format::Csv, io::format_points(r.sampling.samples, dot_columns(r)));
   }
   if (!a.report.empty()) {
     const double secs = r.sampling.seconds;

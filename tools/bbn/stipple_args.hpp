@@ -11,6 +11,7 @@
 #include "bbn/apps/stipple.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/image.hpp"
+#include "bbn/io/points_csv.hpp"
 #include "common.hpp"
 
 namespace bbn::cli {
@@ -125,6 +126,21 @@ inline void add_measures(nlohmann::json& j, const StippleMeasures& m) {
   j["edge_distance_px"] = m.edge_distance_px;
   j["edge_pixels"] = m.edge_pixels;
   j["overlap_fraction"] = m.overlap_fraction;
+}
+
+/// The extra points.csv columns of a stippling: the drawn dot's radius (pixels) and colour (RGB in
+/// [0, 1]; black without --color).
+inline std::vector<io::ExtraColumn> dot_columns(const StippleResult& r) {
+  const std::size_t n = r.size();
+  std::vector<io::ExtraColumn> extra{
+      {"dot_radius_px", {}}, {"dot_red", {}}, {"dot_green", {}}, {"dot_blue", {}}};
+  for (auto& e : extra) e.values.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    extra[0].values[i] = r.dot_radii[i];
+    for (int c = 0; c < 3; ++c)
+      extra[1 + c].values[i] = r.dot_colors.empty() ? 0.0 : r.dot_colors[3 * i + c];
+  }
+  return extra;
 }
 
 inline void add_dot_sizes(nlohmann::json& j, const StippleResult& r) {

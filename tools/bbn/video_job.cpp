@@ -25,19 +25,9 @@ std::string frame_file(const std::string& dir, long long frame, const char* ext)
 }
 
 std::string points_bytes(const VideoStippler& v) {
-  const StippleResult& r = v.current();
-  const std::size_t n = r.size();
   std::vector<io::ExtraColumn> lead{{"id", {}}};
   lead[0].values.assign(v.ids().begin(), v.ids().end());
-  std::vector<io::ExtraColumn> extra{
-      {"dot_radius_px", {}}, {"dot_red", {}}, {"dot_green", {}}, {"dot_blue", {}}};
-  for (auto& e : extra) e.values.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    extra[0].values[i] = r.dot_radii[i];
-    for (int c = 0; c < 3; ++c)
-      extra[1 + c].values[i] = r.dot_colors.empty() ? 0.0 : r.dot_colors[3 * i + c];
-  }
-  return io::format_points(r.sampling.samples, extra, lead);
+  return io::format_points(v.current().sampling.samples, dot_columns(v.current()), lead);
 }
 
 nlohmann::json frame_json(const FrameStats& s, bool measured) {
