@@ -146,6 +146,7 @@ struct VideoStippler::Impl {
     st.count = cur.size();
     st.added = st.count - fixed.size();
     st.saturated = cur.sampling.saturated;
+    st.rounds = cur.sampling.rounds;
     ids = std::move(fixed_ids);
     for (std::size_t i = ids.size(); i < st.count; ++i) ids.push_back(next_id++);
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -41,6 +41,7 @@ nlohmann::json frame_json(const FrameStats& s, bool measured) {
   j["added"] = s.added;
   j["survival"] = s.survival;
   j["saturated"] = s.saturated;
+  j["rounds"] = s.rounds;
   j["weighted_area"] = s.weighted_area;
   j["seconds"] = s.seconds;
   j["plan_seconds"] = s.plan_seconds;

@@ -60,6 +60,7 @@ struct FrameStats {
   std::size_t added = 0;       ///< new samples from dart throwing
   double survival = 1;         ///< (advected − left − removed) / advected (1 on frame 0)
   bool saturated = false;      ///< the gaps filled before the target was reached
+  int rounds = 0;              ///< dart throwing's rounds over the live cells
   double weighted_area = 0;    ///< W_t, the importance-weighted lifted area
   // Measures (VideoStippleOptions::measure):
   double rho = 0;            ///< normalised ρ under the frame's metric (see video_rho)

@@ -193,13 +193,21 @@ struct Pacing {
 /// samples are placed (`count`, updated by the rounds) or no cell is live (`live`); then
 /// `finish(first sample of the last round)` trims the excess and writes the output in cell order.
 /// Returns false if the domain saturated first.
+/// Rounds without a new sample after which a run counts as saturated (see run_rounds).
+inline constexpr int kStallRounds = 64;
+
 template <int kColours, class Round, class Finish>
 bool run_rounds(Pacing& pace, std::uint64_t seed, std::size_t target, const std::size_t& count,
                 const std::int64_t& live, Round&& round, Finish&& finish,
                 const ProgressCallback& progress, int& rounds_out) {
-  std::size_t round_start = 0, prev_start = 0;
+  std::size_t round_start = 0, prev_start = 0, last_count = 0;
+  int last_gain = 0;  // the last round that placed a sample
   for (int r = 0;; ++r) {
-    if (live == 0 || r >= 4000) {
+    if (count != last_count) last_count = count, last_gain = r;
+    // Saturated: no live cell, or 64 rounds in a row without a single new sample anywhere (the
+    // cells still live are slivers of so little dart mass that they would take thousands of
+    // rounds to fail; a fill to saturation hit the 4000-round cap that way).
+    if (live == 0 || r >= 4000 || r - last_gain >= kStallRounds) {
       rounds_out = r;
       finish(count);
       return false;
