@@ -67,7 +67,8 @@ done
 # The still sheet (three frames, bilateral above adaptive) and a short clip for the docs.
 "$BBN" video "$VIDEOS/vtest.avi" -n "$N" --compare "$IMG/video_vtest_compare.png" \
   --stills 0,40,80 --max-frames 81 --threads "$THREADS" >/dev/null 2>"$WORK/sheet.err"
-"$BBN" video "$VIDEOS/tree.avi" -n "$N" --compare "$IMG/video_tree_compare.png" \
+# tree.avi is 320×240: 5,000 dots, drawn at 1.5× on the sheet.
+"$BBN" video "$VIDEOS/tree.avi" -n 5000 --compare "$IMG/video_tree_compare.png" --panel 480 \
   --stills 0,20,40 --max-frames 41 --threads "$THREADS" >/dev/null 2>"$WORK/sheet-tree.err"
 "$BBN" video "$VIDEOS/vtest.avi" -n 8000 --max-frames 75 --scale 0.5 \
-  -o "$IMG/video_vtest_bilateral.avi" --threads "$THREADS" >/dev/null 2>"$WORK/clip.err"
+  -o "$IMG/video_vtest_bilateral.mp4" --threads "$THREADS" >/dev/null 2>"$WORK/clip.err"

@@ -33,7 +33,7 @@ struct VideoStippler::Impl {
   long long frames = 0;
   int width = 0, height = 0;
   std::vector<std::uint8_t> prev_grey;
-  Raster flow, prev_render, prev_input, render;
+  Raster flow, prev_render, prev_input, render, blended;
   OpticalFlow of;
 
   explicit Impl(const VideoStippleOptions& opt) : o(opt), of(opt.flow) {}
@@ -86,9 +86,14 @@ struct VideoStippler::Impl {
       return s;
     };
 
+    if (frames > 0 && !prev_grey.empty()) {
+      of.compute(prev_grey.data(), grey.data(), width, height, flow);
+      st.flow_seconds = lap();
+    }
+    const Raster& image = blend_previous(rgb);
     StipplePlan plan;
     try {
-      plan = plan_stipple(rgb, o.stipple);
+      plan = plan_stipple(image, o.stipple);
     } catch (const InputError&) {
       if (frames == 0) throw;  // nothing to stipple in the first frame: the user should know
       blank_frame(st, grey);   // a white frame later (a fade): no dots, and the video goes on
@@ -118,10 +123,6 @@ struct VideoStippler::Impl {
       r0 = r_try * std::sqrt(double(n_try) / (double(o.stipple.dots) * kTrialFullness));
       d.radius = r0;
     } else {
-      if (!prev_grey.empty()) {
-        of.compute(prev_grey.data(), grey.data(), width, height, flow);
-        st.flow_seconds = lap();
-      }
       st.advected = cur.size();
       fixed.positions = advect(fixed_ids);
       st.left_frame = st.advected - fixed.size();
@@ -138,7 +139,7 @@ struct VideoStippler::Impl {
       d.fixed = &fixed;
       st.remove_seconds = lap();
     }
-    cur = stipple(plan, d, rgb, o.stipple);
+    cur = stipple(plan, d, image, o.stipple);
     st.add_seconds = cur.sampling.seconds;  // throw_darts' own clock; the rest is the dots
     st.dots_seconds = lap() - st.add_seconds;
     st.weighted_area = cur.sampling.weighted_area;
@@ -151,12 +152,36 @@ struct VideoStippler::Impl {
     for (std::size_t i = ids.size(); i < st.count; ++i) ids.push_back(next_id++);
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.measure) {
-      measure(st, plan);
+      // Against the frame as it came (not the blended one the stippling saw).
+      measure(st, plan, o.temporal_blend > 0 && frames > 0 ? luma(rgb) : plan.grey);
       st.measure_seconds = lap();
     }
     prev_grey = grey;
     stats = st;
     ++frames;
+  }
+
+  // The frame the stippling sees: with temporal_blend b > 0, (1 − b)·frame + b·(the previous such
+  // frame warped along the flow), the warp pulling each pixel q from q − flow(q) (the flow from
+  // t−1 to t, taken as locally constant). Frame 0 and b = 0: the frame itself.
+  const Raster& blend_previous(const Raster& rgb) {
+    const double b = o.temporal_blend;
+    if (!(b > 0) || frames == 0 || blended.width != rgb.width || blended.height != rgb.height ||
+        blended.channels != rgb.channels || flow.empty()) {
+      blended = rgb;
+      return blended;
+    }
+    Raster next(rgb.width, rgb.height, rgb.channels);
+    tbb::parallel_for(0, rgb.height, [&](int y) {
+      for (int x = 0; x < rgb.width; ++x) {
+        const double px = x + 0.5, py = y + 0.5;
+        const double sx = px - flow.at(x, y, 0), sy = py - flow.at(x, y, 1);
+        for (int c = 0; c < rgb.channels; ++c)
+          next.at(x, y, c) = float((1 - b) * rgb.at(x, y, c) + b * blended.bilinear(sx, sy, c));
+      }
+    });
+    blended = std::move(next);
+    return blended;
   }
 
   // A white frame after the first: every sample goes (nothing to draw), the render is white, and
@@ -175,7 +200,7 @@ struct VideoStippler::Impl {
     ++frames;
   }
 
-  void measure(FrameStats& st, const StipplePlan& plan) {
+  void measure(FrameStats& st, const StipplePlan& plan, const Raster& grey_in) {
     const SampleSet& s = cur.sampling.samples;
     const ConflictRule rule = stipple_conflict(o.stipple);
     const double w_spatial = dart_weighted_area(plan.domain, [&] {
@@ -191,7 +216,7 @@ struct VideoStippler::Impl {
                            ? st.rho_spatial
                            : video_rho(s, cur.bilateral, rule, r0, st.weighted_area);
     st.rho = cur.bilateral.spatial_only() ? st.rho_spatial : st.rho_bilateral;
-    const StippleMeasures m = measure_stipple(cur, plan.grey, o.measure_options);
+    const StippleMeasures m = measure_stipple(cur, grey_in, o.measure_options);
     st.tone_psnr = m.tone_psnr;
     st.edge_fraction = m.edge_fraction;
     st.edge_area_fraction = m.edge_area_fraction;
@@ -200,10 +225,10 @@ struct VideoStippler::Impl {
         std::sqrt(double(width) * height / double(std::max<std::size_t>(1, st.count)));
     if (frames > 0 && !prev_render.empty()) {
       st.flicker = blurred_difference(render, prev_render, sigma);
-      st.flicker_input = blurred_difference(plan.grey, prev_input, sigma);
+      st.flicker_input = blurred_difference(grey_in, prev_input, sigma);
     }
     std::swap(prev_render, render);
-    prev_input = plan.grey;
+    prev_input = grey_in;
   }
 };
 

@@ -50,9 +50,16 @@ std::vector<Frame> run_sequence(const VideoStippleOptions& o, int frames, double
   return out;
 }
 
-TEST(VideoStipple, SurvivorsKeepTheirIdsAndMoveWithTheMotion) {
+// With and without the temporal blend (the frame mixed with the previous one warped along the
+// flow): the motion must come through either way.
+class VideoStippleBlend : public ::testing::TestWithParam<double> {};
+INSTANTIATE_TEST_SUITE_P(Blend, VideoStippleBlend, ::testing::Values(0.0, 0.5));
+
+TEST_P(VideoStippleBlend, SurvivorsKeepTheirIdsAndMoveWithTheMotion) {
   const double dx = 2.5, dy = -1.5;
-  const auto frames = run_sequence(small_options(1500), 5, dx, dy);
+  VideoStippleOptions o = small_options(1500);
+  o.temporal_blend = GetParam();
+  const auto frames = run_sequence(o, 5, dx, dy);
   const double h = 1.0 / std::sqrt(160.0 * 120.0);  // pixel size in normalised coordinates
   for (std::size_t t = 1; t < frames.size(); ++t) {
     const Frame &a = frames[t - 1], &b = frames[t];

@@ -132,8 +132,7 @@ void run_compare(const VideoArgs& a, io::OutputSet& out) {
   std::vector<Stylized> runs;
   for (StippleMetric m : {StippleMetric::Bilateral, StippleMetric::Adaptive}) {
     io::VideoReader probe(a.input);
-    const double scale =
-        std::min(1.0, double(a.panel) / std::max(probe.info().width, probe.info().height));
+    const double scale = double(a.panel) / std::max(probe.info().width, probe.info().height);
     runs.push_back(stylize(a, m, nullptr, stills, scale));
   }
   for (std::size_t k = 0; k < stills.size(); ++k)
@@ -254,6 +253,11 @@ void register_video(CLI::App& app) {
                 "motion opens, fast; higher: fuller, slower)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  c->add_option("--temporal-blend", a->temporal_blend,
+                "blend each frame with the previous one warped along the flow, this weight on the "
+                "previous (0: off): steadier dots on noisy video")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.95));
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
   a->look.add_to(*c);
   c->callback([a, c] { run(*a, *c); });

@@ -84,6 +84,7 @@ VideoStippleOptions video_options(const VideoArgs& a, StippleMetric metric) {
   o.measure = !a.no_measures && (!a.report.empty() || !a.compare.empty());
   o.measure_options = a.look.measure_options();
   o.fill_failures = a.fill_failures;
+  o.temporal_blend = a.temporal_blend;
   return o;
 }
 
@@ -197,8 +198,8 @@ Raster video_compare_sheet(const std::vector<std::pair<std::string, const Styliz
       const FrameStats& st = s->still_stats[k];
       panels.push_back(
           {s->stills[k].second,
-           fmt::format("FRAME {}  N {}  SURVIVAL {:.3f}  RHO {:.3f}  EDGE {:.3f}",
-                       s->stills[k].first, st.count, st.survival, st.rho, st.edge_fraction)});
+           fmt::format("#{} N {} SURV {:.3f} RHO {:.3f} EDGE {:.3f}", s->stills[k].first, st.count,
+                       st.survival, st.rho, st.edge_fraction)});
     }
     const long long later = s->sum.frames - 1;
     const std::string title = fmt::format(

@@ -15,7 +15,7 @@ struct VideoArgs {
   std::string input, output, points_dir, svg_dir, png_dir, report, metric = "bilateral",
                                                                    flow = "dis", compare, stills;
   long long n = 20000, start_frame = 0, max_frames = -1;
-  double scale = 1.0, fps = 0;
+  double scale = 1.0, fps = 0, temporal_blend = VideoStippleOptions{}.temporal_blend;
   int threads = 0, panel = 360, fill_failures = VideoStippleOptions{}.fill_failures;
   bool no_measures = false;
   StippleLook look;

@@ -48,6 +48,10 @@ struct VideoStippleOptions {
   /// (where a dart rarely fits), so the fill costs what the holes need. At 48 (stippling's
   /// default) the same fill took 8× as long for 13 % more dots (docs/BENCHMARKS.md).
   int fill_failures = 1;
+  /// Temporal smoothing of what is stippled: each frame blended with the previous blended frame
+  /// warped along the flow, this weight on the previous one (0: off). It damps the frame-to-frame
+  /// noise of tone and features that makes samples at the conflict threshold come and go.
+  double temporal_blend = 0;
 };
 
 /// What happened in one frame, and its measures.
