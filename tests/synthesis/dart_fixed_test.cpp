@@ -152,12 +152,18 @@ TEST(DartFixed, FillFromHalfARunHasNoConflictBruteForce) {
   }
 }
 
+// Importance = darkness of the domain's grey feature.
+static Raster darkness(const PlanarDomain& d) {
+  Raster imp(d.raster_width(), d.raster_height(), 1);
+  for (std::size_t i = 0; i < imp.pixels(); ++i) imp.data[i] = 1.f - d.feature_raster().data[i];
+  return imp;
+}
+
 // The same on a 512×512 image at N = 8000, checked by find_conflicts (an independent k-d tree).
 TEST(DartFixed, FillOnAnImageHasNoConflict) {
   for (bool torus : {false, true}) {
     const PlanarDomain& d = camera(torus);
-    Raster imp(d.raster_width(), d.raster_height(), 1);
-    for (std::size_t i = 0; i < imp.pixels(); ++i) imp.data[i] = 1.f - d.feature_raster().data[i];
+    const Raster imp = darkness(d);
     for (const Path& p : kPaths) {
       SCOPED_TRACE(std::string(p.name) + (torus ? " torus" : " plane"));
       Path q = p;
@@ -188,8 +194,7 @@ TEST(DartFixed, FillOnAnImageHasNoConflict) {
 TEST(DartFixed, SameBytesOnOneAndTwoThreads) {
   for (bool torus : {false, true}) {
     const PlanarDomain& d = camera(torus);
-    Raster imp(d.raster_width(), d.raster_height(), 1);
-    for (std::size_t i = 0; i < imp.pixels(); ++i) imp.data[i] = 1.f - d.feature_raster().data[i];
+    const Raster imp = darkness(d);
     for (const Path& p : kPaths) {
       SCOPED_TRACE(std::string(p.name) + (torus ? " torus" : " plane"));
       Path q = p;
