@@ -59,7 +59,9 @@ bool run_planar(const Plan& P, std::size_t target, bool parallel, const Progress
   if (P.adaptive) s.radius.resize(nf);
   std::vector<dart::Dart<D>> darts(nf);
   tbb::parallel_for(std::size_t(0), nf, [&](std::size_t i) {
-    darts[i] = dart::fixed_dart<D>(P, fixed[2 * i], fixed[2 * i + 1], &s.features[P.nv * i]);
+    // s.data() + offset, not &s[…]: without features the vector is empty.
+    darts[i] = dart::fixed_dart<D>(P, fixed[2 * i], fixed[2 * i + 1],
+                                   s.features.data() + std::size_t(P.nv) * i);
     if (P.adaptive) s.radius[i] = darts[i].r;
   });
   bool reached = true;
@@ -358,7 +360,7 @@ SampleSet evaluate_samples(const PlanarDomain& domain, const DartThrowingOptions
   if (adaptive) s.radius.resize(n);
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
     const auto d = dart::fixed_dart<2>(P, positions[2 * i], positions[2 * i + 1],
-                                       &s.features[std::size_t(P.nv) * i]);
+                                       s.features.data() + std::size_t(P.nv) * i);
     if (adaptive) {
       const float I = opt.importance->data[P.pixel_index(d.q[0], d.q[1])];
       s.radius[i] = radius_at(radius_unit(importance_eff(I, full, floor_importance)), P.r0);

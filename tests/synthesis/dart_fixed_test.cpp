@@ -92,7 +92,8 @@ std::size_t brute_conflicts(const SampleSet& s, std::size_t first_new, const Bil
 }
 
 bool bytes_equal(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
 const PlanarDomain& camera(bool torus) {
