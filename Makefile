@@ -12,7 +12,9 @@ FUZZ_SECONDS   ?= 60
 SANITIZE_CMAKE ?=
 # The tests run under the sanitizers: the fast ones, every module has some (the slow ones, larger
 # relaxation runs of what the fast ones check, would take too long under ASan: not even built).
-SANITIZE_TESTS ?= -L fast
+# The README tour is left out: it reruns, as one 4-minute test under ASan, commands that the CLI
+# tests run under the sanitizers one by one (it still runs in `make test`).
+SANITIZE_TESTS ?= -L fast -E '^Readme\.TheTourRunsAsWritten$$'
 SANITIZER_LOGS  = $(abspath $(SANITIZE_BUILD))/sanitizer-logs
 # halt_on_error: the first report ends the process; log_path: reports from the bbn processes the
 # CLI tests start are collected too (a test may not look at their stderr); exitcode 23 tells a
