@@ -121,8 +121,8 @@ void add_common_keys(nlohmann::json& j, const VideoArgs& a, const Stylized& s,
 void run_compare(const VideoArgs& a, io::OutputSet& out) {
   std::vector<long long> stills =
       a.stills.empty() ? std::vector<long long>{} : parse_stills(a.stills);
+  io::VideoReader probe(a.input);  // the clip's length and size, read once for both runs
   if (stills.empty()) {  // first, middle and last of the window (a guess if the length is unknown)
-    io::VideoReader probe(a.input);
     long long total = probe.info().frame_count > 0 ? probe.info().frame_count - a.start_frame : 30;
     if (a.max_frames > 0) total = std::min(total, a.max_frames);
     total = std::max<long long>(total, 1);
@@ -130,11 +130,9 @@ void run_compare(const VideoArgs& a, io::OutputSet& out) {
     stills.erase(std::unique(stills.begin(), stills.end()), stills.end());
   }
   std::vector<Stylized> runs;
-  for (StippleMetric m : {StippleMetric::Bilateral, StippleMetric::Adaptive}) {
-    io::VideoReader probe(a.input);
-    const double scale = double(a.panel) / std::max(probe.info().width, probe.info().height);
+  const double scale = double(a.panel) / std::max(probe.info().width, probe.info().height);
+  for (StippleMetric m : {StippleMetric::Bilateral, StippleMetric::Adaptive})
     runs.push_back(stylize(a, m, nullptr, stills, scale));
-  }
   for (std::size_t k = 0; k < stills.size(); ++k)
     if (k >= runs[0].stills.size())
       throw InputError(fmt::format("--stills: frame {} is past the end of the clip ({} frames)",
