@@ -289,19 +289,15 @@ void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o)
   }
 }
 
-StipplePlan plan_stipple(const Raster& image, const StippleOptions& o) {
-  if (image.channels != 1 && image.channels != 3)
-    throw InputError(
-        fmt::format("stipple: expected a grey or RGB image, got {} channels", image.channels));
+namespace {
+// The plan's checks and tone, whatever the features are.
+StipplePlan plan_tone(Raster grey, const StippleOptions& o) {
   if (o.dots == 0) throw InputError("stipple: the number of dots must be positive");
-  if (o.feature == StippleFeature::Rgb && image.channels != 3)
-    throw InputError("stipple: --feature rgb needs an RGB image (load it as RGB)");
   StipplePlan p;
-  p.grey = luma(image);
+  p.grey = std::move(grey);
   p.importance = stipple_importance(p.grey, o.gamma);
   p.bilateral = stipple_metric(o);
   p.bilateral.validate();
-  p.domain = PlanarDomain::from_raster(o.feature == StippleFeature::Rgb ? image : p.grey, false);
   double sum = 0;
   for (float v : p.grey.data) sum += std::clamp(1.0 - double(v), 0.0, 1.0);
   p.mean_darkness = sum / double(p.grey.pixels());
@@ -309,6 +305,30 @@ StipplePlan plan_stipple(const Raster& image, const StippleOptions& o) {
   double max_importance = 0;
   for (float v : p.importance.data) max_importance = std::max(max_importance, double(v));
   if (max_importance <= 0) throw InputError("the image is white: there is nothing to stipple");
+  return p;
+}
+}  // namespace
+
+StipplePlan plan_stipple(const Raster& image, const StippleOptions& o) {
+  if (image.channels != 1 && image.channels != 3)
+    throw InputError(
+        fmt::format("stipple: expected a grey or RGB image, got {} channels", image.channels));
+  if (o.feature == StippleFeature::Rgb && image.channels != 3)
+    throw InputError("stipple: --feature rgb needs an RGB image (load it as RGB)");
+  StipplePlan p = plan_tone(luma(image), o);
+  p.domain = PlanarDomain::from_raster(o.feature == StippleFeature::Rgb ? image : p.grey, false);
+  return p;
+}
+
+StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& o) {
+  if (grey.channels != 1)
+    throw InputError(fmt::format("stipple: the tone must be 1 channel, got {}", grey.channels));
+  if (features.width != grey.width || features.height != grey.height || features.channels < 1)
+    throw InputError(
+        fmt::format("stipple: the features ({}×{}) and the tone ({}×{}) differ in size",
+                    features.width, features.height, grey.width, grey.height));
+  StipplePlan p = plan_tone(grey, o);
+  p.domain = PlanarDomain::from_raster(features, false);
   return p;
 }
 

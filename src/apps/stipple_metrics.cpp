@@ -74,6 +74,45 @@ Raster canny_edges(const Raster& grey, const StippleMeasureOptions& o) {
   return out;
 }
 
+LineFidelity line_fidelity(const StippleResult& r, const Raster& lines, double distance_px) {
+  if (lines.channels != 1 || lines.width != r.width_px || lines.height != r.height_px)
+    throw InputError("line_fidelity: the line map must have the stippled image's size");
+  LineFidelity f;
+  const int w = lines.width, h = lines.height;
+  const std::size_t n = r.size();
+  // Distance of every pixel to the nearest line pixel, and to the nearest dot.
+  cv::Mat not_line(h, w, CV_8U, cv::Scalar(255));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (lines.at(x, y) > 0) not_line.at<unsigned char>(y, x) = 0, ++f.line_pixels;
+  if (f.line_pixels == 0 || n == 0) return f;
+  cv::Mat to_line;
+  cv::distanceTransform(not_line, to_line, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  const float lim = float(distance_px);
+  std::size_t near = 0, area = 0;
+  for (int y = 0; y < h; ++y) {
+    const float* row = to_line.ptr<float>(y);
+    for (int x = 0; x < w; ++x) area += row[x] <= lim;
+  }
+  cv::Mat not_dot(h, w, CV_8U, cv::Scalar(255));
+  for (std::size_t i = 0; i < n; ++i) {
+    const int px = std::clamp(int(r.x_px(i)), 0, w - 1);
+    const int py = std::clamp(int(r.y_px(i)), 0, h - 1);
+    near += to_line.at<float>(py, px) <= lim;
+    not_dot.at<unsigned char>(py, px) = 0;
+  }
+  cv::Mat to_dot;
+  cv::distanceTransform(not_dot, to_dot, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  std::size_t covered = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (lines.at(x, y) > 0) covered += to_dot.at<float>(y, x) <= lim;
+  f.fraction = double(near) / double(n);
+  f.area_fraction = double(area) / double(lines.pixels());
+  f.coverage = double(covered) / double(f.line_pixels);
+  return f;
+}
+
 StippleMeasures measure_stipple(const StippleResult& r, const Raster& grey,
                                 const StippleMeasureOptions& o) {
   if (grey.channels != 1 || grey.width != r.width_px || grey.height != r.height_px)
@@ -93,38 +132,12 @@ StippleMeasures measure_stipple(const StippleResult& r, const Raster& grey,
   for (float v : render.data) ink += 1.0 - v;
   m.mean_ink = ink / double(render.pixels());
 
-  // Edges: distance of every pixel to the nearest Canny edge pixel, and to the nearest dot.
-  const Raster edges = canny_edges(grey, o);
-  cv::Mat not_edge(grey.height, grey.width, CV_8U, cv::Scalar(255));
-  for (int y = 0; y < grey.height; ++y)
-    for (int x = 0; x < grey.width; ++x)
-      if (edges.at(x, y) > 0) not_edge.at<unsigned char>(y, x) = 0, ++m.edge_pixels;
-  if (m.edge_pixels > 0 && n > 0) {
-    cv::Mat to_edge;
-    cv::distanceTransform(not_edge, to_edge, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-    const float lim = float(m.edge_distance_px);
-    std::size_t near = 0, area = 0;
-    for (int y = 0; y < grey.height; ++y) {
-      const float* row = to_edge.ptr<float>(y);
-      for (int x = 0; x < grey.width; ++x) area += row[x] <= lim;
-    }
-    cv::Mat not_dot(grey.height, grey.width, CV_8U, cv::Scalar(255));
-    for (std::size_t i = 0; i < n; ++i) {
-      const int px = std::clamp(int(r.x_px(i)), 0, grey.width - 1);
-      const int py = std::clamp(int(r.y_px(i)), 0, grey.height - 1);
-      near += to_edge.at<float>(py, px) <= lim;
-      not_dot.at<unsigned char>(py, px) = 0;
-    }
-    cv::Mat to_dot;
-    cv::distanceTransform(not_dot, to_dot, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-    std::size_t covered = 0;
-    for (int y = 0; y < grey.height; ++y)
-      for (int x = 0; x < grey.width; ++x)
-        if (edges.at(x, y) > 0) covered += to_dot.at<float>(y, x) <= lim;
-    m.edge_fraction = double(near) / double(n);
-    m.edge_area_fraction = double(area) / double(grey.pixels());
-    m.edge_coverage = double(covered) / double(m.edge_pixels);
-  }
+  // Edges: the dots against the Canny edge pixels.
+  const LineFidelity e = line_fidelity(r, canny_edges(grey, o), m.edge_distance_px);
+  m.edge_pixels = e.line_pixels;
+  m.edge_fraction = e.fraction;
+  m.edge_area_fraction = e.area_fraction;
+  m.edge_coverage = e.coverage;
 
   // Overlap: dots whose disk meets another's (centre distance < r_i + r_j), by a uniform grid.
   if (n > 1) {

@@ -142,6 +142,10 @@ struct StipplePlan {
 /// Checks the image and options (InputError: wrong channel count, N = 0, a white image) and builds
 /// the plan.
 StipplePlan plan_stipple(const Raster& image, const StippleOptions& options);
+/// The plan of a frame whose tone and features come apart (bbn animate, Eq. 15): `grey` the tone
+/// (1 channel in [0, 1]), `features` the feature raster of the domain (any channel count, the same
+/// size). options.feature is not used. InputError as plan_stipple's, or for a size mismatch.
+StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& options);
 /// The dart-throwing options stipple() uses (importance points into `plan`: keep it alive).
 DartThrowingOptions stipple_darts(const StipplePlan& plan, const StippleOptions& options);
 /// Throws the darts with `darts`, then sizes and colours the dots (assign_dots).
@@ -231,6 +235,17 @@ struct StippleMeasures {
 /// that was stippled, at the same size).
 StippleMeasures measure_stipple(const StippleResult& r, const Raster& grey,
                                 const StippleMeasureOptions& o = {});
+/// How closely the dots follow a set of lines.
+struct LineFidelity {
+  double fraction = 0;       ///< dots within `distance_px` of a line pixel
+  double area_fraction = 0;  ///< image area within that distance (what random dots would get)
+  double coverage = 0;       ///< line pixels with a dot within that distance
+  std::size_t line_pixels = 0;
+};
+/// Line fidelity of r's dots against `lines` (1 channel, r's image size; a pixel > 0 is on a
+/// line), by distance transforms; all 0 when there is no line pixel or no dot. measure_stipple's
+/// edge measures are this against the Canny edges.
+LineFidelity line_fidelity(const StippleResult& r, const Raster& lines, double distance_px);
 /// The Canny edge map (1 on edges, 0 elsewhere) used by measure_stipple.
 Raster canny_edges(const Raster& grey, const StippleMeasureOptions& o = {});
 /// Both rasters blurred by a Gaussian of σ (pixels) and compared: PSNR, SSIM, MAE.
