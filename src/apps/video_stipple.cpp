@@ -8,44 +8,29 @@
 #include <chrono>
 #include <cmath>
 
-#include "bbn/analysis/spacing.hpp"
 #include "bbn/core/error.hpp"
-#include "bbn/core/rng.hpp"
-#include "bbn/synthesis/dart_throwing.hpp"
 
 namespace bbn {
 
-namespace {
-// A target no frame reaches: every frame is filled until dart throwing finds no more room.
-constexpr std::size_t kSaturate = std::size_t(1) << 31;
-// A fill with max_failures 8 places about this fraction of the samples a fill with 48 does
-// (a pan over camera.png and vtest.avi at 20,000 samples, bilateral and adaptive: 0.93–0.95).
-constexpr double kTrialFullness = 0.94;
-}  // namespace
-
 struct VideoStippler::Impl {
   VideoStippleOptions o;
-  StippleResult cur;
-  std::vector<std::uint64_t> ids;
-  std::uint64_t next_id = 0;
+  TemporalStippler ts;
+  FrameMeasurer measurer;
   FrameStats stats;
-  double r0 = 0, w0 = 0;
   long long frames = 0;
   int width = 0, height = 0;
   std::vector<std::uint8_t> prev_grey;
-  Raster flow, prev_render, prev_input, render, blended;
+  Raster flow, blended;
   OpticalFlow of;
 
-  explicit Impl(const VideoStippleOptions& opt) : o(opt), of(opt.flow) {}
-
-  // The seed of frame t's darts: one stream per frame, the same for every thread count.
-  std::uint64_t frame_seed() const {
-    return frames == 0 ? o.stipple.seed : mix64(o.stipple.seed ^ mix64(std::uint64_t(frames)));
-  }
+  explicit Impl(const VideoStippleOptions& opt)
+      : o(opt), ts(opt.stipple, opt.fill_failures), measurer(opt.measure_options), of(opt.flow) {}
 
   // Moves every sample of `cur` with the flow; returns the positions that stay in the frame and
   // the ids that go with them.
   std::vector<double> advect(std::vector<std::uint64_t>& kept_ids) {
+    const StippleResult& cur = ts.current();
+    const std::vector<std::uint64_t>& ids = ts.ids();
     const SampleSet& s = cur.sampling.samples;
     const std::size_t n = s.size();
     const double h = cur.domain.pixel_size(), W = cur.domain.width(), H = cur.domain.height();
@@ -99,61 +84,22 @@ struct VideoStippler::Impl {
       blank_frame(st, grey);   // a white frame later (a fade): no dots, and the video goes on
       return;
     }
-    DartThrowingOptions d = stipple_darts(plan, o.stipple);
-    d.importance_max = 1;
-    d.seed = frame_seed();
-    d.progress = {};
-    // Frame 0 is filled to dart throwing's usual saturation, later frames with fill_failures: the
-    // first set is then as full as a maximal one, and a later fill has only the holes to find.
-    d.max_failures = frames == 0 ? DartThrowingOptions{}.max_failures : o.fill_failures;
-    d.target_count = kSaturate;
     st.plan_seconds = lap();
-    SampleSet fixed(2, 0);
-    std::vector<std::uint64_t> fixed_ids;
     if (frames == 0) {
-      // The radius whose saturated set has about N samples: a first saturated run at the radius
-      // dart throwing derives for N, then that radius scaled by √(count / N) (a saturated set's
-      // count goes as 1/r²), which the frame is thrown with.
-      w0 = dart_weighted_area(plan.domain, d);
-      const double r_try = o.stipple.rho_target * hexagonal_spacing(w0, double(o.stipple.dots));
-      DartThrowingOptions trial = d;
-      trial.radius = r_try;
-      trial.max_failures = 8;  // a quick fill for the count (kTrialFullness of a full one)
-      const std::size_t n_try = throw_darts(plan.domain, trial).samples.size();
-      r0 = r_try * std::sqrt(double(n_try) / (double(o.stipple.dots) * kTrialFullness));
-      d.radius = r0;
+      ts.first(plan, image, st);
     } else {
-      st.advected = cur.size();
-      fixed.positions = advect(fixed_ids);
-      st.left_frame = st.advected - fixed.size();
-      d.radius = r0;
-      // Remove: conflicts under this frame's metric and radii, the older sample surviving.
-      const SampleSet evaluated = evaluate_samples(plan.domain, d, fixed.positions);
-      const std::vector<std::size_t> keep = keep_conflict_free(evaluated, d.metric, r0, d.conflict);
-      st.removed = fixed.size() - keep.size();
-      fixed.keep(keep);
-      std::vector<std::uint64_t> kept_ids(keep.size());
-      for (std::size_t k = 0; k < keep.size(); ++k) kept_ids[k] = fixed_ids[keep[k]];
-      fixed_ids = std::move(kept_ids);
-      st.survival = st.advected ? double(fixed.size()) / double(st.advected) : 1.0;
-      d.fixed = &fixed;
-      st.remove_seconds = lap();
+      st.advected = ts.current().size();
+      std::vector<std::uint64_t> moved_ids;
+      std::vector<double> moved = advect(moved_ids);
+      st.remove_seconds = lap();  // the advection; next() adds the removal's time
+      ts.next(plan, image, std::move(moved), std::move(moved_ids), st);
     }
-    cur = stipple(plan, d, image, o.stipple);
-    st.add_seconds = cur.sampling.seconds;  // throw_darts' own clock; the rest is the dots
-    st.dots_seconds = lap() - st.add_seconds;
-    st.weighted_area = cur.sampling.weighted_area;
-    st.target = std::size_t(std::llround(double(o.stipple.dots) * st.weighted_area / w0));
-    st.count = cur.size();
-    st.added = st.count - fixed.size();
-    st.saturated = cur.sampling.saturated;
-    st.rounds = cur.sampling.rounds;
-    ids = std::move(fixed_ids);
-    for (std::size_t i = ids.size(); i < st.count; ++i) ids.push_back(next_id++);
+    lap();
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.measure) {
       // Against the frame as it came (not the blended one the stippling saw).
-      measure(st, plan, o.temporal_blend > 0 && frames > 0 ? luma(rgb) : plan.grey);
+      measurer.measure(st, plan, ts.current(), o.stipple, ts.radius(),
+                       o.temporal_blend > 0 && frames > 0 ? luma(rgb) : plan.grey);
       st.measure_seconds = lap();
     }
     prev_grey = grey;
@@ -187,48 +133,14 @@ struct VideoStippler::Impl {
   // A white frame after the first: every sample goes (nothing to draw), the render is white, and
   // the next frame starts again from dart throwing alone.
   void blank_frame(FrameStats& st, const std::vector<std::uint8_t>& grey) {
-    st.advected = cur.size();
-    st.removed = cur.size();
+    st.advected = ts.current().size();
+    st.removed = st.advected;
     st.survival = st.advected ? 0.0 : 1.0;
-    cur.sampling.samples = SampleSet(2, cur.sampling.samples.feature_dim);
-    cur.dot_radii.clear();
-    cur.dot_colors.clear();
-    ids.clear();
+    ts.clear();
     prev_grey = grey;
-    prev_render = Raster();
+    measurer.reset();
     stats = st;
     ++frames;
-  }
-
-  void measure(FrameStats& st, const StipplePlan& plan, const Raster& grey_in) {
-    const SampleSet& s = cur.sampling.samples;
-    const ConflictRule rule = stipple_conflict(o.stipple);
-    const double w_spatial = dart_weighted_area(plan.domain, [&] {
-      DartThrowingOptions d = stipple_darts(plan, o.stipple);
-      d.metric = BilateralMetric::spatial();
-      d.importance_max = 1;
-      return d;
-    }());
-    // The spatial ρ takes the radii as spatial radii: for a bilateral set it shows how much
-    // tighter the dots pack in the plane along features.
-    st.rho_spatial = video_rho(s, BilateralMetric::spatial(), rule, r0, w_spatial);
-    st.rho_bilateral = cur.bilateral.spatial_only()
-                           ? st.rho_spatial
-                           : video_rho(s, cur.bilateral, rule, r0, st.weighted_area);
-    st.rho = cur.bilateral.spatial_only() ? st.rho_spatial : st.rho_bilateral;
-    const StippleMeasures m = measure_stipple(cur, grey_in, o.measure_options);
-    st.tone_psnr = m.tone_psnr;
-    st.edge_fraction = m.edge_fraction;
-    st.edge_area_fraction = m.edge_area_fraction;
-    render_stipple_luma(cur, render);
-    const double sigma =
-        std::sqrt(double(width) * height / double(std::max<std::size_t>(1, st.count)));
-    if (frames > 0 && !prev_render.empty()) {
-      st.flicker = blurred_difference(render, prev_render, sigma);
-      st.flicker_input = blurred_difference(grey_in, prev_input, sigma);
-    }
-    std::swap(prev_render, render);
-    prev_input = grey_in;
   }
 };
 
@@ -239,16 +151,16 @@ void VideoStippler::step(const Raster& rgb, const std::vector<std::uint8_t>& gre
   impl_->step(rgb, grey);
 }
 const StippleResult& VideoStippler::current() const {
-  return impl_->cur;
+  return impl_->ts.current();
 }
 const std::vector<std::uint64_t>& VideoStippler::ids() const {
-  return impl_->ids;
+  return impl_->ts.ids();
 }
 const FrameStats& VideoStippler::stats() const {
   return impl_->stats;
 }
 double VideoStippler::radius() const {
-  return impl_->r0;
+  return impl_->ts.radius();
 }
 long long VideoStippler::frames() const {
   return impl_->frames;

@@ -63,7 +63,8 @@ class TemporalStippler {
   /// A later frame: `moved` holds the previous frame's samples where the motion put them
   /// (normalised coordinates of the plan's domain, 2 per sample; those that left the frame
   /// already dropped) and `moved_ids` their ids, in the order of ids(). Removes, adds, sizes;
-  /// fills st's counts (advected must be set by the caller, left_frame is derived).
+  /// fills st's counts (advected must be set by the caller: left_frame = advected − moved) and
+  /// timings (remove_seconds is added to: the caller may have put the motion's time there).
   void next(const StipplePlan& plan, const Raster& image, std::vector<double> moved,
             std::vector<std::uint64_t> moved_ids, FrameStats& st);
   /// A frame with nothing to stipple: every sample goes.

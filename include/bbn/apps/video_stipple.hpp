@@ -4,7 +4,8 @@
 //
 // Frame 0 is stippled as `bbn stipple` does (bilateral dart throwing, the importance from the
 // tone curve), filled until no cell has room (see fill_failures), at the radius whose filled set
-// has about N samples. Every later frame t:
+// has about N samples. Every later frame t (steps 2–4 are TemporalStippler's, shared with
+// bbn animate):
 //   1. advect: each sample moves with the optical flow from frame t−1 to t at its position
 //      (bilinear in the flow field); samples that leave the frame are dropped;
 //   2. remove: the survivors are evaluated on frame t (its feature and tone, so its r(s)) and the
@@ -31,6 +32,7 @@
 
 #include "bbn/apps/optical_flow.hpp"
 #include "bbn/apps/stipple.hpp"
+#include "bbn/apps/temporal_stipple.hpp"
 #include "bbn/core/raster.hpp"
 
 namespace bbn {
@@ -52,34 +54,6 @@ struct VideoStippleOptions {
   /// warped along the flow, this weight on the previous one (0: off). It damps the frame-to-frame
   /// noise of tone and features that makes samples at the conflict threshold come and go.
   double temporal_blend = 0;
-};
-
-/// What happened in one frame, and its measures.
-struct FrameStats {
-  long long frame = 0;  ///< index from the first processed frame (0)
-  std::size_t count = 0, target = 0;
-  std::size_t advected = 0;    ///< samples of the previous frame (before this frame's steps)
-  std::size_t left_frame = 0;  ///< dropped: advected out of the frame
-  std::size_t removed = 0;     ///< dropped: in conflict with an older sample
-  std::size_t added = 0;       ///< new samples from dart throwing
-  double survival = 1;         ///< (advected − left − removed) / advected (1 on frame 0)
-  bool saturated = false;      ///< the gaps filled before the target was reached
-  int rounds = 0;              ///< dart throwing's rounds over the live cells
-  double weighted_area = 0;    ///< W_t, the importance-weighted lifted area
-  // Measures (VideoStippleOptions::measure):
-  double rho = 0;            ///< normalised ρ under the frame's metric (see video_rho)
-  double rho_spatial = 0;    ///< the same with σv = ∞
-  double rho_bilateral = 0;  ///< the same under the bilateral metric (= rho when bilateral)
-  double tone_psnr = 0;      ///< dB, as bbn stipple's tone_psnr
-  double edge_fraction = 0;  ///< dots within one spacing of a Canny edge
-  double edge_area_fraction = 0;
-  double flicker = 0;        ///< mean |blur(render_t) − blur(render_{t−1})| (0 on frame 0)
-  double flicker_input = 0;  ///< the same for the input frames' luma
-  double seconds = 0;        ///< this frame's stylization (flow to dots; not decode or encode)
-  /// Where the time went (seconds): the frame's plan (luma, importance, feature fit, W_t), the
-  /// flow, advect + remove, dart throwing, dot sizes, and the measures (not in `seconds`).
-  double plan_seconds = 0, flow_seconds = 0, remove_seconds = 0, add_seconds = 0, dots_seconds = 0,
-         measure_seconds = 0;
 };
 
 /// The stylizer: feed it frames in order.
