@@ -10,7 +10,8 @@ SANITIZE_BUILD ?= build-sanitize
 FUZZ_BUILD     ?= build-fuzz
 FUZZ_SECONDS   ?= 60
 SANITIZE_CMAKE ?=
-# The tests run under the sanitizers: the fast ones, every module has some (the slow ones, larger
+# No benchmarks in the sanitizer build (speed is measured in Release; they cost ~3 minutes of
+# the CI run to compile with ASan). The tests run under the sanitizers: the fast ones, every module has some (the slow ones, larger
 # relaxation runs of what the fast ones check, would take too long under ASan: not even built).
 # The README tour is left out: it reruns, as one 4-minute test under ASan, commands that the CLI
 # tests run under the sanitizers one by one (it still runs in `make test`).
@@ -51,7 +52,7 @@ test-fast: build
 # ASan + UBSan build (clang++) of the library, CLI and tests; runs the tests above under them.
 test-sanitize: deps-sanitize
 	@cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=$(CLANGXX) \
-	  -DBBN_SANITIZE=ON -DBBN_BUILD_SLOW_TESTS=OFF $(SANITIZE_CMAKE) >/dev/null
+	  -DBBN_SANITIZE=ON -DBBN_BUILD_SLOW_TESTS=OFF -DBBN_BUILD_BENCH=OFF $(SANITIZE_CMAKE) >/dev/null
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	@rm -rf $(SANITIZER_LOGS) && mkdir -p $(SANITIZER_LOGS)
 	@cd $(SANITIZE_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -j $(JOBS) $(SANITIZE_TESTS); \
