@@ -10,9 +10,10 @@ SANITIZE_BUILD ?= build-sanitize
 FUZZ_BUILD     ?= build-fuzz
 FUZZ_SECONDS   ?= 60
 SANITIZE_CMAKE ?=
-# No benchmarks in the sanitizer build (speed is measured in Release; they cost ~3 minutes of
-# the CI run to compile with ASan). The tests run under the sanitizers: the fast ones, every module has some (the slow ones, larger
-# relaxation runs of what the fast ones check, would take too long under ASan: not even built).
+# No benchmarks in the sanitizer build (speed is measured in Release; under ASan they would only
+# add compile time to the CI run). The tests run under the sanitizers: the fast ones, every module
+# has some (the slow ones, larger relaxation runs of what the fast ones check, would take too long
+# under ASan: not even built).
 # The README tour is left out: it reruns, as one 4-minute test under ASan, commands that the CLI
 # tests run under the sanitizers one by one (it still runs in `make test`).
 SANITIZE_TESTS ?= -L fast -E '^Readme\.TheTourRunsAsWritten$$'
