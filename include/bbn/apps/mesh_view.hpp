@@ -125,7 +125,8 @@ class MeshScene {
             std::int32_t* triangles = nullptr) const;
   /// Whether each of n object-space points (3 per point) is seen: in front of the eye, projected
   /// inside the image, and nothing on its ray nearer than its own distance minus `tolerance`
-  /// (0: 1e-4 of the bounding diameter + what float precision needs). Parallel.
+  /// (0: 1e-4 of the bounding diameter + what float precision needs). A point with a NaN
+  /// coordinate is not seen. Parallel.
   void visible(const PinholeCamera& cam, const double* points, std::size_t n, std::uint8_t* seen,
                double tolerance = 0) const;
 
