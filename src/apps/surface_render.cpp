@@ -1,7 +1,6 @@
 // A picture of where the samples went on a surface (paper, Figure 4): the surface ray cast with
 // Embree under an orthographic camera, Lambert-shaded, and the samples as dark dots where the
 // camera sees them.
-#include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -18,6 +17,7 @@
 #include "bbn/core/error.hpp"
 #include "bbn/core/raster.hpp"
 #include "bbn/io/image.hpp"
+#include "embree_scene.hpp"
 
 namespace bbn {
 namespace {
@@ -40,77 +40,6 @@ Vec normalized(const Vec& a) {
 Vec at(const double* p) {
   return {p[0], p[1], p[2]};
 }
-
-/// Embree's device and scene, released on every path out.
-class Scene {
- public:
-  explicit Scene(const TriangleMesh& m, const Vec& centre) {
-    device_ = rtcNewDevice(nullptr);
-    if (!device_) throw Error("render: Embree could not create a device");
-    scene_ = rtcNewScene(device_);
-    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    // Floats relative to the box centre, so that far-from-origin meshes keep their precision.
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.vertex_count()));
-    auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.triangle_count()));
-    if (!v || !t) {
-      rtcReleaseGeometry(g);
-      release();
-      throw Error("render: Embree could not allocate the mesh's buffers");
-    }
-    for (std::size_t i = 0; i < m.positions.size(); ++i)
-      v[i] = float(m.positions[i] - centre[i % 3]);
-    std::copy(m.triangles.begin(), m.triangles.end(), t);
-    rtcCommitGeometry(g);
-    rtcAttachGeometry(scene_, g);
-    rtcReleaseGeometry(g);
-    rtcCommitScene(scene_);
-    if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) {
-      release();
-      throw Error("render: Embree could not build the scene");
-    }
-  }
-  ~Scene() { release(); }
-  Scene(const Scene&) = delete;
-  Scene& operator=(const Scene&) = delete;
-
-  /// The first hit along o + t·d, t ∈ [0, far): its t and unit geometric normal, or t = ∞.
-  double intersect(const Vec& o, const Vec& d, Vec& normal) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
-    fill(rh.ray, o, d, std::numeric_limits<float>::infinity());
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene_, &ctx, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::numeric_limits<double>::infinity();
-    normal = normalized({rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z});
-    return rh.ray.tfar;
-  }
-  /// Whether anything lies on o + t·d for t ∈ [0, far).
-  bool occluded(const Vec& o, const Vec& d, double far) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRay r{};
-    fill(r, o, d, float(far));
-    rtcOccluded1(scene_, &ctx, &r);
-    return r.tfar < 0;  // Embree sets tfar to −∞ on a hit
-  }
-
- private:
-  static void fill(RTCRay& r, const Vec& o, const Vec& d, float far) {
-    r.org_x = float(o[0]), r.org_y = float(o[1]), r.org_z = float(o[2]);
-    r.dir_x = float(d[0]), r.dir_y = float(d[1]), r.dir_z = float(d[2]);
-    r.tnear = 0, r.tfar = far, r.mask = ~0u, r.flags = 0, r.time = 0;
-  }
-  void release() {
-    if (scene_) rtcReleaseScene(scene_);
-    if (device_) rtcReleaseDevice(device_);
-    scene_ = nullptr, device_ = nullptr;
-  }
-  RTCDevice device_ = nullptr;
-  RTCScene scene_ = nullptr;
-};
 
 /// An orthographic camera looking at the origin (the box centre) along `forward`, framing the
 /// mesh's projection with a margin.
@@ -224,7 +153,7 @@ Raster render_surface(const TriangleMesh& surface, const double* samples, std::s
   const Vec centre{0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
   const double diagonal = std::sqrt(dot(sub(hi, lo), sub(hi, lo)));
   if (!(diagonal > 0)) throw InputError("render: the surface's vertices all coincide");
-  const Scene scene(surface, centre);
+  const detail::EmbreeScene scene(surface, centre, "render");
   const Camera cam = make_camera(surface, centre, diagonal, view);
   const int w = view.width, h = view.height;
 
