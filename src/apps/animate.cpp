@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "bbn/analysis/spacing.hpp"
@@ -134,6 +135,23 @@ struct MeshAnimator::Impl {
     st.angle = double(frames) * o.spin.degrees_per_frame;
     cam = scene.camera(o.camera, o.spin, st.angle);
     frame = scene.render(cam, o.shading);
+    if (const char* ss = std::getenv("BBN_SS"); ss && std::atoi(ss) > 1) {  // EXPERIMENT
+      const int k = std::atoi(ss);
+      CameraSpec big = o.camera;
+      big.width *= k, big.height *= k;
+      const MeshFrame hi = scene.render(scene.camera(big, o.spin, st.angle), o.shading);
+      for (int y = 0; y < frame.height; ++y)
+        for (int x = 0; x < frame.width; ++x) {
+          double c = 0, n[3] = {0, 0, 0};
+          for (int j = 0; j < k; ++j)
+            for (int i = 0; i < k; ++i) {
+              c += hi.shading.at(k * x + i, k * y + j);
+              for (int q = 0; q < 3; ++q) n[q] += hi.normal.at(k * x + i, k * y + j, q);
+            }
+          frame.shading.at(x, y) = float(c / (k * k));
+          for (int q = 0; q < 3; ++q) frame.normal.at(x, y, q) = float(n[q] / (k * k));
+        }
+    }
     st.render_seconds = seconds_since(t0);
     if (frames == 0 && frame.hits == 0)
       throw InputError(
@@ -194,6 +212,17 @@ struct MeshAnimator::Impl {
     std::vector<std::uint8_t> seen(n, 0);
     scene.visible(cam, points.data(), n, seen.data());
     const double h = plan.domain.pixel_size();
+    std::vector<std::uint8_t> covered(n, 0);
+    {
+      std::vector<double> xy;
+      std::vector<std::size_t> ground;
+      for (std::size_t i = 0; i < n; ++i)
+        if (std::isnan(points[3 * i]))
+          ground.push_back(i), xy.push_back(prev.x_px(i)), xy.push_back(prev.y_px(i));
+      std::vector<double> hit(3 * ground.size());
+      scene.cast(cam, xy.data(), ground.size(), hit.data());
+      for (std::size_t j = 0; j < ground.size(); ++j) covered[ground[j]] = !std::isnan(hit[3 * j]);
+    }
     std::vector<double> moved;
     std::vector<std::uint64_t> moved_ids;
     std::vector<double> moved_points;
@@ -202,11 +231,11 @@ struct MeshAnimator::Impl {
       const double* p = &points[3 * i];
       double x, y;
       if (std::isnan(p[0])) {
-        // A background sample stays where it is on the screen, unless the object now covers it.
+        // A background sample stays where it is on the screen, unless the object now covers it
+        // (its ray hits: asked exactly, not of the pixel, so that the samples on the rim of the
+        // outline stay).
         x = prev.sampling.samples.positions[2 * i], y = prev.sampling.samples.positions[2 * i + 1];
-        const int px = std::clamp(int(x / h), 0, frame.width - 1),
-                  py = std::clamp(int(y / h), 0, frame.height - 1);
-        if (frame.triangle[std::size_t(py) * frame.width + px] >= 0) {
+        if (covered[i]) {
           ++st.hidden;
           continue;
         }

@@ -320,7 +320,8 @@ StipplePlan plan_stipple(const Raster& image, const StippleOptions& o) {
   return p;
 }
 
-StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& o) {
+StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& o,
+                         const FeatureFieldOptions& fit) {
   if (grey.channels != 1)
     throw InputError(fmt::format("stipple: the tone must be 1 channel, got {}", grey.channels));
   if (features.width != grey.width || features.height != grey.height || features.channels < 1)
@@ -328,7 +329,7 @@ StipplePlan plan_stipple(const Raster& grey, const Raster& features, const Stipp
         fmt::format("stipple: the features ({}×{}) and the tone ({}×{}) differ in size",
                     features.width, features.height, grey.width, grey.height));
   StipplePlan p = plan_tone(grey, o);
-  p.domain = PlanarDomain::from_raster(features, false);
+  p.domain = PlanarDomain::from_raster(features, false, fit);
   return p;
 }
 
