@@ -76,6 +76,14 @@ class EmbreeScene {
     if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcIntersect1M(scene_, &ctx, rays, m, sizeof(RTCRayHit));
   }
+  /// Intersects a packet of 16 rays in place (lanes with valid[i] = −1; geomID invalid on
+  /// entry), as `intersect` above.
+  void intersect16(const int* valid, RTCRayHit16& rays, bool coherent) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(valid, scene_, &ctx, &rays);
+  }
   /// Whether anything lies on o + t·d for t ∈ [0, far).
   bool occluded(const Vec& o, const Vec& d, double far) const {
     RTCIntersectContext ctx;

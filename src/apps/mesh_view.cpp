@@ -76,6 +76,16 @@ bool parse_numbers(const std::string& text, std::size_t begin, std::size_t end,
   }
 }
 
+/// The ray through the screen point (px, py), not normalised: its `forward` component is 1, so
+/// that a hit's distance along it is the hit's depth. The same rays for render and cast.
+Vec3 pixel_ray(const PinholeCamera& cam, double px, double py) {
+  const double a = (px - 0.5 * cam.width) / cam.focal_px,
+               b = -(py - 0.5 * cam.height) / cam.focal_px;
+  return {cam.forward[0] + a * cam.right[0] + b * cam.up[0],
+          cam.forward[1] + a * cam.right[1] + b * cam.up[1],
+          cam.forward[2] + a * cam.right[2] + b * cam.up[2]};
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -90,9 +100,7 @@ Vec3 PinholeCamera::project(const Vec3& p) const {
 }
 
 Vec3 PinholeCamera::ray(double px, double py) const {
-  const double a = (px - 0.5 * width) / focal_px, b = -(py - 0.5 * height) / focal_px;
-  return normalized({forward[0] + a * right[0] + b * up[0], forward[1] + a * right[1] + b * up[1],
-                     forward[2] + a * right[2] + b * up[2]});
+  return normalized(pixel_ray(*this, px, py));
 }
 
 Vec3 PinholeCamera::to_eye(const Vec3& d) const {
@@ -366,35 +374,77 @@ MeshFrame MeshScene::render(const PinholeCamera& cam, const ShadingModel& shadin
   f.shading = Raster(w, h, 1, float(shading.background));
   const Vec3 light = normalized(shading.light_eye);
   const Vec3 o = s.origin(cam);
-  tbb::parallel_for(tbb::blocked_range<int>(0, h, 4), [&](const tbb::blocked_range<int>& rows) {
-    std::vector<RTCRayHit> rays(static_cast<std::size_t>(w));
-    std::vector<Vec3> dirs(static_cast<std::size_t>(w));
-    for (int y = rows.begin(); y < rows.end(); ++y) {
-      for (int x = 0; x < w; ++x) {
-        dirs[std::size_t(x)] = cam.ray(x + 0.5, y + 0.5);
-        RTCRayHit& r = rays[std::size_t(x)];
-        detail::EmbreeScene::fill(r.ray, o, dirs[std::size_t(x)],
-                                  std::numeric_limits<float>::infinity());
-        r.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        r.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  // One pixel's hit: its normal, depth and shade.
+  const auto shade = [&](int x, int y, const Vec3& d, float tfar, unsigned t, float hu, float hv) {
+    const std::size_t k = std::size_t(y) * w + x;
+    const float* cn = &s.corner_normals[9 * std::size_t(t)];
+    const double u = hu, v = hv, a = 1 - u - v;
+    Vec3 n = normalized({a * cn[0] + u * cn[3] + v * cn[6], a * cn[1] + u * cn[4] + v * cn[7],
+                         a * cn[2] + u * cn[5] + v * cn[8]});
+    if (dot(at(&s.face_normals[3 * std::size_t(t)]), d) > 0) n = scale(n, -1);  // two-sided
+    const Vec3 ne = cam.to_eye(n);
+    f.triangle[k] = std::int32_t(t);
+    f.depth[k] = tfar;  // d·forward = 1
+    for (int c = 0; c < 3; ++c) f.normal.plane(c)[k] = float(ne[std::size_t(c)]);
+    f.shading.data[k] =
+        float(shading.ambient + (1 - shading.ambient) * std::max(0.0, dot(ne, light)));
+  };
+  // 4×4 tiles of pixels, one packet of 16 coherent rays each, rows of tiles in parallel: ~15%
+  // less time than rtcIntersect1M streams of whole rows (coherent) on this machine (AVX-512),
+  // measured with bench/bench_mesh_view.cpp.
+  // Rays that miss the bounding sphere (a little enlarged, for float rounding) are not cast.
+  const double oc2 = dot(o, o), r2 = s.radius * s.radius * (1 + 1e-6) + 1e-300;
+  const auto may_hit = [&](const Vec3& d) {  // the ray's distance to the centre is ≤ r
+    if (oc2 <= r2) return true;
+    const double b = -dot(d, o);
+    return b > 0 && oc2 * dot(d, d) - b * b <= r2 * dot(d, d);
+  };
+  const int tiles_x = (w + 3) / 4, tiles_y = (h + 3) / 4;
+  // pixel_ray's sums, split: forward + a·right per column, then + b·up per row (same rounding).
+  std::vector<Vec3> column(std::size_t(4 * tiles_x));
+  for (int x = 0; x < 4 * tiles_x; ++x) {
+    const double a = (x + 0.5 - 0.5 * w) / cam.focal_px;
+    for (int k = 0; k < 3; ++k)
+      column[std::size_t(x)][std::size_t(k)] =
+          cam.forward[std::size_t(k)] + a * cam.right[std::size_t(k)];
+  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_y), [&](const tbb::blocked_range<int>& ty) {
+    alignas(64) RTCRayHit16 rays;
+    alignas(64) int valid[16];
+    Vec3 dirs[16];
+    for (int l = 0; l < 16; ++l) {  // what Embree does not change
+      rays.ray.org_x[l] = float(o[0]), rays.ray.org_y[l] = float(o[1]);
+      rays.ray.org_z[l] = float(o[2]), rays.ray.tnear[l] = 0, rays.ray.time[l] = 0;
+      rays.ray.mask[l] = ~0u, rays.ray.id[l] = unsigned(l), rays.ray.flags[l] = 0;
+    }
+    for (int j = ty.begin(); j < ty.end(); ++j) {
+      Vec3 row[4];
+      for (int r = 0; r < 4; ++r) {
+        const double b = -(4 * j + r + 0.5 - 0.5 * h) / cam.focal_px;
+        row[r] = scale(cam.up, b);
       }
-      s.scene->intersect(rays.data(), unsigned(w), true);
-      for (int x = 0; x < w; ++x) {
-        const RTCRayHit& r = rays[std::size_t(x)];
-        if (r.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-        const std::size_t k = std::size_t(y) * w + x, t = r.hit.primID;
-        const Vec3& d = dirs[std::size_t(x)];
-        const float* cn = &s.corner_normals[9 * t];
-        const double u = r.hit.u, v = r.hit.v, a = 1 - u - v;
-        Vec3 n = normalized({a * cn[0] + u * cn[3] + v * cn[6], a * cn[1] + u * cn[4] + v * cn[7],
-                             a * cn[2] + u * cn[5] + v * cn[8]});
-        if (dot(at(&s.face_normals[3 * t]), d) > 0) n = scale(n, -1);  // two-sided
-        const Vec3 ne = cam.to_eye(n);
-        f.triangle[k] = std::int32_t(t);
-        f.depth[k] = float(r.ray.tfar * dot(d, cam.forward));
-        for (int c = 0; c < 3; ++c) f.normal.plane(c)[k] = float(ne[std::size_t(c)]);
-        f.shading.data[k] =
-            float(shading.ambient + (1 - shading.ambient) * std::max(0.0, dot(ne, light)));
+      for (int i = 0; i < tiles_x; ++i) {
+        bool any = false;
+        for (int l = 0; l < 16; ++l) {
+          const int x = 4 * i + (l & 3), y = 4 * j + (l >> 2);
+          const Vec3& c = column[std::size_t(x)];
+          const Vec3& r = row[l >> 2];
+          const Vec3 d{c[0] + r[0], c[1] + r[1], c[2] + r[2]};
+          valid[l] = x < w && y < h && may_hit(d) ? -1 : 0;
+          any |= valid[l] != 0;
+          dirs[l] = d;
+          rays.ray.dir_x[l] = float(d[0]), rays.ray.dir_y[l] = float(d[1]);
+          rays.ray.dir_z[l] = float(d[2]);
+          rays.ray.tfar[l] = std::numeric_limits<float>::infinity();
+          rays.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+          rays.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
+        }
+        if (!any) continue;
+        s.scene->intersect16(valid, rays, true);
+        for (int l = 0; l < 16; ++l)
+          if (valid[l] && rays.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID)
+            shade(4 * i + (l & 3), 4 * j + (l >> 2), dirs[l], rays.ray.tfar[l], rays.hit.primID[l],
+                  rays.hit.u[l], rays.hit.v[l]);
       }
     }
   });
@@ -418,7 +468,7 @@ void MeshScene::cast(const PinholeCamera& cam, const double* xy_px, std::size_t 
           for (std::size_t j = 0; j < m; ++j) {
             const double px = xy_px[2 * (i0 + j)], py = xy_px[2 * (i0 + j) + 1];
             const bool ok = std::isfinite(px) && std::isfinite(py);
-            detail::EmbreeScene::fill(rays[j].ray, o, ok ? cam.ray(px, py) : Vec3{0, 0, 1},
+            detail::EmbreeScene::fill(rays[j].ray, o, ok ? pixel_ray(cam, px, py) : Vec3{0, 0, 1},
                                       ok ? std::numeric_limits<float>::infinity() : -1.f);
             rays[j].hit.geomID = RTC_INVALID_GEOMETRY_ID;
             rays[j].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
@@ -501,8 +551,8 @@ FeatureLines MeshScene::lines(const MeshFrame& frame, const PinholeCamera& cam) 
   const auto hit = [&](int x, int y) {
     const std::size_t k = std::size_t(y) * w + x;
     Hit e;
-    e.dir = cam.ray(x + 0.5, y + 0.5);
-    e.rel = scale(e.dir, double(frame.depth[k]) / dot(e.dir, cam.forward));
+    e.dir = pixel_ray(cam, x + 0.5, y + 0.5);  // d·forward = 1
+    e.rel = scale(e.dir, double(frame.depth[k]));
     e.normal = at(&s.face_normals[3 * std::size_t(frame.triangle[k])]);
     if (dot(e.normal, e.rel) > 0) e.normal = scale(e.normal, -1);
     return e;
