@@ -47,10 +47,13 @@ struct PinholeCamera {
 
 /// Where the camera stands, relative to the mesh's bounding sphere.
 struct CameraSpec {
-  double azimuth = 30, elevation = 20;  ///< degrees, about the up axis / above the horizon
-  double fov = 30;                      ///< vertical field of view, degrees, in (1, 150)
-  char up = 'y';                        ///< the mesh's up axis: 'x', 'y' or 'z'
-  int width = 640, height = 480;        ///< pixels, 16..8192 a side
+  /// Degrees, about the up axis / above the horizon. Azimuth 0, elevation 0 looks from +z for
+  /// up y (from +x for up z, from +y for up x); the azimuth turns the camera counter-clockwise
+  /// seen from above.
+  double azimuth = 30, elevation = 20;
+  double fov = 30;                ///< vertical field of view, degrees, in (1, 150)
+  char up = 'y';                  ///< the mesh's up axis: 'x', 'y' or 'z'
+  int width = 640, height = 480;  ///< pixels, 16..8192 a side
   /// The bounding sphere fills the smaller image side but this fraction of it (each side): the
   /// object stays in the frame whatever its rotation.
   double margin = 0.05;
@@ -84,7 +87,9 @@ struct MeshFrame {
   int width = 0, height = 0;
   std::vector<std::int32_t> triangle;  ///< per pixel: the triangle hit, −1 on a miss
   std::vector<float> depth;            ///< per pixel: distance along `forward`, +∞ on a miss
-  Raster normal;         ///< 3 channels: the eye-space unit shading normal (z ≥ 0); 0 on a miss
+  /// 3 channels: the eye-space unit shading normal, 0 on a miss. Turned with its face towards
+  /// the eye, so z ≥ 0 but where perspective or the smoothing tilts it just past a silhouette.
+  Raster normal;
   Raster shading;        ///< 1 channel in [0, 1], the lighting model; its background on a miss
   std::size_t hits = 0;  ///< pixels that see the mesh
 };
@@ -98,8 +103,9 @@ struct FeatureLines {
 /// A mesh ready for ray casting (Embree's scene and the corner normals), built once.
 class MeshScene {
  public:
-  /// InputError: no triangle, a vertex index out of range, a non-finite coordinate, zero area,
-  /// crease angle outside [0, 180].
+  /// InputError: no triangle, a vertex index out of range, a non-finite coordinate, zero total
+  /// area, crease angle outside [0, 180]. Degenerate triangles are kept: their face normal is 0
+  /// and no ray hits them.
   explicit MeshScene(const TriangleMesh& mesh, double crease_angle_deg = 40);
   ~MeshScene();
   MeshScene(const MeshScene&) = delete;
@@ -115,12 +121,14 @@ class MeshScene {
   /// turned by `angle_deg` about `spin.axis`. InputError for a bad spec.
   PinholeCamera camera(const CameraSpec& spec, const Spin& spin = {}, double angle_deg = 0) const;
 
-  /// Casts one ray through every pixel centre (parallel over rows).
+  /// Casts one ray through every pixel centre (parallel over rows of 4×4 tiles; the same bytes
+  /// for any thread count). InputError for a bad camera or shading model.
   MeshFrame render(const PinholeCamera& cam, const ShadingModel& shading = {}) const;
 
   /// s′ = raycast(s) for n screen points (xy_px: 2 per point, pixels): the first surface point
   /// on each ray (3 per point, object space) and its triangle, or NaN and −1 where the ray
-  /// misses. `triangles` may be null. Parallel.
+  /// misses (or the screen point is not finite). The points lie on their triangles (barycentric,
+  /// in doubles). `triangles` may be null. Parallel.
   void cast(const PinholeCamera& cam, const double* xy_px, std::size_t n, double* points,
             std::int32_t* triangles = nullptr) const;
   /// Whether each of n object-space points (3 per point) is seen: in front of the eye, projected
@@ -129,12 +137,18 @@ class MeshScene {
   void visible(const PinholeCamera& cam, const double* points, std::size_t n, std::uint8_t* seen,
                double tolerance = 0) const;
 
-  /// The unit face normal of triangle t (object space, the mesh's orientation).
+  /// The unit face normal of triangle t (object space, the mesh's orientation; 0 for a
+  /// degenerate triangle). InputError for t ≥ triangle_count().
   Vec3 face_normal(std::size_t t) const;
   /// The lines of a frame rendered with `cam`: silhouette where a hit pixel has a missed
   /// 4-neighbour or its depth is discontinuous with one (a jump the surface's slope there cannot
   /// explain); crease where two 4-neighbours see different faces whose normals differ by more
   /// than the crease angle and the depth is continuous. The line pixel is the nearer of the two.
+  /// The discontinuity test: each pixel's face plane predicts the neighbour's depth, with an
+  /// error and a step from its own depth; a fold between two planes leaves the smaller error at
+  /// most half the steps' difference, so the pair is discontinuous when the smaller error
+  /// exceeds the larger step (+ 1e-4 of the depth). Face normals are turned towards the eye
+  /// before they are compared. InputError if the frame's size is not the camera's.
   FeatureLines lines(const MeshFrame& frame, const PinholeCamera& cam) const;
 
  private:
