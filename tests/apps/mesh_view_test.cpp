@@ -444,6 +444,25 @@ TEST(MeshView, RenderDoesNotDependOnTheThreadCount) {
   EXPECT_EQ(a.hits, b.hits);
 }
 
+TEST(MeshView, FacesAreTwoSided) {
+  // The same sphere with every triangle turned over: the same picture.
+  TriangleMesh m = sphere(kC, 1, 3), flipped = m;
+  for (std::size_t t = 0; t < flipped.triangle_count(); ++t)
+    std::swap(flipped.triangles[3 * t + 1], flipped.triangles[3 * t + 2]);
+  const MeshScene a(m), b(flipped);
+  CameraSpec spec;
+  spec.width = 80, spec.height = 60;
+  const PinholeCamera cam = a.camera(spec);
+  const MeshFrame fa = a.render(cam), fb = b.render(cam);
+  EXPECT_EQ(fa.triangle, fb.triangle);
+  for (std::size_t k = 0; k < fa.normal.data.size(); ++k)
+    EXPECT_NEAR(fa.normal.data[k], fb.normal.data[k], 1e-6);
+  for (std::size_t k = 0; k < fa.shading.data.size(); ++k)
+    EXPECT_NEAR(fa.shading.data[k], fb.shading.data[k], 1e-6);
+  const Vec3 na = a.face_normal(5), nb = b.face_normal(5);
+  EXPECT_NEAR(dot(na, nb), -1, 1e-12);
+}
+
 TEST(MeshView, CornerNormalsFollowTheCreaseAngle) {
   // A cube: with crease 40° its faces are flat (the shading normal is the face normal); with
   // 180° every corner averages the three faces around it.
