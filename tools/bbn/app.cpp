@@ -16,8 +16,8 @@ namespace bbn::cli {
 
 namespace {
 
-constexpr std::array<const char*, 6> kCommands = {"sample",  "stipple", "mesh",
-                                                  "analyze", "compare", "video"};
+constexpr std::array<const char*, 7> kCommands = {"sample",  "stipple", "mesh",   "analyze",
+                                                  "compare", "video",   "animate"};
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -46,13 +46,13 @@ bool check_command_word(int argc, const char* const* argv) {
       if (edit_distance(w, c) <= 2) near = c;
     std::fprintf(stderr,
                  "bbn: error: unknown command '%s'%s; the commands are sample, stipple, "
-                 "mesh, analyze, compare and video (see --help)\n",
+                 "mesh, analyze, compare, video and animate (see --help)\n",
                  w.c_str(), near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near).c_str());
     return false;
   }
   std::fprintf(stderr,
-               "bbn: error: a command is needed: sample, stipple, mesh, analyze, compare or video "
-               "(see --help)\n");
+               "bbn: error: a command is needed: sample, stipple, mesh, analyze, compare, video or "
+               "animate (see --help)\n");
   return false;
 }
 
@@ -88,6 +88,7 @@ int run_command_line(int argc, const char* const* argv, bool validate) {
   register_analyze(app);
   register_compare(app);
   register_video(app);
+  register_animate(app);
   if (!check_command_word(argc, argv)) return 2;
   try {
     app.parse(argc, argv);

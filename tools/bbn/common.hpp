@@ -120,5 +120,6 @@ void register_mesh(CLI::App& app);
 void register_analyze(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_video(CLI::App& app);
+void register_animate(CLI::App& app);
 
 }  // namespace bbn::cli

@@ -25,7 +25,9 @@ struct StippleLook {
   ImageLimitArgs image;
   SampleLimitArgs limits;
 
-  void add_to(CLI::App& c) {
+  /// Registers the options on `c`. `image_input` false (bbn animate, which renders its frames):
+  /// without --feature, --color and the image limits (--max-pixels, --downscale).
+  void add_to(CLI::App& c, bool image_input = true) {
     c.add_option("--sigma-v", sigma_v, "feature weight σv of the bilateral metric (inf: adaptive)")
         ->capture_default_str();
     c.add_option("--seed", seed, "random seed, 0 to 2^64 - 1")->capture_default_str();
@@ -50,10 +52,12 @@ struct StippleLook {
     c.add_option("--max-size-ratio", max_size_ratio, "variable dots: largest / smallest radius")
         ->capture_default_str()
         ->check(CLI::Range(1.0, 64.0));
-    c.add_option("--feature", feature, "bilateral feature: grey | rgb (density follows grey)")
-        ->capture_default_str();
-    c.add_flag("--color,--colour", color, "draw each dot in the image's colour at its position");
-    image.add_to(c);
+    if (image_input) {
+      c.add_option("--feature", feature, "bilateral feature: grey | rgb (density follows grey)")
+          ->capture_default_str();
+      c.add_flag("--color,--colour", color, "draw each dot in the image's colour at its position");
+      image.add_to(c);
+    }
     limits.add_to(c);
     c.add_option("--tone-sigma", tone_sigma,
                  "σ (pixels) of the Gaussian blur of the tone measures (0: the mean dot spacing)")

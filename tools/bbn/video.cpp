@@ -14,49 +14,12 @@
 #include "bbn/io/image.hpp"
 #include "bbn/io/output.hpp"
 #include "common.hpp"
+#include "frame_outputs.hpp"
 #include "video_job.hpp"
 
 namespace bbn::cli {
 
 namespace {
-
-// A folder for per-frame files: created if missing (with its parents); an existing non-folder is
-// an error.
-void prepare_dir(const std::string& dir, const char* option) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw InputError(fmt::format("{} '{}': exists and is not a folder", option, dir));
-  if (validate_only()) return;
-  fs::create_directories(dir, ec);
-  if (ec)
-    throw InputError(
-        fmt::format("{} '{}': cannot create the folder: {}", option, dir, ec.message()));
-}
-
-// --stills K1,K2,…: frame indices (from the first processed frame), at most 6.
-std::vector<long long> parse_stills(const std::string& s) {
-  std::vector<long long> out;
-  std::size_t pos = 0;
-  while (pos <= s.size()) {
-    const std::size_t end = std::min(s.find(',', pos), s.size());
-    const std::string item = s.substr(pos, end - pos);
-    std::size_t used = 0;
-    long long k = -1;
-    try {
-      k = std::stoll(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || item.empty() || k < 0)
-      throw InputError(fmt::format(
-          "--stills '{}': expected frame numbers separated by commas, such as 0,25,50", s));
-    out.push_back(k);
-    pos = end + 1;
-  }
-  if (out.size() > 6) throw InputError("--stills: at most 6 frames fit on the sheet");
-  return out;
-}
 
 void check(VideoArgs& a, const CLI::App& c, io::OutputSet& out) {
   const StippleMetric metric = parse_stipple_metric(a.metric);

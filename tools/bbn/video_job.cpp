@@ -15,14 +15,11 @@
 #include "bbn/io/plot.hpp"
 #include "bbn/io/points_csv.hpp"
 #include "common.hpp"
+#include "frame_outputs.hpp"
 
 namespace bbn::cli {
 
 namespace {
-
-std::string frame_file(const std::string& dir, long long frame, const char* ext) {
-  return (std::filesystem::path(dir) / fmt::format("frame_{:06d}.{}", frame, ext)).string();
-}
 
 std::string points_bytes(const VideoStippler& v) {
   std::vector<io::ExtraColumn> lead{{"id", {}}};
@@ -191,26 +188,26 @@ void add_video_summary(nlohmann::json& j, const Stylized& s, long long n, bool m
 }
 
 Raster video_compare_sheet(const std::vector<std::pair<std::string, const Stylized*>>& runs) {
-  std::vector<Raster> rows;
+  std::vector<SheetRow> rows;
   for (const auto& [name, s] : runs) {
-    std::vector<io::Panel> panels;
+    SheetRow row;
     for (std::size_t k = 0; k < s->stills.size(); ++k) {
       const FrameStats& st = s->still_stats[k];
-      panels.push_back(
+      row.stills.push_back(
           {s->stills[k].second,
            fmt::format("#{} N {} SURV {:.3f} RHO {:.3f} EDGE {:.3f}", s->stills[k].first, st.count,
                        st.survival, st.rho, st.edge_fraction)});
     }
     const long long later = s->sum.frames - 1;
-    const std::string title = fmt::format(
+    row.title = fmt::format(
         "{}: {} FRAMES, MEAN SURVIVAL {:.3f}, FLICKER {:.4f} (INPUT {:.4f}), EDGE {:.3f}", name,
         s->sum.frames, later > 0 ? s->sum.survival_sum / double(later) : 1.0,
         later > 0 ? s->sum.flicker_sum / double(later) : 0.0,
         later > 0 ? s->sum.flicker_input_sum / double(later) : 0.0,
         s->sum.edge_sum / double(s->sum.frames));
-    rows.push_back(io::side_by_side(panels, title));
+    rows.push_back(std::move(row));
   }
-  return io::stacked(rows, 8);
+  return still_sheet(rows, 8);
 }
 
 }  // namespace bbn::cli

@@ -1,0 +1,279 @@
+// bbn animate's run of one method over the frames (see animate_job.hpp).
+#include "animate_job.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <future>
+
+#include "bbn/core/error.hpp"
+#include "bbn/io/image.hpp"
+#include "bbn/io/output.hpp"
+#include "bbn/io/points_csv.hpp"
+#include "common.hpp"
+
+namespace bbn::cli {
+
+namespace {
+
+// id, x, y, the features, radius, dot_radius_px, dot_red/green/blue, then sx, sy, sz: the surface
+// point s′ each sample draws (nan on the background).
+std::string points_bytes(const MeshAnimator& m) {
+  const StippleResult& r = m.current();
+  std::vector<io::ExtraColumn> lead{{"id", {}}};
+  lead[0].values.assign(m.ids().begin(), m.ids().end());
+  std::vector<io::ExtraColumn> extra = dot_columns(r);
+  const std::vector<double>& sp = m.surface_points();
+  const std::size_t n = r.size();
+  for (int d = 0; d < 3; ++d) {
+    io::ExtraColumn c{std::string("s") + "xyz"[d], std::vector<double>(n)};
+    for (std::size_t i = 0; i < n; ++i) c.values[i] = sp.size() >= 3 * n ? sp[3 * i + d] : NAN;
+    extra.push_back(std::move(c));
+  }
+  return io::format_points(r.sampling.samples, extra, lead);
+}
+
+nlohmann::json frame_json(const AnimateFrameStats& s, bool measured) {
+  nlohmann::json j;
+  j["frame"] = s.frame;
+  j["angle"] = s.angle;
+  j["count"] = s.count;
+  j["object_count"] = s.object_count;
+  j["target"] = s.target;
+  j["advected"] = s.advected;
+  j["left_frame"] = s.left_frame;
+  j["hidden"] = s.hidden;
+  j["removed"] = s.removed;
+  j["added"] = s.added;
+  j["survival"] = s.survival;
+  j["saturated"] = s.saturated;
+  j["rounds"] = s.rounds;
+  j["weighted_area"] = s.weighted_area;
+  j["seconds"] = s.seconds;
+  j["render_seconds"] = s.render_seconds;
+  j["plan_seconds"] = s.plan_seconds;
+  j["flow_seconds"] = s.flow_seconds;
+  j["remove_seconds"] = s.remove_seconds;
+  j["add_seconds"] = s.add_seconds;
+  j["dots_seconds"] = s.dots_seconds;
+  j["measure_seconds"] = s.measure_seconds;
+  if (measured) {
+    j["rho"] = s.rho;
+    j["rho_spatial"] = s.rho_spatial;
+    j["rho_bilateral"] = s.rho_bilateral;
+    j["tone_psnr"] = s.tone_psnr;
+    j["edge_fraction"] = s.edge_fraction;
+    j["edge_area_fraction"] = s.edge_area_fraction;
+    j["silhouette_fraction"] = s.silhouette_fraction;
+    j["silhouette_area_fraction"] = s.silhouette_area_fraction;
+    j["crease_fraction"] = s.crease_fraction;
+    j["crease_area_fraction"] = s.crease_area_fraction;
+    j["flicker"] = s.flicker;
+    j["flicker_input"] = s.flicker_input;
+  }
+  return j;
+}
+
+}  // namespace
+
+std::pair<int, int> parse_frame_size(const std::string& s) {
+  const std::size_t x = s.find_first_of("xX");
+  int w = 0, h = 0;
+  bool ok = x != std::string::npos && x > 0 && x + 1 < s.size();
+  if (ok) {
+    try {
+      std::size_t uw = 0, uh = 0;
+      const std::string ws = s.substr(0, x), hs = s.substr(x + 1);
+      w = std::stoi(ws, &uw);
+      h = std::stoi(hs, &uh);
+      ok = uw == ws.size() && uh == hs.size() && std::isdigit(static_cast<unsigned char>(ws[0])) &&
+           std::isdigit(static_cast<unsigned char>(hs[0]));
+    } catch (const std::exception&) {
+      ok = false;
+    }
+  }
+  if (!ok)
+    throw InputError(
+        fmt::format("--size '{}': expected WIDTHxHEIGHT in pixels, such as 640x480", s));
+  if (w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw InputError(fmt::format("--size {}x{}: each side must be 16 to 8192 pixels", w, h));
+  return {w, h};
+}
+
+CameraSpec camera_spec(const AnimateArgs& a) {
+  if (a.up != "x" && a.up != "y" && a.up != "z")
+    throw InputError(fmt::format("--up '{}': expected x, y or z", a.up));
+  CameraSpec base;
+  base.up = a.up[0];
+  std::tie(base.width, base.height) = parse_frame_size(a.size);
+  return parse_camera(a.camera, base);
+}
+
+std::string rotate_text(const AnimateArgs& a) {
+  return a.rotate.empty() ? a.up + ":2" : a.rotate;
+}
+
+Spin spin_of(const AnimateArgs& a) {
+  return parse_rotation(rotate_text(a));
+}
+
+std::vector<AnimateMethod> parse_methods(const std::string& s) {
+  if (s.empty()) return all_animate_methods();
+  std::vector<AnimateMethod> out;
+  std::size_t pos = 0;
+  while (pos <= s.size()) {
+    const std::size_t end = std::min(s.find(',', pos), s.size());
+    const AnimateMethod m = parse_animate_method(s.substr(pos, end - pos));
+    if (std::find(out.begin(), out.end(), m) != out.end())
+      throw InputError(fmt::format("--methods names '{}' twice", to_string(m)));
+    out.push_back(m);
+    pos = end + 1;
+  }
+  return out;
+}
+
+AnimateOptions animate_options(const AnimateArgs& a, AnimateMethod method) {
+  AnimateOptions o;
+  o.stipple = a.look.options(std::size_t(a.n), StippleMetric::Bilateral);
+  o.method = method;
+  o.alpha = a.alpha;
+  o.camera = camera_spec(a);
+  o.spin = spin_of(a);
+  o.shading.background = a.background;
+  o.crease_angle = a.crease_angle;
+  o.fill_failures = a.fill_failures;
+  // The measures are report content: without a report (or a sheet) they are not computed.
+  o.measure = !a.no_measures && (!a.report.empty() || !a.compare.empty());
+  o.measure_options = a.look.measure_options();
+  return o;
+}
+
+void AnimateSummary::add(const AnimateFrameStats& s) {
+  ++frames;
+  count_min = std::min(count_min, s.count), count_max = std::max(count_max, s.count);
+  rho_min = std::min(rho_min, s.rho), rho_sum += s.rho;
+  edge_sum += s.edge_fraction, tone_sum += s.tone_psnr;
+  silhouette_sum += s.silhouette_fraction, silhouette_area_sum += s.silhouette_area_fraction;
+  crease_sum += s.crease_fraction, crease_area_sum += s.crease_area_fraction;
+  hidden_sum += double(s.hidden), object_sum += double(s.object_count);
+  if (s.frame > 0) {
+    survival_sum += s.survival, survival_min = std::min(survival_min, s.survival);
+    flicker_sum += s.flicker, flicker_input_sum += s.flicker_input;
+  }
+}
+
+Animated animate(const AnimateArgs& a, const TriangleMesh& mesh, AnimateMethod method,
+                 io::VideoWriter* writer, const std::vector<long long>& stills,
+                 double still_scale) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const AnimateOptions o = animate_options(a, method);
+  Animated out;
+  out.method = method;
+  MeshAnimator m(mesh, o);
+  AnimateSummary& sum = out.sum;
+  const ProgressCallback bar = progress_bar(fmt::format("animate ({})", to_string(method)), [&] {
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return fmt::format("frame {}/{}  {:.1f} frames/s", sum.frames, a.frames,
+                       s > 0 ? double(sum.frames) / s : 0.0);
+  });
+  // Encoding the last render runs on a thread of its own while the next frame is rendered and
+  // stippled (the animator's work is parallel, encoding is serial in FFmpeg): the same frames in
+  // the same order, a shorter wall clock.
+  Raster pending;  // the last render, not yet encoded
+  for (long long k = 0; k < a.frames; ++k) {
+    auto side = std::async(std::launch::async, [&] {
+      if (writer && !pending.empty()) writer->write(pending);
+    });
+    try {
+      m.step();
+    } catch (...) {
+      side.wait();
+      throw;
+    }
+    const StippleResult& r = m.current();
+    Raster render = writer || !a.png_dir.empty() ? render_stipple(r, a.scale) : Raster();
+    if (!a.points_dir.empty())
+      io::write_output(frame_file(a.points_dir, k, "csv"), io::Format::Csv, points_bytes(m));
+    if (!a.svg_dir.empty())
+      io::write_output(frame_file(a.svg_dir, k, "svg"), io::Format::Svg, stipple_svg(r));
+    if (!a.png_dir.empty())
+      io::write_output(frame_file(a.png_dir, k, "png"), io::Format::Png, io::encode_png(render));
+    if (std::find(stills.begin(), stills.end(), k) != stills.end()) {
+      out.stills.emplace_back(k, render_stipple(r, still_scale));
+      out.still_stats.push_back(m.stats());
+    }
+    sum.add(m.stats());
+    out.per_frame.push_back(frame_json(m.stats(), o.measure));
+    if (bar) bar(std::min(0.999, double(sum.frames) / double(a.frames)));
+    side.get();  // rethrows an encoding error
+    pending = std::move(render);
+  }
+  if (writer && !pending.empty()) writer->write(pending);
+  end_progress();
+  if (writer) writer->finish();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  out.radius = m.radius();
+  out.metric = m.current().bilateral;
+  out.width = m.camera().width;
+  out.height = m.camera().height;
+  return out;
+}
+
+void add_animate_summary(nlohmann::json& j, const Animated& s, long long n, bool measured) {
+  const AnimateSummary& sum = s.sum;
+  const double f = double(sum.frames);
+  j["method"] = to_string(s.method);
+  j["sigma_v"] = sigma_json(s.metric.sigma_v);
+  j["frames"] = sum.frames;
+  j["frames_per_second"] = f / s.seconds;
+  j["radius"] = s.radius;
+  const long long later = sum.frames - 1;  // frames with a previous one
+  j["mean_survival"] = later > 0 ? sum.survival_sum / double(later) : 1.0;
+  j["min_survival"] = later > 0 ? sum.survival_min : 1.0;
+  j["count_min"] = sum.count_min;
+  j["count_max"] = sum.count_max;
+  j["count_drift_min"] = double(sum.count_min) / double(n) - 1;
+  j["count_drift_max"] = double(sum.count_max) / double(n) - 1;
+  j["hidden_mean"] = later > 0 ? sum.hidden_sum / double(later) : 0.0;
+  j["object_count_mean"] = sum.object_sum / f;
+  if (measured) {
+    j["rho_min"] = sum.rho_min;
+    j["rho_mean"] = sum.rho_sum / f;
+    j["tone_psnr_mean"] = sum.tone_sum / f;
+    j["edge_fraction_mean"] = sum.edge_sum / f;
+    j["silhouette_fraction_mean"] = sum.silhouette_sum / f;
+    j["silhouette_area_fraction_mean"] = sum.silhouette_area_sum / f;
+    j["crease_fraction_mean"] = sum.crease_sum / f;
+    j["crease_area_fraction_mean"] = sum.crease_area_sum / f;
+    j["flicker"] = later > 0 ? sum.flicker_sum / double(later) : 0.0;
+    j["flicker_input"] = later > 0 ? sum.flicker_input_sum / double(later) : 0.0;
+    j["flicker_ratio"] = sum.flicker_input_sum > 0 ? sum.flicker_sum / sum.flicker_input_sum : 0.0;
+  }
+  j["per_frame"] = s.per_frame;
+}
+
+SheetRow animate_sheet_row(const std::string& name, const Animated& s) {
+  SheetRow row;
+  for (std::size_t k = 0; k < s.stills.size(); ++k) {
+    const AnimateFrameStats& st = s.still_stats[k];
+    row.stills.push_back(
+        {s.stills[k].second,
+         fmt::format("#{} N {} SURV {:.3f} RHO {:.3f} SIL {:.3f} CREASE {:.3f}", s.stills[k].first,
+                     st.count, st.survival, st.rho, st.silhouette_fraction, st.crease_fraction)});
+  }
+  const AnimateSummary& sum = s.sum;
+  const long long later = sum.frames - 1;
+  const double f = double(sum.frames);
+  row.title = fmt::format(
+      "{}: {} FRAMES, MEAN SURVIVAL {:.3f}, FLICKER {:.4f}, SILHOUETTE {:.3f} (AREA {:.3f}), "
+      "CREASE {:.3f} (AREA {:.3f})",
+      name, sum.frames, later > 0 ? sum.survival_sum / double(later) : 1.0,
+      later > 0 ? sum.flicker_sum / double(later) : 0.0, sum.silhouette_sum / f,
+      sum.silhouette_area_sum / f, sum.crease_sum / f, sum.crease_area_sum / f);
+  return row;
+}
+
+}  // namespace bbn::cli

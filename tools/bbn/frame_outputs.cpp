@@ -1,0 +1,60 @@
+// The per-frame files and the still sheet of bbn video and bbn animate (see frame_outputs.hpp).
+#include "frame_outputs.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "bbn/core/error.hpp"
+#include "common.hpp"
+
+namespace bbn::cli {
+
+void prepare_dir(const std::string& dir, const char* option) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError(fmt::format("{} '{}': exists and is not a folder", option, dir));
+  if (validate_only()) return;
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw InputError(
+        fmt::format("{} '{}': cannot create the folder: {}", option, dir, ec.message()));
+}
+
+std::string frame_file(const std::string& dir, long long frame, const char* ext) {
+  return (std::filesystem::path(dir) / fmt::format("frame_{:06d}.{}", frame, ext)).string();
+}
+
+std::vector<long long> parse_stills(const std::string& s) {
+  std::vector<long long> out;
+  std::size_t pos = 0;
+  while (pos <= s.size()) {
+    const std::size_t end = std::min(s.find(',', pos), s.size());
+    const std::string item = s.substr(pos, end - pos);
+    std::size_t used = 0;
+    long long k = -1;
+    try {
+      k = std::stoll(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || item.empty() || k < 0)
+      throw InputError(fmt::format(
+          "--stills '{}': expected frame numbers separated by commas, such as 0,25,50", s));
+    out.push_back(k);
+    pos = end + 1;
+  }
+  if (out.size() > 6) throw InputError("--stills: at most 6 frames fit on the sheet");
+  return out;
+}
+
+Raster still_sheet(const std::vector<SheetRow>& rows, int gap) {
+  std::vector<Raster> pictures;
+  pictures.reserve(rows.size());
+  for (const SheetRow& r : rows) pictures.push_back(io::side_by_side(r.stills, r.title));
+  return io::stacked(pictures, gap);
+}
+
+}  // namespace bbn::cli
