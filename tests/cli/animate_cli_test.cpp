@@ -295,13 +295,33 @@ TEST(AnimateCli, BadInputIsOneLineAndLeavesTheOutputAlone) {
   const auto png = test::run_cli("animate " + mesh + " -o " + dir + "/out.png");
   EXPECT_NE(png.exit_code, 0);
   EXPECT_NE(png.err.find(".avi"), std::string::npos) << png.err;
-  const auto self = test::run_cli("animate " + mesh + " --dry-run -o " + mesh);
+  const auto self = test::run_cli("animate " + mesh + " -o " + mesh);
   EXPECT_NE(self.exit_code, 0);
   EXPECT_EQ(test::read_file(mesh), io::mesh_off(cube()));  // the input is intact
   const auto dry = test::run_cli("animate " + mesh + " --dry-run --report " + dir + "/r.json");
   EXPECT_EQ(dry.exit_code, 0) << dry.err;
   EXPECT_FALSE(test::file_exists(dir + "/r.json"));
   EXPECT_FALSE(test::file_exists(dir + "/cube.animate.avi"));
+}
+
+TEST(AnimateCli, TheHelpExamplesAreValidCommandLines) {
+  const auto help = test::run_cli("animate --help");
+  ASSERT_EQ(help.exit_code, 0);
+  for (const char* o : {"--frames", "--rotate", "--camera", "--method", "--compare", "Examples"})
+    EXPECT_NE(help.out.find(o), std::string::npos) << o;
+  EXPECT_EQ(help.out.find("--color"), std::string::npos);
+  std::istringstream in(help.out);
+  std::string line;
+  int examples = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("  bbn animate ", 0) != 0) continue;
+    std::string args = line.substr(6);
+    args = args.substr(0, args.find("   "));  // the comment after the command
+    const auto r = test::run_cli(args + " --dry-run");
+    EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
+    ++examples;
+  }
+  EXPECT_GE(examples, 4);
 }
 
 }  // namespace
