@@ -255,7 +255,7 @@ TEST(AnimateCli, BadInputIsOneLineAndLeavesTheOutputAlone) {
       {mesh + " --frames 0", "--frames must be 1 to"},
       {mesh + " -n 0", "-n must be a positive"},
       {mesh + " --method wire", "wire"},
-      {mesh + " --alpha -1", "--alpha must be"},
+      {mesh + " --alpha=-1", "--alpha must be"},
       {mesh + " --method plain --alpha 2", "--alpha has no effect"},
       {mesh + " --method plain --sigma-v 4", "--sigma-v has no effect"},
       {mesh + " --sigma-v=-1", "--sigma-v must be"},

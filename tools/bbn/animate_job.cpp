@@ -4,9 +4,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <tuple>
 
 #include "bbn/core/error.hpp"
 #include "bbn/io/image.hpp"
