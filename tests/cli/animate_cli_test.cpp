@@ -209,11 +209,12 @@ TEST(AnimateCli, CompareSetsTheMethodsSideBySide) {
                     dir + "/r.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Raster sheet = io::load_image(dir + "/sheet.png", io::ImageChannels::Grey);
-  // Two stills of 100 × 75 a row, three rows (each with a title and captions above the stills).
-  EXPECT_GE(sheet.width, 2 * 100);
-  EXPECT_LT(sheet.width, 2 * 100 + 400);
-  EXPECT_GE(sheet.height, 3 * 75);
-  EXPECT_LT(sheet.height, 3 * (75 + 80));
+  // Three rows (one per method), 8 pixels apart, each a 22-pixel title line, a 16-pixel caption
+  // line, the stills of 100 × 75 and a 16-pixel margin; two stills side by side (widened to
+  // their captions when these are longer).
+  EXPECT_EQ(sheet.height, 3 * (22 + 16 + 75 + 16) + 2 * 8);
+  EXPECT_GE(sheet.width, 2 * 100 + 3 * 16);
+  EXPECT_LT(sheet.width, 2000);
   const nlohmann::json j = test::read_json(dir + "/r.json");
   ASSERT_EQ(j["methods"].size(), 3u);
   const char* names[] = {"cross", "screen", "object"};

@@ -51,9 +51,33 @@ std::vector<long long> parse_stills(const std::string& s) {
 }
 
 Raster still_sheet(const std::vector<SheetRow>& rows, int gap) {
+  constexpr int kPanelGap = 16;  // side_by_side's
   std::vector<Raster> pictures;
   pictures.reserve(rows.size());
-  for (const SheetRow& r : rows) pictures.push_back(io::side_by_side(r.stills, r.title));
+  for (const SheetRow& r : rows) {
+    // A still narrower than its caption is centred on white as wide as the caption, and a row
+    // narrower than its title gets a white margin on the right: no text is cut or overlaps.
+    std::vector<io::Panel> panels;
+    int width = kPanelGap;
+    for (const io::Panel& p : r.stills) {
+      const int need = io::text_width(p.caption) + 4;
+      if (need <= p.image.width) {
+        panels.push_back(p);
+      } else {
+        Raster wide(need, p.image.height, p.image.channels, 1.f);
+        const int x0 = (need - p.image.width) / 2;
+        for (int y = 0; y < p.image.height; ++y)
+          for (int x = 0; x < p.image.width; ++x)
+            for (int c = 0; c < p.image.channels; ++c) wide.at(x0 + x, y, c) = p.image.at(x, y, c);
+        panels.push_back({std::move(wide), p.caption});
+      }
+      width += panels.back().image.width + kPanelGap;
+    }
+    const int need = io::text_width(r.title) + 2 * kPanelGap;
+    if (need > width)
+      panels.push_back({Raster(std::max(1, need - width - kPanelGap), 1, 1, 1.f), ""});
+    pictures.push_back(io::side_by_side(panels, r.title, kPanelGap));
+  }
   return io::stacked(pictures, gap);
 }
 
