@@ -37,43 +37,18 @@ std::string points_bytes(const MeshAnimator& m) {
   return io::format_points(r.sampling.samples, extra, lead);
 }
 
+// bbn video's per-frame entry plus what the camera saw and the line fidelity.
 nlohmann::json frame_json(const AnimateFrameStats& s, bool measured) {
-  nlohmann::json j;
-  j["frame"] = s.frame;
+  nlohmann::json j = frame_stats_json(s, measured);
   j["angle"] = s.angle;
-  j["count"] = s.count;
   j["object_count"] = s.object_count;
-  j["target"] = s.target;
-  j["advected"] = s.advected;
-  j["left_frame"] = s.left_frame;
   j["hidden"] = s.hidden;
-  j["removed"] = s.removed;
-  j["added"] = s.added;
-  j["survival"] = s.survival;
-  j["saturated"] = s.saturated;
-  j["rounds"] = s.rounds;
-  j["weighted_area"] = s.weighted_area;
-  j["seconds"] = s.seconds;
   j["render_seconds"] = s.render_seconds;
-  j["plan_seconds"] = s.plan_seconds;
-  j["flow_seconds"] = s.flow_seconds;
-  j["remove_seconds"] = s.remove_seconds;
-  j["add_seconds"] = s.add_seconds;
-  j["dots_seconds"] = s.dots_seconds;
-  j["measure_seconds"] = s.measure_seconds;
   if (measured) {
-    j["rho"] = s.rho;
-    j["rho_spatial"] = s.rho_spatial;
-    j["rho_bilateral"] = s.rho_bilateral;
-    j["tone_psnr"] = s.tone_psnr;
-    j["edge_fraction"] = s.edge_fraction;
-    j["edge_area_fraction"] = s.edge_area_fraction;
     j["silhouette_fraction"] = s.silhouette_fraction;
     j["silhouette_area_fraction"] = s.silhouette_area_fraction;
     j["crease_fraction"] = s.crease_fraction;
     j["crease_area_fraction"] = s.crease_area_fraction;
-    j["flicker"] = s.flicker;
-    j["flicker_input"] = s.flicker_input;
   }
   return j;
 }
@@ -153,17 +128,11 @@ AnimateOptions animate_options(const AnimateArgs& a, AnimateMethod method) {
 }
 
 void AnimateSummary::add(const AnimateFrameStats& s) {
-  ++frames;
-  count_min = std::min(count_min, s.count), count_max = std::max(count_max, s.count);
-  rho_min = std::min(rho_min, s.rho), rho_sum += s.rho;
-  edge_sum += s.edge_fraction, tone_sum += s.tone_psnr;
+  video.add(s);
   silhouette_sum += s.silhouette_fraction, silhouette_area_sum += s.silhouette_area_fraction;
   crease_sum += s.crease_fraction, crease_area_sum += s.crease_area_fraction;
-  hidden_sum += double(s.hidden), object_sum += double(s.object_count);
-  if (s.frame > 0) {
-    survival_sum += s.survival, survival_min = std::min(survival_min, s.survival);
-    flicker_sum += s.flicker, flicker_input_sum += s.flicker_input;
-  }
+  object_sum += double(s.object_count);
+  if (s.frame > 0) hidden_sum += double(s.hidden);
 }
 
 Animated animate(const AnimateArgs& a, const TriangleMesh& mesh, AnimateMethod method,
@@ -178,8 +147,8 @@ Animated animate(const AnimateArgs& a, const TriangleMesh& mesh, AnimateMethod m
   const ProgressCallback bar = progress_bar(fmt::format("animate ({})", to_string(method)), [&] {
     const double s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    return fmt::format("frame {}/{}  {:.1f} frames/s", sum.frames, a.frames,
-                       s > 0 ? double(sum.frames) / s : 0.0);
+    return fmt::format("frame {}/{}  {:.1f} frames/s", sum.video.frames, a.frames,
+                       s > 0 ? double(sum.video.frames) / s : 0.0);
   });
   // Encoding the last render runs on a thread of its own while the next frame is rendered and
   // stippled (the animator's work is parallel, encoding is serial in FFmpeg): the same frames in
@@ -209,7 +178,7 @@ Animated animate(const AnimateArgs& a, const TriangleMesh& mesh, AnimateMethod m
     }
     sum.add(m.stats());
     out.per_frame.push_back(frame_json(m.stats(), o.measure));
-    if (bar) bar(std::min(0.999, double(sum.frames) / double(a.frames)));
+    if (bar) bar(std::min(0.999, double(sum.video.frames) / double(a.frames)));
     side.get();  // rethrows an encoding error
     pending = std::move(render);
   }
@@ -226,33 +195,18 @@ Animated animate(const AnimateArgs& a, const TriangleMesh& mesh, AnimateMethod m
 
 void add_animate_summary(nlohmann::json& j, const Animated& s, long long n, bool measured) {
   const AnimateSummary& sum = s.sum;
-  const double f = double(sum.frames);
+  add_summary_keys(j, sum.video, s.seconds, s.radius, n, measured);
+  const double f = double(sum.video.frames);
+  const long long later = sum.video.frames - 1;  // frames with a previous one
   j["method"] = to_string(s.method);
   j["sigma_v"] = sigma_json(s.metric.sigma_v);
-  j["frames"] = sum.frames;
-  j["frames_per_second"] = f / s.seconds;
-  j["radius"] = s.radius;
-  const long long later = sum.frames - 1;  // frames with a previous one
-  j["mean_survival"] = later > 0 ? sum.survival_sum / double(later) : 1.0;
-  j["min_survival"] = later > 0 ? sum.survival_min : 1.0;
-  j["count_min"] = sum.count_min;
-  j["count_max"] = sum.count_max;
-  j["count_drift_min"] = double(sum.count_min) / double(n) - 1;
-  j["count_drift_max"] = double(sum.count_max) / double(n) - 1;
   j["hidden_mean"] = later > 0 ? sum.hidden_sum / double(later) : 0.0;
   j["object_count_mean"] = sum.object_sum / f;
   if (measured) {
-    j["rho_min"] = sum.rho_min;
-    j["rho_mean"] = sum.rho_sum / f;
-    j["tone_psnr_mean"] = sum.tone_sum / f;
-    j["edge_fraction_mean"] = sum.edge_sum / f;
     j["silhouette_fraction_mean"] = sum.silhouette_sum / f;
     j["silhouette_area_fraction_mean"] = sum.silhouette_area_sum / f;
     j["crease_fraction_mean"] = sum.crease_sum / f;
     j["crease_area_fraction_mean"] = sum.crease_area_sum / f;
-    j["flicker"] = later > 0 ? sum.flicker_sum / double(later) : 0.0;
-    j["flicker_input"] = later > 0 ? sum.flicker_input_sum / double(later) : 0.0;
-    j["flicker_ratio"] = sum.flicker_input_sum > 0 ? sum.flicker_sum / sum.flicker_input_sum : 0.0;
   }
   j["per_frame"] = s.per_frame;
 }
@@ -267,13 +221,14 @@ SheetRow animate_sheet_row(const std::string& name, const Animated& s) {
                      st.count, st.survival, st.rho, st.silhouette_fraction, st.crease_fraction)});
   }
   const AnimateSummary& sum = s.sum;
-  const long long later = sum.frames - 1;
-  const double f = double(sum.frames);
+  const VideoSummary& v = sum.video;
+  const long long later = v.frames - 1;
+  const double f = double(v.frames);
   row.title = fmt::format(
       "{}: {} FRAMES, MEAN SURVIVAL {:.3f}, FLICKER {:.4f}, SILHOUETTE {:.3f} (AREA {:.3f}), "
       "CREASE {:.3f} (AREA {:.3f})",
-      name, sum.frames, later > 0 ? sum.survival_sum / double(later) : 1.0,
-      later > 0 ? sum.flicker_sum / double(later) : 0.0, sum.silhouette_sum / f,
+      name, v.frames, later > 0 ? v.survival_sum / double(later) : 1.0,
+      later > 0 ? v.flicker_sum / double(later) : 0.0, sum.silhouette_sum / f,
       sum.silhouette_area_sum / f, sum.crease_sum / f, sum.crease_area_sum / f);
   return row;
 }

@@ -10,6 +10,7 @@
 #include "bbn/io/video.hpp"
 #include "frame_outputs.hpp"
 #include "stipple_args.hpp"
+#include "video_job.hpp"
 
 namespace bbn::cli {
 
@@ -38,14 +39,11 @@ std::vector<AnimateMethod> parse_methods(const std::string& s);
 /// The library's options for a run with `method`.
 AnimateOptions animate_options(const AnimateArgs& a, AnimateMethod method);
 
-/// The per-frame statistics summed up for the report's keys.
+/// The per-frame statistics summed up for the report's keys: bbn video's, and the lines'.
 struct AnimateSummary {
-  long long frames = 0;
-  double survival_sum = 0, survival_min = 1, rho_min = 1e300, rho_sum = 0, edge_sum = 0,
-         tone_sum = 0, flicker_sum = 0, flicker_input_sum = 0, silhouette_sum = 0,
-         silhouette_area_sum = 0, crease_sum = 0, crease_area_sum = 0, hidden_sum = 0,
-         object_sum = 0;
-  std::size_t count_min = SIZE_MAX, count_max = 0;
+  VideoSummary video;
+  double silhouette_sum = 0, silhouette_area_sum = 0, crease_sum = 0, crease_area_sum = 0,
+         hidden_sum = 0, object_sum = 0;
   void add(const AnimateFrameStats& s);
 };
 

@@ -27,7 +27,9 @@ std::string points_bytes(const VideoStippler& v) {
   return io::format_points(v.current().sampling.samples, dot_columns(v.current()), lead);
 }
 
-nlohmann::json frame_json(const FrameStats& s, bool measured) {
+}  // namespace
+
+nlohmann::json frame_stats_json(const FrameStats& s, bool measured) {
   nlohmann::json j;
   j["frame"] = s.frame;
   j["count"] = s.count;
@@ -59,8 +61,6 @@ nlohmann::json frame_json(const FrameStats& s, bool measured) {
   }
   return j;
 }
-
-}  // namespace
 
 void VideoSummary::add(const FrameStats& s) {
   ++frames;
@@ -143,7 +143,7 @@ Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writ
       out.still_stats.push_back(v.stats());
     }
     sum.add(v.stats());
-    out.per_frame.push_back(frame_json(v.stats(), o.measure));
+    out.per_frame.push_back(frame_stats_json(v.stats(), o.measure));
     if (bar) bar(total > 0 ? std::min(0.999, double(sum.frames) / double(total)) : 0.0);
     have = side.get();  // rethrows a decoding or encoding error
     pending = std::move(render);
@@ -160,11 +160,11 @@ Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writ
   return out;
 }
 
-void add_video_summary(nlohmann::json& j, const Stylized& s, long long n, bool measured) {
-  const VideoSummary& sum = s.sum;
+void add_summary_keys(nlohmann::json& j, const VideoSummary& sum, double seconds, double radius,
+                      long long n, bool measured) {
   j["frames"] = sum.frames;
-  j["frames_per_second"] = double(sum.frames) / s.seconds;
-  j["radius"] = s.radius;
+  j["frames_per_second"] = double(sum.frames) / seconds;
+  j["radius"] = radius;
   j["fixed"] = "radius";
   const long long later = sum.frames - 1;  // frames with a previous one
   j["mean_survival"] = later > 0 ? sum.survival_sum / double(later) : 1.0;
@@ -184,6 +184,10 @@ void add_video_summary(nlohmann::json& j, const Stylized& s, long long n, bool m
     j["flicker_input"] = later > 0 ? sum.flicker_input_sum / double(later) : 0.0;
     j["flicker_ratio"] = sum.flicker_input_sum > 0 ? sum.flicker_sum / sum.flicker_input_sum : 0.0;
   }
+}
+
+void add_video_summary(nlohmann::json& j, const Stylized& s, long long n, bool measured) {
+  add_summary_keys(j, s.sum, s.seconds, s.radius, n, measured);
   j["per_frame"] = s.per_frame;
 }
 

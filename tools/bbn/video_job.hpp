@@ -51,6 +51,13 @@ VideoStippleOptions video_options(const VideoArgs& a, StippleMetric metric);
 Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writer,
                  const std::vector<long long>& stills = {}, double still_scale = 1.0);
 
+/// One frame's statistics as the report's per_frame entry (the measures only when `measured`).
+nlohmann::json frame_stats_json(const FrameStats& s, bool measured);
+/// The summary keys of sum.frames frames stylized in `seconds` (frames, frames_per_second,
+/// radius, mean_survival, min_survival, count_min/max and their drift from n, and when
+/// `measured` rho_min, rho_mean, edge_fraction_mean, tone_psnr_mean, flicker, …); not per_frame.
+void add_summary_keys(nlohmann::json& j, const VideoSummary& sum, double seconds, double radius,
+                      long long n, bool measured);
 /// The report's summary keys of a run (frames, frames_per_second, mean_survival, …, flicker).
 void add_video_summary(nlohmann::json& j, const Stylized& s, long long n, bool measured);
 
