@@ -1,9 +1,9 @@
 // Cross-dimensional stylization end to end, as `bbn animate` runs it: per frame ray cast the mesh
 // (640×480), track the samples, remove, add, dots, render the stipples, encode (Motion-JPEG) —
 // 8,000 samples (the target: ≥ 10 frames per second on this machine). The mesh is CGAL's
-// elephant (Debian's libcgal-dev demo data, extracted once into the temp folder; scripts/install-deps
-// installs it). Counter fps = frames per second over 40 frames turning 3° each;
-// render_ms = the ray casting alone.
+// elephant (Debian's libcgal-dev demo data, extracted once into the temp folder;
+// scripts/install-deps installs it). Counter fps = frames per second over 40 frames turning 3°
+// each; render_ms = the ray casting alone.
 //   bench/bench_animate --benchmark_filter=EndToEnd
 #include <benchmark/benchmark.h>
 

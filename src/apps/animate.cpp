@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 
 #include "bbn/analysis/spacing.hpp"
@@ -134,24 +133,7 @@ struct MeshAnimator::Impl {
     st.frame = frames;
     st.angle = double(frames) * o.spin.degrees_per_frame;
     cam = scene.camera(o.camera, o.spin, st.angle);
-    frame = scene.render(cam, o.shading);
-    if (const char* ss = std::getenv("BBN_SS"); ss && std::atoi(ss) > 1) {  // EXPERIMENT
-      const int k = std::atoi(ss);
-      CameraSpec big = o.camera;
-      big.width *= k, big.height *= k;
-      const MeshFrame hi = scene.render(scene.camera(big, o.spin, st.angle), o.shading);
-      for (int y = 0; y < frame.height; ++y)
-        for (int x = 0; x < frame.width; ++x) {
-          double c = 0, n[3] = {0, 0, 0};
-          for (int j = 0; j < k; ++j)
-            for (int i = 0; i < k; ++i) {
-              c += hi.shading.at(k * x + i, k * y + j);
-              for (int q = 0; q < 3; ++q) n[q] += hi.normal.at(k * x + i, k * y + j, q);
-            }
-          frame.shading.at(x, y) = float(c / (k * k));
-          for (int q = 0; q < 3; ++q) frame.normal.at(x, y, q) = float(n[q] / (k * k));
-        }
-    }
+    frame = scene.render(cam, o.shading, o.supersample);
     st.render_seconds = seconds_since(t0);
     if (frames == 0 && frame.hits == 0)
       throw InputError(
@@ -247,6 +229,14 @@ struct MeshAnimator::Impl {
         const Vec3 s = cam.project({p[0], p[1], p[2]});
         x = s[0] * h, y = s[1] * h;
         if (!(x >= 0 && y >= 0 && x < plan.domain.width() && y < plan.domain.height())) continue;
+      }
+      // Nothing is stippled on white (importance 0): a sample carried there (a background
+      // sample the outline left behind on a white ground) goes, as it would never be placed.
+      const int px = std::clamp(int(x / h), 0, frame.width - 1),
+                py = std::clamp(int(y / h), 0, frame.height - 1);
+      if (plan.importance.at(px, py) <= 0) {
+        ++st.hidden;
+        continue;
       }
       moved.push_back(x), moved.push_back(y);
       moved_ids.push_back(prev_ids[i]);

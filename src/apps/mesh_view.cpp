@@ -291,7 +291,45 @@ void validate(const PinholeCamera& c) {
 
 }  // namespace
 
-MeshFrame MeshScene::render(const PinholeCamera& cam, const ShadingModel& shading) const {
+MeshFrame MeshScene::render(const PinholeCamera& cam, const ShadingModel& shading,
+                            int supersample) const {
+  if (supersample < 1 || supersample > 8)
+    throw InputError(fmt::format("mesh view: supersampling {} is outside 1..8", supersample));
+  if (supersample > 1) {
+    // The same view at k× the resolution, then each pixel from its k×k rays.
+    const int k = supersample;
+    validate(cam);
+    PinholeCamera fine = cam;
+    fine.width = k * cam.width, fine.height = k * cam.height, fine.focal_px = k * cam.focal_px;
+    const MeshFrame hi = render(fine, shading, 1);
+    MeshFrame f;
+    f.width = cam.width, f.height = cam.height;
+    const std::size_t np = std::size_t(f.width) * f.height;
+    f.triangle.assign(np, -1);
+    f.depth.assign(np, std::numeric_limits<float>::infinity());
+    f.normal = Raster(f.width, f.height, 3, 0.f);
+    f.shading = Raster(f.width, f.height, 1, 0.f);
+    const float inv = 1.f / float(k * k);
+    tbb::parallel_for(0, f.height, [&](int y) {
+      for (int x = 0; x < f.width; ++x) {
+        const std::size_t q = std::size_t(y) * f.width + x;
+        float c = 0, n[3] = {0, 0, 0};
+        for (int j = 0; j < k; ++j)
+          for (int i = 0; i < k; ++i) {
+            const int X = k * x + i, Y = k * y + j;
+            const std::size_t p = std::size_t(Y) * hi.width + X;
+            c += hi.shading.data[p];
+            for (int ch = 0; ch < 3; ++ch) n[ch] += hi.normal.at(X, Y, ch);
+            if (hi.triangle[p] >= 0 && hi.depth[p] < f.depth[q])
+              f.depth[q] = hi.depth[p], f.triangle[q] = hi.triangle[p];
+          }
+        f.shading.data[q] = c * inv;
+        for (int ch = 0; ch < 3; ++ch) f.normal.at(x, y, ch) = n[ch] * inv;
+      }
+    });
+    for (std::int32_t t : f.triangle) f.hits += t >= 0;
+    return f;
+  }
   validate(cam);
   validate(shading);
   const Impl& s = *impl_;

@@ -320,8 +320,7 @@ StipplePlan plan_stipple(const Raster& image, const StippleOptions& o) {
   return p;
 }
 
-StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& o,
-                         const FeatureFieldOptions& fit) {
+StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& o) {
   if (grey.channels != 1)
     throw InputError(fmt::format("stipple: the tone must be 1 channel, got {}", grey.channels));
   if (features.width != grey.width || features.height != grey.height || features.channels < 1)
@@ -329,7 +328,7 @@ StipplePlan plan_stipple(const Raster& grey, const Raster& features, const Stipp
         fmt::format("stipple: the features ({}×{}) and the tone ({}×{}) differ in size",
                     features.width, features.height, grey.width, grey.height));
   StipplePlan p = plan_tone(grey, o);
-  p.domain = PlanarDomain::from_raster(features, false, fit);
+  p.domain = PlanarDomain::from_raster(features, false);
   return p;
 }
 

@@ -53,7 +53,7 @@ PlanarDomain PlanarDomain::from_raster(const Raster& features, bool toroidal,
   d.width_ = features.width * d.pixel_;
   d.height_ = features.height * d.pixel_;
   LocalFitResult r = fit_raster(features, fit.fit_radius, fit.fit_order, toroidal);
-  d.value_ = fit.fit_values ? std::move(r.value) : features;
+  d.value_ = std::move(r.value);
   d.gradient_ = std::move(r.gradient);
   const float per_unit = float(1.0 / d.pixel_);  // per-pixel derivatives → per unit of position
   for (float& g : d.gradient_.data) g *= per_unit;

@@ -124,6 +124,7 @@ void add_common_keys(nlohmann::json& j, const AnimateArgs& a, const Animated& s,
                  {"text", rotate_text(a)}};
   j["background"] = a.background;
   j["crease_angle"] = a.crease_angle;
+  j["supersample"] = a.supersample;
   j["conflict"] = a.look.conflict;
   j["gamma"] = o.stipple.gamma;
   j["dots"] = to_string(o.stipple.dot_mode);
@@ -247,6 +248,10 @@ void register_animate(CLI::App& app) {
   c->add_option("--crease-angle", a->crease_angle,
                 "degrees: normals are smoothed across edges below it; creases above it")
       ->capture_default_str();
+  c->add_option("--supersample", a->supersample,
+                "rays a pixel along each axis (2: anti-aliased outlines, steadier dots on them)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 8));
   c->add_option("--points-dir", a->points_dir,
                 "write DIR/frame_000000.csv, … (id,x,y,v…,radius,dot_radius_px,dot_rgb,sx,sy,sz)");
   c->add_option("--svg-dir", a->svg_dir, "write DIR/frame_000000.svg, …");

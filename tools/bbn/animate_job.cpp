@@ -120,6 +120,7 @@ AnimateOptions animate_options(const AnimateArgs& a, AnimateMethod method) {
   o.spin = spin_of(a);
   o.shading.background = a.background;
   o.crease_angle = a.crease_angle;
+  o.supersample = a.supersample;
   o.fill_failures = a.fill_failures;
   // The measures are report content: without a report (or a sheet) they are not computed.
   o.measure = !a.no_measures && (!a.report.empty() || !a.compare.empty());

@@ -20,7 +20,8 @@ struct AnimateArgs {
   long long n = 8000, frames = 60;
   double alpha = 1, background = 1, crease_angle = AnimateOptions{}.crease_angle, scale = 1.0,
          fps = 25;
-  int threads = 0, panel = 360, fill_failures = AnimateOptions{}.fill_failures;
+  int threads = 0, panel = 360, fill_failures = AnimateOptions{}.fill_failures,
+      supersample = AnimateOptions{}.supersample;
   bool no_measures = false;
   StippleLook look;
 };

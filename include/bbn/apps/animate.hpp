@@ -46,15 +46,20 @@ struct AnimateOptions {
   Spin spin;
   ShadingModel shading;
   double crease_angle = 40;  ///< degrees: normals smoothed within it; crease lines beyond it
-  int fill_failures = 1;     ///< as VideoStippleOptions::fill_failures
-  bool measure = true;       ///< per-frame measures (ρ, tone, flicker, line fidelity)
+  /// Rays a pixel along each axis (MeshScene::render): 2 anti-aliases the outlines, which steadies
+  /// the features of the samples along them (docs/EXPERIMENTS.md, "Cross-dimensional").
+  int supersample = 2;
+  int fill_failures = 1;  ///< as VideoStippleOptions::fill_failures
+  bool measure = true;    ///< per-frame measures (ρ, tone, flicker, line fidelity)
   StippleMeasureOptions measure_options{};
 };
 
 /// One frame's statistics: the video's, plus what the camera saw and the line fidelity.
 struct AnimateFrameStats : FrameStats {
-  double angle = 0;              ///< the object's rotation, degrees
-  std::size_t hidden = 0;        ///< samples dropped because their surface point became hidden
+  double angle = 0;  ///< the object's rotation, degrees
+  /// Samples dropped by the motion: their surface point became hidden, the object covered a
+  /// background sample, or the sample came to lie on white (where nothing is stippled).
+  std::size_t hidden = 0;
   std::size_t object_count = 0;  ///< samples on the object (the rest are on the background)
   /// Samples within one mean spacing √(W·H/N) of a silhouette (crease) pixel, and the image
   /// area within that distance (what random samples would get).

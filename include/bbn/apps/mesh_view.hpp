@@ -123,7 +123,12 @@ class MeshScene {
 
   /// Casts one ray through every pixel centre (parallel over rows of 4×4 tiles; the same bytes
   /// for any thread count). InputError for a bad camera or shading model.
-  MeshFrame render(const PinholeCamera& cam, const ShadingModel& shading = {}) const;
+  /// `supersample` k (1..8): k×k rays a pixel, on a regular grid; the normal and the shading are
+  /// their means (a miss counts as a zero normal and the background: anti-aliased outlines, so
+  /// that the features of a sample near an outline change smoothly as the object moves), the
+  /// triangle and the depth those of the nearest hit. InputError outside 1..8.
+  MeshFrame render(const PinholeCamera& cam, const ShadingModel& shading = {},
+                   int supersample = 1) const;
 
   /// s′ = raycast(s) for n screen points (xy_px: 2 per point, pixels): the first surface point
   /// on each ray (3 per point, object space) and its triangle, or NaN and −1 where the ray

@@ -145,9 +145,7 @@ StipplePlan plan_stipple(const Raster& image, const StippleOptions& options);
 /// The plan of a frame whose tone and features come apart (bbn animate, Eq. 15): `grey` the tone
 /// (1 channel in [0, 1]), `features` the feature raster of the domain (any channel count, the same
 /// size). options.feature is not used. InputError as plan_stipple's, or for a size mismatch.
-/// `fit`: how the domain's feature field is fitted.
-StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& options,
-                         const FeatureFieldOptions& fit = {});
+StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& options);
 /// The dart-throwing options stipple() uses (importance points into `plan`: keep it alive).
 DartThrowingOptions stipple_darts(const StipplePlan& plan, const StippleOptions& options);
 /// Throws the darts with `darts`, then sizes and colours the dots (assign_dots).

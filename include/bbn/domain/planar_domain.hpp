@@ -23,11 +23,6 @@ enum class AnalyticFeature { Step, Ramp, Circle };
 struct FeatureFieldOptions {
   int fit_radius = 3;  ///< ring neighbourhood of the local fit (Appendix B)
   FitOrder fit_order = FitOrder::Quadratic;
-  /// true: the feature values are the fit's too (a smoothed raster, consistent with its
-  /// derivatives). false: the values are the raster's own (bilinear between pixel centres) and
-  /// only the derivatives come from the fit — for rendered features (bbn animate), whose steps at
-  /// silhouettes the fit would smear into ramps that slide across the surface as it turns.
-  bool fit_values = true;
 };
 
 class PlanarDomain {
