@@ -3,7 +3,8 @@
 // 8,000 samples (the target: ≥ 10 frames per second on this machine). The mesh is CGAL's
 // elephant (Debian's libcgal-dev demo data, extracted once into the temp folder;
 // scripts/install-deps installs it). Counter fps = frames per second over 40 frames turning 3°
-// each; render_ms = the ray casting alone.
+// each, frame 0 included; steady_fps = the same from frame 1 on (frame 0 is a full fill at the
+// calibrated radius, about a second); render_ms = the ray casting alone (2×2 rays a pixel).
 //   bench/bench_animate --benchmark_filter=EndToEnd
 #include <benchmark/benchmark.h>
 
@@ -45,7 +46,7 @@ void EndToEnd(benchmark::State& state) {
   }
   const std::string out =
       (std::filesystem::temp_directory_path() / "bbn-bench-animate.avi").string();
-  double frames = 0, seconds = 0, render = 0;
+  double frames = 0, seconds = 0, render = 0, steady = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     bbn::AnimateOptions o;
@@ -55,16 +56,21 @@ void EndToEnd(benchmark::State& state) {
     o.measure = measures;
     bbn::MeshAnimator a(m, o);
     bbn::io::VideoWriter writer(out, {o.camera.width, o.camera.height, 25.0, false});
+    auto t1 = t0;
     for (int f = 0; f < kFrames; ++f) {
       a.step();
       render += a.stats().render_seconds;
       writer.write(bbn::render_stipple(a.current()));
       frames += 1;
+      if (f == 0) t1 = std::chrono::steady_clock::now();
     }
     writer.finish();
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto t2 = std::chrono::steady_clock::now();
+    seconds += std::chrono::duration<double>(t2 - t0).count();
+    steady += std::chrono::duration<double>(t2 - t1).count();
   }
   state.counters["fps"] = frames / seconds;
+  state.counters["steady_fps"] = (frames - double(state.iterations())) / steady;
   state.counters["render_ms"] = 1e3 * render / frames;
   state.counters["triangles"] = double(m.triangle_count());
   state.SetLabel(bbn::to_string(method));
