@@ -97,6 +97,17 @@ struct MeshScene::Impl {
 
   /// The eye relative to the centre (Embree's frame).
   Vec3 origin(const PinholeCamera& cam) const { return sub(cam.eye, centre); }
+  /// The shading normal at barycentric (u, v) of triangle t hit along direction d: the
+  /// interpolated corner normals, normalised, flipped with the face when the face looks away
+  /// from d (two-sided).
+  Vec3 shading_normal(std::size_t t, double u, double v, const Vec3& d) const {
+    const float* cn = &corner_normals[9 * t];
+    const double a = 1 - u - v;
+    Vec3 n = normalized({a * cn[0] + u * cn[3] + v * cn[6], a * cn[1] + u * cn[4] + v * cn[7],
+                         a * cn[2] + u * cn[5] + v * cn[8]});
+    if (dot(at(&face_normals[3 * t]), d) > 0) n = scale(n, -1);
+    return n;
+  }
 };
 
 namespace {
@@ -296,38 +307,8 @@ MeshFrame MeshScene::render(const PinholeCamera& cam, const ShadingModel& shadin
   if (supersample < 1 || supersample > 8)
     throw InputError(fmt::format("mesh view: supersampling {} is outside 1..8", supersample));
   if (supersample > 1) {
-    // The same view at k× the resolution, then each pixel from its k×k rays.
-    const int k = supersample;
-    validate(cam);
-    PinholeCamera fine = cam;
-    fine.width = k * cam.width, fine.height = k * cam.height, fine.focal_px = k * cam.focal_px;
-    const MeshFrame hi = render(fine, shading, 1);
-    MeshFrame f;
-    f.width = cam.width, f.height = cam.height;
-    const std::size_t np = std::size_t(f.width) * f.height;
-    f.triangle.assign(np, -1);
-    f.depth.assign(np, std::numeric_limits<float>::infinity());
-    f.normal = Raster(f.width, f.height, 3, 0.f);
-    f.shading = Raster(f.width, f.height, 1, 0.f);
-    const float inv = 1.f / float(k * k);
-    tbb::parallel_for(0, f.height, [&](int y) {
-      for (int x = 0; x < f.width; ++x) {
-        const std::size_t q = std::size_t(y) * f.width + x;
-        float c = 0, n[3] = {0, 0, 0};
-        for (int j = 0; j < k; ++j)
-          for (int i = 0; i < k; ++i) {
-            const int X = k * x + i, Y = k * y + j;
-            const std::size_t p = std::size_t(Y) * hi.width + X;
-            c += hi.shading.data[p];
-            for (int ch = 0; ch < 3; ++ch) n[ch] += hi.normal.at(X, Y, ch);
-            if (hi.triangle[p] >= 0 && hi.depth[p] < f.depth[q])
-              f.depth[q] = hi.depth[p], f.triangle[q] = hi.triangle[p];
-          }
-        f.shading.data[q] = c * inv;
-        for (int ch = 0; ch < 3; ++ch) f.normal.at(x, y, ch) = n[ch] * inv;
-      }
-    });
-    for (std::int32_t t : f.triangle) f.hits += t >= 0;
+    MeshFrame f = render(cam, shading, 1);
+    supersample_edges(f, cam, shading, supersample);
     return f;
   }
   validate(cam);
@@ -346,12 +327,7 @@ MeshFrame MeshScene::render(const PinholeCamera& cam, const ShadingModel& shadin
   // One pixel's hit: its normal, depth and shade.
   const auto shade = [&](int x, int y, const Vec3& d, float tfar, unsigned t, float hu, float hv) {
     const std::size_t k = std::size_t(y) * w + x;
-    const float* cn = &s.corner_normals[9 * std::size_t(t)];
-    const double u = hu, v = hv, a = 1 - u - v;
-    Vec3 n = normalized({a * cn[0] + u * cn[3] + v * cn[6], a * cn[1] + u * cn[4] + v * cn[7],
-                         a * cn[2] + u * cn[5] + v * cn[8]});
-    if (dot(at(&s.face_normals[3 * std::size_t(t)]), d) > 0) n = scale(n, -1);  // two-sided
-    const Vec3 ne = cam.to_eye(n);
+    const Vec3 ne = cam.to_eye(s.shading_normal(t, hu, hv, d));
     f.triangle[k] = std::int32_t(t);
     f.depth[k] = tfar;  // d·forward = 1
     for (int c = 0; c < 3; ++c) f.normal.plane(c)[k] = float(ne[std::size_t(c)]);
@@ -419,6 +395,82 @@ MeshFrame MeshScene::render(const PinholeCamera& cam, const ShadingModel& shadin
   });
   for (std::int32_t t : f.triangle) f.hits += t >= 0;
   return f;
+}
+
+void MeshScene::supersample_edges(MeshFrame& f, const PinholeCamera& cam,
+                                  const ShadingModel& shading, int k) const {
+  const Impl& s = *impl_;
+  const int w = f.width, h = f.height;
+  // The pixels whose one ray may not stand for the pixel: a neighbour (of 8) with the other hit
+  // status, a normal more than ~11° apart or a depth more than 2 % apart — outlines, creases and
+  // occlusions. Inside a smooth surface the centre ray is the mean of the k×k to first order.
+  std::vector<std::uint8_t> marked(std::size_t(w) * h, 0);
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t p = std::size_t(y) * w + x;
+      bool mark = false;
+      for (int dy = -1; dy <= 1 && !mark; ++dy)
+        for (int dx = -1; dx <= 1 && !mark; ++dx) {
+          const int X = x + dx, Y = y + dy;
+          if ((dx == 0 && dy == 0) || X < 0 || Y < 0 || X >= w || Y >= h) continue;
+          const std::size_t q = std::size_t(Y) * w + X;
+          const bool hp = f.triangle[p] >= 0, hq = f.triangle[q] >= 0;
+          if (hp != hq) {
+            mark = true;
+          } else if (hp) {
+            double dn = 0;
+            for (int c = 0; c < 3; ++c)
+              dn += std::pow(double(f.normal.plane(c)[p]) - f.normal.plane(c)[q], 2);
+            mark = dn > 0.04 || std::abs(f.depth[p] - f.depth[q]) > 0.02 * f.depth[p];
+          }
+        }
+      marked[p] = mark;
+    }
+  });
+  std::vector<std::uint32_t> edge;
+  for (std::size_t p = 0; p < marked.size(); ++p)
+    if (marked[p]) edge.push_back(std::uint32_t(p));
+  if (edge.empty()) return;
+  const Vec3 o = s.origin(cam), light = normalized(shading.light_eye);
+  const int kk = k * k;
+  const float inv = 1.f / float(kk);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, edge.size(), 16), [&](const auto& r) {
+    std::vector<RTCRayHit> rays(static_cast<std::size_t>(kk));
+    std::vector<Vec3> dirs(static_cast<std::size_t>(kk));
+    for (std::size_t e = r.begin(); e < r.end(); ++e) {
+      const std::size_t p = edge[e];
+      const int x = int(p % std::size_t(w)), y = int(p / std::size_t(w));
+      for (int j = 0; j < k; ++j)
+        for (int i = 0; i < k; ++i) {
+          const std::size_t l = std::size_t(j * k + i);
+          dirs[l] = pixel_ray(cam, x + (i + 0.5) / k, y + (j + 0.5) / k);
+          detail::EmbreeScene::fill(rays[l].ray, o, dirs[l],
+                                    std::numeric_limits<float>::infinity());
+          rays[l].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          rays[l].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        }
+      s.scene->intersect(rays.data(), unsigned(kk), true);
+      float c = 0, n[3] = {0, 0, 0}, depth = std::numeric_limits<float>::infinity();
+      std::int32_t tri = -1;
+      for (std::size_t l = 0; l < std::size_t(kk); ++l) {
+        const RTCRayHit& hit = rays[l];
+        if (hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+          c += float(shading.background);
+          continue;
+        }
+        const Vec3 ne = cam.to_eye(s.shading_normal(hit.hit.primID, hit.hit.u, hit.hit.v, dirs[l]));
+        c += float(shading.ambient + (1 - shading.ambient) * std::max(0.0, dot(ne, light)));
+        for (int q = 0; q < 3; ++q) n[q] += float(ne[std::size_t(q)]);
+        // Depth along `forward` (pixel_ray's forward component is 1).
+        if (hit.ray.tfar < depth) depth = hit.ray.tfar, tri = std::int32_t(hit.hit.primID);
+      }
+      f.shading.data[p] = c * inv;
+      for (int q = 0; q < 3; ++q) f.normal.plane(q)[p] = n[q] * inv;
+      f.triangle[p] = tri, f.depth[p] = depth;
+    }
+  });
+  f.hits = 0;
+  for (std::int32_t t : f.triangle) f.hits += t >= 0;
 }
 
 void MeshScene::cast(const PinholeCamera& cam, const double* xy_px, std::size_t n, double* points,

@@ -103,6 +103,48 @@ TEST(MeshView, SphereSilhouetteIsTheProjectedCircle) {
             2 * std::numbers::pi * rho * 0.8);  // ≈ 0.9 of the perimeter on a pixel grid
 }
 
+// Supersampling: where the outline crosses a pixel, its shading is the share of its k×k rays
+// that hit (with ambient 1 a hit shades 1, a miss the background 0), counted here against the
+// projected circle; inside the sphere, away from it, the pixel is the one-ray pixel.
+TEST(MeshView, SupersampledOutlinePixelsCoverWhatTheCircleCovers) {
+  const MeshScene scene(sphere(kC, 2, 5));
+  CameraSpec spec;
+  spec.width = 200, spec.height = 150, spec.margin = 0.1;
+  const PinholeCamera cam = scene.camera(spec);
+  ShadingModel flat;
+  flat.ambient = 1, flat.background = 0;
+  const MeshFrame one = scene.render(cam, flat, 1), ss = scene.render(cam, flat, 2);
+  const double rho = (1 - 2 * spec.margin) * 150 / 2;
+  std::size_t outline = 0, checked = 0;
+  for (int y = 0; y < ss.height; ++y)
+    for (int x = 0; x < ss.width; ++x) {
+      const float v = ss.shading.at(x, y);
+      const double d = std::hypot(x + 0.5 - 100, y + 0.5 - 75);
+      if (d < rho - 3) {
+        EXPECT_EQ(v, one.shading.at(x, y)) << x << "," << y;
+      }
+      if (std::abs(d - rho) > 2) continue;
+      // The share of the 2×2 sub-pixel centres inside the circle; a centre within the
+      // tessellation's reach of it (0.05 px) could go either way.
+      int inside = 0;
+      bool sure = true;
+      for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+          const double e = std::hypot(x + 0.25 + 0.5 * i - 100, y + 0.25 + 0.5 * j - 75) - rho;
+          inside += e < 0;
+          sure = sure && std::abs(e) > 0.05;
+        }
+      if (!sure) continue;
+      ++checked;
+      outline += inside % 4 != 0;
+      EXPECT_FLOAT_EQ(v, float(inside) / 4) << x << "," << y;
+    }
+  EXPECT_GT(outline, 100u);  // partly covered pixels were found and checked (~150 of 377 px)
+  EXPECT_GT(checked, outline);
+  EXPECT_NE(test::error_of([&] { scene.render(cam, flat, 9); }).find("outside 1..8"),
+            std::string::npos);
+}
+
 TEST(MeshView, SphereNormalsDepthAndShadingMatchTheClosedForms) {
   const double r = 1.5;
   const TriangleMesh mesh = sphere(kC, r, 4);

@@ -85,17 +85,10 @@ void check(AnimateArgs& a, const CLI::App& c, io::OutputSet& out) {
     out.plan(a.compare, io::Format::Png, "--compare");
   } else {
     if (a.output.empty()) a.output = io::stem_path(a.input) + ".animate.avi";
-    std::string ext = std::filesystem::path(a.output).extension().string();
-    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext != ".avi" && ext != ".mp4")
-      throw InputError(fmt::format(
-          "-o '{}': bbn animate writes .avi (Motion-JPEG) or .mp4; give -o a name ending in one",
-          a.output));
+    check_video_output(a.output, "animate");
   }
   if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
-  if (!a.points_dir.empty()) prepare_dir(a.points_dir, "--points-dir");
-  if (!a.svg_dir.empty()) prepare_dir(a.svg_dir, "--svg-dir");
-  if (!a.png_dir.empty()) prepare_dir(a.png_dir, "--png-dir");
+  prepare_frame_dirs({a.points_dir, a.svg_dir, a.png_dir, a.scale});
 }
 
 TriangleMesh load_mesh(const std::string& path) {

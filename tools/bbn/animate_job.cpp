@@ -166,17 +166,11 @@ Animated animate(const AnimateArgs& a, const TriangleMesh& mesh, AnimateMethod m
       throw;
     }
     const StippleResult& r = m.current();
-    Raster render = writer || !a.png_dir.empty() ? render_stipple(r, a.scale) : Raster();
-    if (!a.points_dir.empty())
-      io::write_output(frame_file(a.points_dir, k, "csv"), io::Format::Csv, points_bytes(m));
-    if (!a.svg_dir.empty())
-      io::write_output(frame_file(a.svg_dir, k, "svg"), io::Format::Svg, stipple_svg(r));
-    if (!a.png_dir.empty())
-      io::write_output(frame_file(a.png_dir, k, "png"), io::Format::Png, io::encode_png(render));
-    if (std::find(stills.begin(), stills.end(), k) != stills.end()) {
-      out.stills.emplace_back(k, render_stipple(r, still_scale));
-      out.still_stats.push_back(m.stats());
-    }
+    bool is_still = false;
+    Raster render = write_frame_outputs(
+        {a.points_dir, a.svg_dir, a.png_dir, a.scale}, k, r, writer != nullptr,
+        [&] { return points_bytes(m); }, stills, still_scale, out.stills, is_still);
+    if (is_still) out.still_stats.push_back(m.stats());
     sum.add(m.stats());
     out.per_frame.push_back(frame_json(m.stats(), o.measure));
     if (bar) bar(std::min(0.999, double(sum.video.frames) / double(a.frames)));

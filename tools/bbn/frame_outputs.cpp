@@ -4,9 +4,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 
 #include "bbn/core/error.hpp"
+#include "bbn/io/image.hpp"
+#include "bbn/io/output.hpp"
 #include "common.hpp"
 
 namespace bbn::cli {
@@ -79,6 +82,37 @@ Raster still_sheet(const std::vector<SheetRow>& rows, int gap) {
     pictures.push_back(io::side_by_side(panels, r.title, kPanelGap));
   }
   return io::stacked(pictures, gap);
+}
+
+void prepare_frame_dirs(const FrameFiles& files) {
+  if (!files.points_dir.empty()) prepare_dir(files.points_dir, "--points-dir");
+  if (!files.svg_dir.empty()) prepare_dir(files.svg_dir, "--svg-dir");
+  if (!files.png_dir.empty()) prepare_dir(files.png_dir, "--png-dir");
+}
+
+void check_video_output(const std::string& path, const char* command) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext != ".avi" && ext != ".mp4")
+    throw InputError(fmt::format(
+        "-o '{}': bbn {} writes .avi (Motion-JPEG) or .mp4; give -o a name ending in one", path,
+        command));
+}
+
+Raster write_frame_outputs(const FrameFiles& files, long long k, const StippleResult& r, bool video,
+                           const std::function<std::string()>& points,
+                           const std::vector<long long>& stills, double still_scale,
+                           std::vector<std::pair<long long, Raster>>& kept, bool& is_still) {
+  Raster render = video || !files.png_dir.empty() ? render_stipple(r, files.scale) : Raster();
+  if (!files.points_dir.empty())
+    io::write_output(frame_file(files.points_dir, k, "csv"), io::Format::Csv, points());
+  if (!files.svg_dir.empty())
+    io::write_output(frame_file(files.svg_dir, k, "svg"), io::Format::Svg, stipple_svg(r));
+  if (!files.png_dir.empty())
+    io::write_output(frame_file(files.png_dir, k, "png"), io::Format::Png, io::encode_png(render));
+  is_still = std::find(stills.begin(), stills.end(), k) != stills.end();
+  if (is_still) kept.emplace_back(k, render_stipple(r, still_scale));
+  return render;
 }
 
 }  // namespace bbn::cli

@@ -1,9 +1,12 @@
 #pragma once
 // What the frame-sequence commands (bbn video, bbn animate) share: the per-frame files' folders
 // and names, the --stills list, and the comparison sheet of stills.
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "bbn/apps/stipple.hpp"
 #include "bbn/core/raster.hpp"
 #include "bbn/io/plot.hpp"
 
@@ -19,6 +22,27 @@ std::string frame_file(const std::string& dir, long long frame, const char* ext)
 /// --stills K1,K2,…: frame indices (from the first processed frame, ≥ 0), at most 6 (what fits
 /// on a sheet). InputError for anything else.
 std::vector<long long> parse_stills(const std::string& s);
+
+/// Where a frame-sequence run writes its per-frame files (empty: not written) and at what scale
+/// it renders the frames.
+struct FrameFiles {
+  std::string points_dir, svg_dir, png_dir;
+  double scale = 1;
+};
+/// prepare_dir for each per-frame folder given (--points-dir, --svg-dir, --png-dir).
+void prepare_frame_dirs(const FrameFiles& files);
+/// -o of a frame-sequence command: a name ending in .avi (Motion-JPEG) or .mp4, any case;
+/// InputError naming `command` otherwise.
+void check_video_output(const std::string& path, const char* command);
+
+/// Frame k's outputs: its render at `files.scale` (returned, for the video; empty when neither
+/// `video` nor a PNG folder wants it), DIR/frame_K.csv (the bytes `points` makes), .svg and .png
+/// through io::write_output, and, when k is among `stills`, its render at `still_scale` appended
+/// to `kept` (the return of `true` in `is_still` says so).
+Raster write_frame_outputs(const FrameFiles& files, long long k, const StippleResult& r, bool video,
+                           const std::function<std::string()>& points,
+                           const std::vector<long long>& stills, double still_scale,
+                           std::vector<std::pair<long long, Raster>>& kept, bool& is_still);
 
 /// One row of a comparison sheet: the stills side by side, each with its caption, under a title.
 struct SheetRow {

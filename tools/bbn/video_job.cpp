@@ -131,17 +131,11 @@ Stylized stylize(const VideoArgs& a, StippleMetric metric, io::VideoWriter* writ
     }
     const StippleResult& r = v.current();
     const long long k = v.frames() - 1;
-    Raster render = writer || !a.png_dir.empty() ? render_stipple(r, a.scale) : Raster();
-    if (!a.points_dir.empty())
-      io::write_output(frame_file(a.points_dir, k, "csv"), io::Format::Csv, points_bytes(v));
-    if (!a.svg_dir.empty())
-      io::write_output(frame_file(a.svg_dir, k, "svg"), io::Format::Svg, stipple_svg(r));
-    if (!a.png_dir.empty())
-      io::write_output(frame_file(a.png_dir, k, "png"), io::Format::Png, io::encode_png(render));
-    if (std::find(stills.begin(), stills.end(), k) != stills.end()) {
-      out.stills.emplace_back(k, render_stipple(r, still_scale));
-      out.still_stats.push_back(v.stats());
-    }
+    bool is_still = false;
+    Raster render = write_frame_outputs(
+        {a.points_dir, a.svg_dir, a.png_dir, a.scale}, k, r, writer != nullptr,
+        [&] { return points_bytes(v); }, stills, still_scale, out.stills, is_still);
+    if (is_still) out.still_stats.push_back(v.stats());
     sum.add(v.stats());
     out.per_frame.push_back(frame_stats_json(v.stats(), o.measure));
     if (bar) bar(total > 0 ? std::min(0.999, double(sum.frames) / double(total)) : 0.0);

@@ -123,10 +123,12 @@ class MeshScene {
 
   /// Casts one ray through every pixel centre (parallel over rows of 4×4 tiles; the same bytes
   /// for any thread count). InputError for a bad camera or shading model.
-  /// `supersample` k (1..8): k×k rays a pixel, on a regular grid; the normal and the shading are
-  /// their means (a miss counts as a zero normal and the background: anti-aliased outlines, so
-  /// that the features of a sample near an outline change smoothly as the object moves), the
-  /// triangle and the depth those of the nearest hit. InputError outside 1..8.
+  /// `supersample` k (1..8): where a pixel's ray may not stand for the pixel — a neighbour (of 8)
+  /// with the other hit status, a normal ~11° apart or a depth 2 % apart: outlines, creases,
+  /// occlusions — k×k rays on a regular grid, the normal and the shading their means (a miss
+  /// counts as a zero normal and the background: anti-aliased outlines, so that the features of a
+  /// sample near an outline change smoothly as the object moves), the triangle and the depth
+  /// those of the nearest hit. InputError outside 1..8.
   MeshFrame render(const PinholeCamera& cam, const ShadingModel& shading = {},
                    int supersample = 1) const;
 
@@ -158,6 +160,8 @@ class MeshScene {
   FeatureLines lines(const MeshFrame& frame, const PinholeCamera& cam) const;
 
  private:
+  void supersample_edges(MeshFrame& f, const PinholeCamera& cam, const ShadingModel& shading,
+                         int k) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
