@@ -14,9 +14,12 @@ SANITIZE_CMAKE ?=
 # add compile time to the CI run). The tests run under the sanitizers: the fast ones, every module
 # has some (the slow ones, larger relaxation runs of what the fast ones check, would take too long
 # under ASan: not even built).
-# The README tour is left out: it reruns, as one 4-minute test under ASan, commands that the CLI
-# tests run under the sanitizers one by one (it still runs in `make test`).
-SANITIZE_TESTS ?= -L fast -E '^Readme\.TheTourRunsAsWritten$$'
+# Left out (they still run in `make test`): the README tour, which reruns as one 4-minute test
+# under ASan commands that the CLI tests run under the sanitizers one by one; the check that every
+# documented command parses (19 s under ASan: process start-up, the parsing is fuzzed); and the
+# two slowest comparison runs (38 s and 21 s: the same methods and metrics run one by one in
+# other CLI tests under the sanitizers).
+SANITIZE_TESTS ?= -L fast -E '^(Readme\.TheTourRunsAsWritten|Readme\.EveryDocumentedCommandParses|MeshMethodsCli\.CompareWritesOneSheetAndEveryMethodsMeasures|Determinism\.CompareAnyThreadCount)$$'
 SANITIZER_LOGS  = $(abspath $(SANITIZE_BUILD))/sanitizer-logs
 # halt_on_error: the first report ends the process; log_path: reports from the bbn processes the
 # CLI tests start are collected too (a test may not look at their stderr); exitcode 23 tells a
