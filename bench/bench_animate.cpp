@@ -4,7 +4,8 @@
 // elephant (Debian's libcgal-dev demo data, extracted once into the temp folder;
 // scripts/install-deps installs it). Counter fps = frames per second over 40 frames turning 3°
 // each, frame 0 included; steady_fps = the same from frame 1 on (frame 0 is a full fill at the
-// calibrated radius, about a second); render_ms = the ray casting alone (2×2 rays where the outline crosses a pixel).
+// calibrated radius, about a second); render_ms = the ray casting alone (2×2 rays where the outline
+// crosses a pixel).
 //   bench/bench_animate --benchmark_filter=EndToEnd
 #include <benchmark/benchmark.h>
 
