@@ -181,9 +181,9 @@ struct MeshAnimator::Impl {
   // cross and plain: projection tracking, then the video's remove/add step.
   void coherent(const StipplePlan& plan, AnimateFrameStats& st) {
     const auto t_track = std::chrono::steady_clock::now();
-    if (frames == 0 || ts.radius() == 0) {
+    st.flow_seconds = st.render_seconds;  // the motion's cost: rendering the turned object
+    if (frames == 0) {
       ts.first(plan, frame.shading, st);
-      st.flow_seconds = st.render_seconds;
       attach_points({}, {});
       return;
     }
@@ -243,28 +243,18 @@ struct MeshAnimator::Impl {
       moved_points.insert(moved_points.end(), p, p + 3);
     }
     st.remove_seconds = seconds_since(t_track);  // the tracking; next() adds the removal
-    st.flow_seconds = st.render_seconds;
     const std::vector<std::uint64_t> known = moved_ids;
     ts.next(plan, frame.shading, std::move(moved), std::move(moved_ids), st);
     st.left_frame -= std::min(st.left_frame, st.hidden);  // what left the image, not hidden
     attach_points(known, moved_points);
   }
 
-  // The surface points of ids(): a known sample's from `known_points` (parallel to `known`), a
-  // new sample's by ray casting through it (NaN on the background).
-  void attach_points(std::vector<std::uint64_t> known, std::vector<double> known_points) {
-    if (!std::is_sorted(known.begin(), known.end())) {  // ids ascend; this is only a safeguard
-      std::vector<std::size_t> order(known.size());
-      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-      std::sort(order.begin(), order.end(), [&](auto a, auto b) { return known[a] < known[b]; });
-      std::vector<std::uint64_t> k2(known.size());
-      std::vector<double> p2(known_points.size());
-      for (std::size_t k = 0; k < order.size(); ++k) {
-        k2[k] = known[order[k]];
-        std::copy_n(&known_points[3 * order[k]], 3, &p2[3 * k]);
-      }
-      known = std::move(k2), known_points = std::move(p2);
-    }
+  // The surface points of ids(): a known sample's from `known_points` (parallel to `known`, whose
+  // ids ascend: TemporalStippler hands them out in order and the survivors keep theirs, so the
+  // moved samples, a subsequence of the last frame's, ascend too), a new sample's by ray casting
+  // through it (NaN on the background).
+  void attach_points(const std::vector<std::uint64_t>& known,
+                     const std::vector<double>& known_points) {
     const StippleResult& r = current();
     const std::vector<std::uint64_t>& id = ids();
     const std::size_t n = r.size();

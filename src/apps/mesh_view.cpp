@@ -14,6 +14,7 @@
 
 #include "bbn/core/error.hpp"
 #include "embree_scene.hpp"
+#include "vec3.hpp"
 
 namespace bbn {
 namespace {
@@ -21,27 +22,12 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-Vec3 sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3 add(const Vec3& a, const Vec3& b) {
-  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-}
-Vec3 scale(const Vec3& a, double s) {
-  return {a[0] * s, a[1] * s, a[2] * s};
-}
-double dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-Vec3 normalized(const Vec3& a) {
-  const double l = std::sqrt(dot(a, a));
-  return l > 0 ? scale(a, 1 / l) : Vec3{0, 0, 0};
-}
-Vec3 at(const double* p) {
-  return {p[0], p[1], p[2]};
+using namespace detail::vec;
+
+/// The lighting model (ShadingModel): ambient + (1 − ambient)·max(0, n·l), n the eye-space
+/// shading normal, l the unit light direction.
+double lambert(const ShadingModel& m, const Vec3& n_eye, const Vec3& light) {
+  return m.ambient + (1 - m.ambient) * std::max(0.0, dot(n_eye, light));
 }
 
 /// Rodrigues: v turned by `rad` about the unit `axis` (right-hand rule).
@@ -331,8 +317,7 @@ MeshFrame MeshScene::render(const PinholeCamera& cam, const ShadingModel& shadin
     f.triangle[k] = std::int32_t(t);
     f.depth[k] = tfar;  // d·forward = 1
     for (int c = 0; c < 3; ++c) f.normal.plane(c)[k] = float(ne[std::size_t(c)]);
-    f.shading.data[k] =
-        float(shading.ambient + (1 - shading.ambient) * std::max(0.0, dot(ne, light)));
+    f.shading.data[k] = float(lambert(shading, ne, light));
   };
   // 4×4 tiles of pixels, one packet of 16 coherent rays each, rows of tiles in parallel: ~15%
   // less time than rtcIntersect1M streams of whole rows (coherent) on this machine (AVX-512),
@@ -459,7 +444,7 @@ void MeshScene::supersample_edges(MeshFrame& f, const PinholeCamera& cam,
           continue;
         }
         const Vec3 ne = cam.to_eye(s.shading_normal(hit.hit.primID, hit.hit.u, hit.hit.v, dirs[l]));
-        c += float(shading.ambient + (1 - shading.ambient) * std::max(0.0, dot(ne, light)));
+        c += float(lambert(shading, ne, light));
         for (int q = 0; q < 3; ++q) n[q] += float(ne[std::size_t(q)]);
         // Depth along `forward` (pixel_ray's forward component is 1).
         if (hit.ray.tfar < depth) depth = hit.ray.tfar, tri = std::int32_t(hit.hit.primID);

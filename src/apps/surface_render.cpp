@@ -18,28 +18,13 @@
 #include "bbn/core/raster.hpp"
 #include "bbn/io/image.hpp"
 #include "embree_scene.hpp"
+#include "vec3.hpp"
 
 namespace bbn {
 namespace {
 
 using Vec = std::array<double, 3>;
-
-Vec sub(const Vec& a, const Vec& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-double dot(const Vec& a, const Vec& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec cross(const Vec& a, const Vec& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-Vec normalized(const Vec& a) {
-  const double l = std::sqrt(dot(a, a));
-  return {a[0] / l, a[1] / l, a[2] / l};
-}
-Vec at(const double* p) {
-  return {p[0], p[1], p[2]};
-}
+using namespace detail::vec;
 
 /// An orthographic camera looking at the origin (the box centre) along `forward`, framing the
 /// mesh's projection with a margin.

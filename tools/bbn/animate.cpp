@@ -132,7 +132,6 @@ void run_compare(const AnimateArgs& a, const TriangleMesh& mesh, io::OutputSet& 
   for (AnimateMethod m : parse_methods(a.methods)) {
     runs.push_back(animate(a, mesh, m, nullptr, stills, scale));
     std::string name = to_string(m);
-    for (char& ch : name) ch = char(std::toupper(static_cast<unsigned char>(ch)));
     if (m != AnimateMethod::Plain)
       name += fmt::format(" SIGMA_V {}", sigma_to_string(runs.back().metric.sigma_v));
     if (m == AnimateMethod::Cross) name += fmt::format(" ALPHA {}", a.alpha);

@@ -31,7 +31,7 @@ std::string points_bytes(const MeshAnimator& m) {
   const std::size_t n = r.size();
   for (int d = 0; d < 3; ++d) {
     io::ExtraColumn c{std::string("s") + "xyz"[d], std::vector<double>(n)};
-    for (std::size_t i = 0; i < n; ++i) c.values[i] = sp.size() >= 3 * n ? sp[3 * i + d] : NAN;
+    for (std::size_t i = 0; i < n; ++i) c.values[i] = sp[3 * i + d];
     extra.push_back(std::move(c));
   }
   return io::format_points(r.sampling.samples, extra, lead);
