@@ -413,7 +413,7 @@ struct MeshAnimator::Impl {
     e.bilateral = d.metric;
     FrameStats m = st;
     m.weighted_area = w;
-    measurer.measure(m, *mp, e, cross, r_measure, frame.shading);
+    measurer.measure(m, *mp, e, cross, r_measure, mp->grey);  // the tone-adjusted shading
     st.rho = m.rho, st.rho_spatial = m.rho_spatial, st.rho_bilateral = m.rho_bilateral;
     st.tone_psnr = m.tone_psnr, st.edge_fraction = m.edge_fraction;
     st.edge_area_fraction = m.edge_area_fraction;

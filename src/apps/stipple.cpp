@@ -205,9 +205,12 @@ double mean_ink(const StippleResult& r) {
 
 }  // namespace
 
-void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o) {
+void assign_dots(StippleResult& r, const Raster& original, const StippleOptions& o) {
   if (!(o.max_size_ratio >= 1) || !std::isfinite(o.max_size_ratio))
     throw InputError(fmt::format("--max-size-ratio must be at least 1, got {}", o.max_size_ratio));
+  Raster storage;
+  const Raster& image = toned_image(original, o.tone, storage);
+  r.inverted = o.tone.invert;
   const std::size_t n = r.size();
   r.dot_mode = o.dot_mode;
   r.size_rule = o.size_rule;
@@ -295,26 +298,32 @@ StipplePlan plan_tone(Raster grey, const StippleOptions& o) {
   if (o.dots == 0) throw InputError("stipple: the number of dots must be positive");
   StipplePlan p;
   p.grey = std::move(grey);
-  p.importance = stipple_importance(p.grey, o.gamma);
+  p.importance = stipple_importance(p.grey, 1.0);  // the gamma is in the tone adjustment
   p.bilateral = stipple_metric(o);
   p.bilateral.validate();
   double sum = 0;
   for (float v : p.grey.data) sum += std::clamp(1.0 - double(v), 0.0, 1.0);
   p.mean_darkness = sum / double(p.grey.pixels());
-  if (p.mean_darkness <= 1e-6) throw InputError("the image is white: there is nothing to stipple");
+  const char* white = o.tone.identity()
+                          ? "the image is white: there is nothing to stipple"
+                          : "the image is white after the tone adjustment (levels, invert, gamma, "
+                            "white cutoff): there is nothing to stipple";
+  if (p.mean_darkness <= 1e-6) throw InputError(white);
   double max_importance = 0;
   for (float v : p.importance.data) max_importance = std::max(max_importance, double(v));
-  if (max_importance <= 0) throw InputError("the image is white: there is nothing to stipple");
+  if (max_importance <= 0) throw InputError(white);
   return p;
 }
 }  // namespace
 
-StipplePlan plan_stipple(const Raster& image, const StippleOptions& o) {
-  if (image.channels != 1 && image.channels != 3)
+StipplePlan plan_stipple(const Raster& original, const StippleOptions& o) {
+  if (original.channels != 1 && original.channels != 3)
     throw InputError(
-        fmt::format("stipple: expected a grey or RGB image, got {} channels", image.channels));
-  if (o.feature == StippleFeature::Rgb && image.channels != 3)
+        fmt::format("stipple: expected a grey or RGB image, got {} channels", original.channels));
+  if (o.feature == StippleFeature::Rgb && original.channels != 3)
     throw InputError("stipple: --feature rgb needs an RGB image (load it as RGB)");
+  Raster storage;
+  const Raster& image = toned_image(original, o.tone, storage);
   StipplePlan p = plan_tone(luma(image), o);
   p.domain = PlanarDomain::from_raster(o.feature == StippleFeature::Rgb ? image : p.grey, false);
   return p;
@@ -327,7 +336,8 @@ StipplePlan plan_stipple(const Raster& grey, const Raster& features, const Stipp
     throw InputError(
         fmt::format("stipple: the features ({}×{}) and the tone ({}×{}) differ in size",
                     features.width, features.height, grey.width, grey.height));
-  StipplePlan p = plan_tone(grey, o);
+  Raster storage;
+  StipplePlan p = plan_tone(toned_image(grey, o.tone, storage), o);
   p.domain = PlanarDomain::from_raster(features, false);
   return p;
 }
@@ -374,8 +384,8 @@ std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
       "viewBox=\"0 0 {0} {1}\">\n"
-      "<rect width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n<g id=\"dots\" fill=\"black\">\n",
-      r.width_px, r.height_px);
+      "<rect width=\"{0}\" height=\"{1}\" fill=\"{2}\"/>\n<g id=\"dots\" fill=\"{3}\">\n",
+      r.width_px, r.height_px, r.inverted ? "black" : "white", r.inverted ? "white" : "black");
   const bool color = !r.dot_colors.empty();
   for (std::size_t k = 0; k < r.size(); ++k) {
     const std::size_t i = order.empty() ? k : order[k];
@@ -383,7 +393,8 @@ std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>
                    r.dot_radii[i]);
     if (color) {
       auto byte = [&](int c) {
-        return int(std::lround(std::clamp(r.dot_colors[3 * i + c], 0.f, 1.f) * 255));
+        const float v = std::clamp(r.dot_colors[3 * i + c], 0.f, 1.f);
+        return int(std::lround((r.inverted ? 1.f - v : v) * 255));  // inverted: 1 − stored
       };
       fmt::format_to(out, " fill=\"#{:02x}{:02x}{:02x}\"", byte(0), byte(1), byte(2));
     }
@@ -404,6 +415,10 @@ Raster render_stipple(const StippleResult& r, double scale) {
   render_dots(r, scale, img, [&](std::size_t i, int c) {
     return color ? r.dot_colors[3 * i + std::size_t(c)] : 0.f;
   });
+  // Inverted: the render of the inverted image, inverted. "Over" is affine in the value, so this is
+  // exactly the white dots (colour 1 − stored) composited onto black.
+  if (r.inverted)
+    for (float& v : img.data) v = 1.f - v;
   return img;
 }
 

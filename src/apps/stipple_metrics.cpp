@@ -125,7 +125,10 @@ StippleMeasures measure_stipple(const StippleResult& r, const Raster& grey,
   m.edge_distance_px = o.edge_distance_px > 0 ? o.edge_distance_px : spacing;
 
   // Tone: the render's luma against the input, both blurred by the same Gaussian.
-  const Raster render = luma(render_stipple(r, 1.0));
+  // Inverted: compared as stippled, black on white, with the tone-adjusted (inverted) input.
+  Raster render = luma(render_stipple(r, 1.0));
+  if (r.inverted)
+    for (float& v : render.data) v = 1.f - v;
   const ToneComparison t = compare_tone(render, grey, m.tone_sigma_px);
   m.tone_psnr = t.psnr, m.tone_ssim = t.ssim, m.tone_mae = t.mae;
   double ink = 0;

@@ -98,8 +98,12 @@ struct VideoStippler::Impl {
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.measure) {
       // Against the frame as it came (not the blended one the stippling saw).
+      // Both tone-adjusted as the stippling's (plan.grey is).
+      Raster toned;
       measurer.measure(st, plan, ts.current(), o.stipple, ts.radius(),
-                       o.temporal_blend > 0 && frames > 0 ? luma(rgb) : plan.grey);
+                       o.temporal_blend > 0 && frames > 0
+                           ? luma(toned_image(rgb, o.stipple.tone, toned))
+                           : plan.grey);
       st.measure_seconds = lap();
     }
     prev_grey = grey;

@@ -119,7 +119,8 @@ void add_common_keys(nlohmann::json& j, const AnimateArgs& a, const Animated& s,
   j["crease_angle"] = a.crease_angle;
   j["supersample"] = a.supersample;
   j["conflict"] = a.look.conflict;
-  j["gamma"] = o.stipple.gamma;
+  j["gamma"] = o.stipple.tone.gamma;
+  j["tone"] = tone_json(o.stipple.tone, o.stipple.tone.levels);  // auto-levels: per frame
   j["dots"] = to_string(o.stipple.dot_mode);
 }
 

@@ -78,7 +78,10 @@ void run(CompareArgs a, const CLI::App& c) {
   if (validate_only()) return;
   const auto limit = limit_threads(a.threads);
   const Raster image = a.look.load(a.image);
-  const Raster grey = luma(image);
+  const StippleOptions first_options = a.look.options(std::size_t(a.n), metrics.front());
+  // The measures compare against the image as stippled: tone-adjusted (--levels, --invert, …).
+  const ToneAdjustment toned = adjust_tone(image, first_options.tone);
+  const Raster grey = luma(toned.image);
   const double scale = std::min(1.0, double(a.panel) / std::max(image.width, image.height));
   const int pw = std::max(1, int(std::lround(image.width * scale)));
   const int ph = std::max(1, int(std::lround(image.height * scale)));
@@ -102,6 +105,7 @@ void run(CompareArgs a, const CLI::App& c) {
   if (parse_dot_mode(a.look.dots) == DotMode::Variable) j["size_rule"] = a.look.size_rule;
   j["feature"] = a.look.feature;
   j["color"] = a.look.color;
+  j["tone"] = tone_json(first_options.tone, toned.levels);
   StippleMeasures first{};
   for (std::size_t k = 0; k < metrics.size(); ++k) {
     StippleOptions o = a.look.options(std::size_t(a.n), metrics[k]);

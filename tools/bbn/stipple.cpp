@@ -104,9 +104,12 @@ void run(StippleArgs a, const CLI::App& c) {
   o.progress = progress_bar("stippling");
   StippleResult r = stipple(image, o);
   end_progress();
+  // The image as stippled (tone-adjusted): what the relaxation and the measures look at.
+  ToneAdjustment toned;
+  if (!a.relax.empty() || !a.report.empty()) toned = adjust_tone(image, o.tone);
   RelaxationResult relaxed;
-  if (!a.relax.empty()) {  // Section 4.2: relax the dots with r(s) from the same tone curve
-    const Raster importance = stipple_importance(luma(image), o.gamma);
+  if (!a.relax.empty()) {  // Section 4.2: relax the dots with r(s) from the same tone
+    const Raster importance = stipple_importance(luma(toned.image), 1.0);
     const DiscreteDomain dense = DiscreteDomain::from_planar(
         r.domain,
         {.metric = r.bilateral, .importance = &importance, .max_radius_ratio = o.max_radius_ratio});
@@ -135,8 +138,9 @@ void run(StippleArgs a, const CLI::App& c) {
     j["width"] = r.width_px;
     j["height"] = r.height_px;
     j["metric"] = to_string(o.metric);
-    j["gamma"] = o.gamma;
-    j["tone_curve"] = "importance = (1 - grey)^gamma";
+    j["gamma"] = o.tone.gamma;
+    j["tone_curve"] = "importance = darkness of the tone-adjusted image (gamma: darkness^gamma)";
+    j["tone"] = tone_json(o.tone, toned.levels);
     j["conflict"] = to_string(stipple_conflict(o));
     j["feature"] = to_string(o.feature);
     j["color"] = o.color;
@@ -157,7 +161,7 @@ void run(StippleArgs a, const CLI::App& c) {
       j["path_length_nearest_neighbour"] = path.length_nearest_neighbour;
       j["path_seconds"] = path.seconds;
     }
-    add_measures(j, measure_stipple(r, luma(image), a.look.measure_options()));
+    add_measures(j, measure_stipple(r, luma(toned.image), a.look.measure_options()));
     LoadedDomain d{r.domain, "image", to_string(o.feature), a.image};
     add_spacing(j, r.sampling.samples, d, r.bilateral);
     j["peak_memory_mib"] = peak_memory_mib();
@@ -183,11 +187,15 @@ void register_stipple(CLI::App& app) {
       "rule)\n"
       "  bbn stipple data/coins.png -n 20000 --plotter -o pen.svg   (dots ordered along a short "
       "path)\n"
-      "Tone curve: dot density ∝ (1 − grey)^gamma; white stays empty. The SVG has one <circle> "
-      "per\n"
-      "dot in pixel units; the PNG is an anti-aliased render. The report (--report) holds "
-      "tone_psnr,\n"
-      "tone_ssim, tone_mae (render and input blurred by the same Gaussian, tone_sigma_px),\n"
+      "  bbn stipple data/rocket.jpg --invert --auto-levels   (white dots on black, stretched)\n"
+      "Tone: the image is adjusted first, in this order: --levels B:W (or --auto-levels P), "
+      "--invert,\n"
+      "--gamma (darkness → darkness^gamma: < 1 more ink, > 1 less), --white-cutoff T (paper where\n"
+      "the luma is ≥ T); then the dot density and the ink follow the adjusted darkness, and white\n"
+      "stays empty. The SVG has one <circle> per dot in pixel units; the PNG is an anti-aliased\n"
+      "render. The report (--report) holds tone_psnr, tone_ssim, tone_mae (render and the "
+      "adjusted\n"
+      "input blurred by the same Gaussian, tone_sigma_px), the adjustment (tone),\n"
       "edge_fraction (dots within one dot spacing of a Canny edge), overlap_fraction, ρ and,\n"
       "with --plotter, path_length (pixels). Grey+alpha and RGBA images are composited onto white\n"
       "paper first (transparent parts stay empty).");

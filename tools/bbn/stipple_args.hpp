@@ -1,6 +1,6 @@
 #pragma once
-// Options shared by `bbn stipple` and `bbn compare`: the tone curve, dot sizes, colour and the
-// measures' JSON form.
+// Options shared by `bbn stipple` and `bbn compare` (and bbn video / animate): the tone controls,
+// dot sizes, colour and the measures' JSON form.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -20,7 +20,9 @@ struct StippleLook {
   std::string sigma_v = "9", conflict = "mean", dots = "variable", feature = "grey",
               size_rule = "density";
   double gamma = 1.0, max_ratio = 8, max_size_ratio = 4, tone_sigma = 0, rho_target = 0.72;
-  bool color = false;
+  bool color = false, invert = false;
+  std::string levels;  ///< --levels B:W
+  double auto_levels = 0, white_cutoff = 1;
   std::string seed = "1";
   ImageLimitArgs image;
   SampleLimitArgs limits;
@@ -31,7 +33,22 @@ struct StippleLook {
     c.add_option("--sigma-v", sigma_v, "feature weight σv of the bilateral metric (inf: adaptive)")
         ->capture_default_str();
     c.add_option("--seed", seed, "random seed, 0 to 2^64 - 1")->capture_default_str();
-    c.add_option("--gamma", gamma, "tone curve: dot density ∝ (1 − grey)^gamma")
+    c.add_option("--gamma", gamma,
+                 "tone: darkness → darkness^gamma (after --levels and --invert): < 1 darkens, "
+                 "> 1 lightens; dots and ink both follow it")
+        ->capture_default_str();
+    c.add_flag("--invert", invert,
+               "white dots on black: the image is inverted before stippling and the outputs are "
+               "drawn inverted (the SVG gets a black background)");
+    c.add_option("--levels", levels,
+                 "BLACK:WHITE, values in [0, 1]: stretch BLACK→0 and WHITE→1 first (clamped)");
+    c.add_option("--auto-levels", auto_levels,
+                 "stretch the P-th and (100−P)-th luma percentiles to black and white "
+                 "(--auto-levels alone: P = 1)")
+        ->expected(0, 1)
+        ->default_str("1");
+    c.add_option("--white-cutoff", white_cutoff,
+                 "no dots where the adjusted image's luma is ≥ T (in (0, 1]; 1: off)")
         ->capture_default_str();
     c.add_option("--conflict", conflict, "conflict rule of bilateral/adaptive: mean|min|max")
         ->capture_default_str();
@@ -69,7 +86,12 @@ struct StippleLook {
     o.dots = n;
     o.metric = metric;
     o.sigma_v = parse_sigma_v(sigma_v);
-    o.gamma = gamma;
+    if (!levels.empty()) o.tone.levels = parse_tone_levels(levels);
+    o.tone.auto_levels_percent = auto_levels;
+    o.tone.invert = invert;
+    o.tone.gamma = gamma;
+    o.tone.white_cutoff = white_cutoff;
+    validate(o.tone);
     o.seed = parse_seed(seed);
     o.conflict = parse_conflict_rule(conflict.c_str());
     o.max_radius_ratio = max_ratio;
@@ -117,6 +139,20 @@ struct StippleLook {
     return m;
   }
 };
+
+/// The report's "tone" object: the adjustment as applied (the resolved black and white points of
+/// --levels or --auto-levels, null without) and its order.
+inline nlohmann::json tone_json(const ToneAdjust& t, const std::optional<ToneLevels>& applied) {
+  nlohmann::json j;
+  j["levels"] =
+      applied ? nlohmann::json::array({applied->black, applied->white}) : nlohmann::json();
+  j["auto_levels_percent"] = t.auto_levels_percent;
+  j["invert"] = t.invert;
+  j["gamma"] = t.gamma;
+  j["white_cutoff"] = t.white_cutoff;
+  j["order"] = kToneOrder;
+  return j;
+}
 
 inline void add_measures(nlohmann::json& j, const StippleMeasures& m) {
   j["tone_psnr"] = m.tone_psnr;

@@ -70,7 +70,8 @@ void add_common_keys(nlohmann::json& j, const VideoArgs& a, const Stylized& s,
   j["color"] = o.stipple.color;
   j["flow"] = to_string(o.flow);
   j["conflict"] = to_string(stipple_conflict(o.stipple));
-  j["gamma"] = o.stipple.gamma;
+  j["gamma"] = o.stipple.tone.gamma;
+  j["tone"] = tone_json(o.stipple.tone, o.stipple.tone.levels);  // auto-levels: per frame
   j["dots"] = to_string(o.stipple.dot_mode);
 }
 

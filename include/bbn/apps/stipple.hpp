@@ -3,10 +3,12 @@
 // following darkness through a tone curve and the grey (or RGB) value as the feature, so that dots
 // stay blue noise in smooth regions and gather along edges.
 //
-// Tone curve: importance(p) = darkness(p)^gamma with darkness = 1 − luma ∈ [0, 1]. Darts are drawn
-// ∝ importance · √det(JᵀJ) and the conflict radius is r(s) = r / √(importance / max), capped at
-// max_radius_ratio · r: white (importance 0) stays empty, black gets the smallest radius r and so
-// saturates as a maximal Poisson disk set — blue noise, never clumped.
+// Tone: the image is first adjusted (StippleOptions::tone, stipple_tone.hpp: levels, invert, gamma
+// on the darkness, white cutoff), then importance(p) = darkness(p) = 1 − luma ∈ [0, 1] of the
+// adjusted image, and the tone match targets its mean darkness (so --gamma moves the ink). Darts
+// are drawn ∝ importance · √det(JᵀJ) and the conflict radius is r(s) = r / √(importance / max),
+// capped at max_radius_ratio · r: white (importance 0) stays empty, black gets the smallest radius
+// r and so saturates as a maximal Poisson disk set — blue noise, never clumped.
 //
 // Metrics (the comparisons of the paper's Figures 2 and 9), all on the same importance field:
 //   bilateral      d of Eq. 1 with the given σv, conflict rule `conflict` (default mean)
@@ -35,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "bbn/apps/stipple_tone.hpp"
 #include "bbn/core/raster.hpp"
 #include "bbn/synthesis/dart_throwing.hpp"
 
@@ -61,7 +64,8 @@ StippleFeature parse_stipple_feature(const std::string& s);
 const char* to_string(StippleFeature f);
 
 /// The tone curve: importance = (1 − grey)^gamma, grey clamped to [0, 1]. Monotone non-increasing
-/// in grey; 0 at white, 1 at black.
+/// in grey; 0 at white, 1 at black. stipple() uses gamma 1 on the tone-adjusted image (whose
+/// gamma step makes the darkness darkness^γ: the same curve, with the ink following it).
 double tone_curve(double grey, double gamma);
 /// The tone curve applied to every pixel of a grey raster.
 Raster stipple_importance(const Raster& grey, double gamma);
@@ -71,8 +75,11 @@ Raster luma(const Raster& image);
 struct StippleOptions {
   std::size_t dots = 20000;  ///< N
   StippleMetric metric = StippleMetric::Bilateral;
-  double sigma_v = 9;           ///< σv of the bilateral metric (∞: plain adaptive stippling)
-  double gamma = 1.0;           ///< tone curve: importance = darkness^gamma
+  double sigma_v = 9;  ///< σv of the bilateral metric (∞: plain adaptive stippling)
+  /// The tone adjustment (levels, invert, gamma, white cutoff) applied to the image before
+  /// anything else: by plan_stipple to the plan's tone and features and by assign_dots to the
+  /// image it sizes and colours the dots from. Identity (the default): the image as given.
+  ToneAdjust tone{};
   double max_radius_ratio = 8;  ///< largest / smallest conflict radius r(s)
   /// Dart throwing's target ρ (the radius derived from N): lower than `bbn sample`'s 0.75 because
   /// the importance-weighted packing saturates sooner than a uniform one. At 0.75 the last rounds
@@ -114,6 +121,10 @@ struct StippleResult {
   DotMode dot_mode = DotMode::Uniform;
   SizeRule size_rule = SizeRule::Density;  ///< with dot_mode Variable
   BilateralMetric bilateral{};             ///< the metric the dots were thrown with
+  /// Drawn inverted (StippleOptions::tone.invert): the dots were computed as black on white on the
+  /// inverted image; stipple_svg and render_stipple draw white dots (colour 1 − stored) on black.
+  /// render_stipple_luma stays internal (black on white, against the adjusted image).
+  bool inverted = false;
 
   std::size_t size() const { return sampling.samples.size(); }
   /// Dot i's centre in pixels.
@@ -125,8 +136,9 @@ struct StippleResult {
   }
 };
 
-/// Stipples an image (values in [0, 1], 1 = white; 1 channel, or 3 for RGB). The dot density
-/// follows the luma; the feature is the luma or (feature rgb) the RGB values.
+/// Stipples an image (values in [0, 1], 1 = white; 1 channel, or 3 for RGB). The image is first
+/// tone-adjusted (options.tone); the dot density follows the adjusted luma; the feature is that
+/// luma or (feature rgb) the adjusted RGB values.
 StippleResult stipple(const Raster& image, const StippleOptions& options);
 
 /// What stipple() builds before it throws darts, for callers that change the dart options (the
@@ -139,12 +151,13 @@ struct StipplePlan {
   BilateralMetric bilateral;  ///< the metric of the options' StippleMetric
   double mean_darkness = 0;
 };
-/// Checks the image and options (InputError: wrong channel count, N = 0, a white image) and builds
-/// the plan.
+/// Checks the image and options (InputError: wrong channel count, N = 0, bad tone values, an image
+/// white after the tone adjustment) and builds the plan from the tone-adjusted image.
 StipplePlan plan_stipple(const Raster& image, const StippleOptions& options);
 /// The plan of a frame whose tone and features come apart (bbn animate, Eq. 15): `grey` the tone
 /// (1 channel in [0, 1]), `features` the feature raster of the domain (any channel count, the same
-/// size). options.feature is not used. InputError as plan_stipple's, or for a size mismatch.
+/// size). options.feature is not used; options.tone adjusts `grey` only (not the features).
+/// InputError as plan_stipple's, or for a size mismatch.
 StipplePlan plan_stipple(const Raster& grey, const Raster& features, const StippleOptions& options);
 /// The dart-throwing options stipple() uses (importance points into `plan`: keep it alive).
 DartThrowingOptions stipple_darts(const StipplePlan& plan, const StippleOptions& options);
@@ -153,7 +166,9 @@ StippleResult stipple(const StipplePlan& plan, const DartThrowingOptions& darts,
                       const Raster& image, const StippleOptions& options);
 
 /// (Re)computes dot radii and colours for r's current positions (after relaxation, say): sizes from
-/// the dot mode, colours from `image` when options.color, then the tone match.
+/// the dot mode, colours from `image` when options.color, then the tone match. `image` is the
+/// original: options.tone is applied to it here (colours are stored as in the adjusted image), and
+/// r.inverted is set from options.tone.invert.
 void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& options);
 
 /// The territory of every dot: for each pixel (row-major, image size) the index of the nearest dot
@@ -187,18 +202,21 @@ void approx_gaussian_blur(std::vector<float>& img, int w, int h, double sigma,
                           std::vector<float>* scratch = nullptr);
 
 /// The stippling as SVG: viewBox in pixels at the image's aspect, dots on white, one <circle> per
-/// dot with its radius (and fill colour with --color), in image units. `order` (a permutation of
+/// dot with its radius (and fill colour with --color), in image units. Inverted (r.inverted):
+/// white dots on a black background rect, colours drawn as 1 − stored. `order` (a permutation of
 /// the dots, e.g. a plotter path) sets the order of the circles; empty keeps the sampling order.
 std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order = {});
 
 /// Anti-aliased render of the dots on white, at the image's resolution × scale: grey raster for
 /// black dots, RGB with colours. Each dot is a coverage ramp one pixel wide, drawn at the radius
 /// that makes its ink (averaged over sub-pixel positions) its area π r², sub-pixel dots included,
-/// as in the SVG; overlaps are composited "over" in dot order.
+/// as in the SVG; overlaps are composited "over" in dot order. Inverted (r.inverted): 1 − the
+/// render of the stored dots, i.e. exactly the SVG's white (1 − stored colour) dots over black.
 Raster render_stipple(const StippleResult& r, double scale = 1.0);
 
 /// The render's luma at the image's resolution (a colour render's luma, composited directly): what
-/// the tone measures, the tone match and the density size fit look at.
+/// the tone measures, the tone match and the density size fit look at. Never inverted: it is
+/// compared with the tone-adjusted image.
 Raster render_stipple_luma(const StippleResult& r);
 /// The same into `out` (resized only if its size differs: no new allocation when repeated).
 void render_stipple_luma(const StippleResult& r, Raster& out);
@@ -232,7 +250,7 @@ struct StippleMeasures {
 };
 
 /// Tone, edge and overlap measures of a stippling against its grey input (the luma of the image
-/// that was stippled, at the same size).
+/// that was stippled, at the same size: the tone-adjusted one, see adjust_tone).
 StippleMeasures measure_stipple(const StippleResult& r, const Raster& grey,
                                 const StippleMeasureOptions& o = {});
 /// How closely the dots follow a set of lines.
