@@ -41,12 +41,14 @@ struct StippleLook {
                "white dots on black: the image is inverted before stippling and the outputs are "
                "drawn inverted (the SVG gets a black background)");
     c.add_option("--levels", levels,
-                 "BLACK:WHITE, values in [0, 1]: stretch BLACK→0 and WHITE→1 first (clamped)");
+                 "BLACK:WHITE, values in [0, 1]: stretch BLACK→0 and WHITE→1 first (clamped)")
+        ->option_text("B:W");
     c.add_option("--auto-levels", auto_levels,
                  "stretch the P-th and (100−P)-th luma percentiles to black and white "
-                 "(--auto-levels alone: P = 1)")
+                 "(off unless given; --auto-levels alone: P = 1)")
         ->expected(0, 1)
-        ->default_str("1");
+        ->default_str("1")
+        ->option_text("[P]");
     c.add_option("--white-cutoff", white_cutoff,
                  "no dots where the adjusted image's luma is ≥ T (in (0, 1]; 1: off)")
         ->capture_default_str();
