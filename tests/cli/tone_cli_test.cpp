@@ -191,7 +191,7 @@ TEST(ToneCli, AutoLevelsAreStatedInTheReport) {
   const std::string dir = test::temp_dir("tone-cli-auto");
   const auto px = test_pixels();
   const std::string img = write_image(dir, px);
-  const auto r = test::run_cli("stipple " + img + " -n 1000 --auto-levels 5 -o " + dir +
+  const auto r = test::run_cli("stipple " + img + " -n 1000 --auto-levels=5 -o " + dir +
                                "/a.svg --report " + dir + "/a.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = test::read_json(dir + "/a.json");
@@ -224,8 +224,8 @@ TEST(ToneCli, BadValuesAreRefusedByNameWithNothingWritten) {
       {"--levels 0.2:1.5", "--levels"},
       {"--white-cutoff 0", "--white-cutoff"},
       {"--gamma -1", "--gamma"},
-      {"--auto-levels 50", "--auto-levels"},
-      {"--levels 0:1 --auto-levels 2", "--auto-levels"}};
+      {"--auto-levels=50", "--auto-levels"},
+      {"--levels 0:1 --auto-levels=2", "--auto-levels"}};
   for (const auto& [args, name] : cases) {
     const auto r = test::run_cli("stipple " + img + " -n 500 " + args + out);
     EXPECT_NE(r.exit_code, 0) << args;

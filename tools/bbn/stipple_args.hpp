@@ -43,12 +43,12 @@ struct StippleLook {
     c.add_option("--levels", levels,
                  "BLACK:WHITE, values in [0, 1]: stretch BLACK→0 and WHITE→1 first (clamped)")
         ->option_text("B:W");
-    c.add_option("--auto-levels", auto_levels,
-                 "stretch the P-th and (100−P)-th luma percentiles to black and white "
-                 "(off unless given; --auto-levels alone: P = 1)")
-        ->expected(0, 1)
-        ->default_str("1")
-        ->option_text("[P]");
+    // A flag (bare: 1, the value CLI11 gives a numeric flag) with an optional "=P", not an option
+    // with an optional value, which would swallow the image in `bbn stipple --auto-levels a.jpg`.
+    c.add_flag("--auto-levels", auto_levels,
+               "stretch the P-th and (100−P)-th luma percentiles to black and white "
+               "(off unless given; --auto-levels alone: P = 1; --auto-levels=P)")
+        ->option_text("[=P]");
     c.add_option("--white-cutoff", white_cutoff,
                  "no dots where the adjusted image's luma is ≥ T (in (0, 1]; 1: off)")
         ->capture_default_str();
