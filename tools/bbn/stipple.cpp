@@ -7,6 +7,8 @@
 #include <filesystem>
 
 #include "bbn/apps/stipple.hpp"
+#include "bbn/apps/stipple_page.hpp"
+#include "bbn/apps/stipple_plot.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
 #include "bbn/io/image.hpp"
@@ -15,6 +17,7 @@
 #include "bbn/synthesis/relaxation.hpp"
 #include "common.hpp"
 #include "stipple_args.hpp"
+#include "stipple_plot_args.hpp"
 
 namespace bbn::cli {
 
@@ -25,7 +28,7 @@ struct StippleArgs {
   long long n = 20000;
   double scale = 1.0;
   int threads = 0;
-  bool plotter = false;
+  PlotterArgs plotter;
   StippleLook look;
   std::string relax;  // --relax lloyd|ccvt
   int iterations = 10;
@@ -65,6 +68,7 @@ void resolve_outputs(StippleArgs& a) {
 }
 
 void check(StippleArgs& a, const CLI::App& c, io::OutputSet& out) {
+  a.plotter.check(c, a.image, a.look.color);
   a.look.check(c, {parse_stipple_metric(a.metric)}, a.n);
   if (!a.relax.empty()) parse_relaxation_method(a.relax);
   no_effect_unless(c, "--iterations", !a.relax.empty(), "without --relax lloyd|ccvt");
@@ -120,8 +124,17 @@ void run(StippleArgs a, const CLI::App& c) {
     assign_dots(r, image, o);  // sizes and colours at the relaxed positions
   }
   PlotterPath path;
-  if (a.plotter) path = plotter_path(r);
-  if (!a.svg.empty()) out.put(a.svg, io::Format::Svg, stipple_svg(r, path.order));
+  PlotterPlot plot;
+  const SvgPage page = svg_page(r.width_px, r.height_px);
+  if (a.plotter.strokes()) {
+    plot = plan_plotter(r, a.plotter.spec, plotter_pen_px(a.plotter.spec, page),
+                        page.image_px_per_mm());
+  } else if (a.plotter.given) {
+    path = plotter_path(r);
+  }
+  if (!a.svg.empty())
+    out.put(a.svg, io::Format::Svg,
+            a.plotter.strokes() ? plotter_svg(r, plot, page) : stipple_svg(r, path.order));
   if (!a.png.empty()) out.put(a.png, io::Format::Png, io::encode_png(render_stipple(r, a.scale)));
   if (!a.points.empty()) {
     out.put(a.points, io::Format::Csv, io::format_points(r.sampling.samples, dot_columns(r)));
@@ -151,8 +164,12 @@ void run(StippleArgs a, const CLI::App& c) {
     j["svg"] = a.svg.empty() ? nlohmann::json() : nlohmann::json(a.svg);
     j["png"] = a.png.empty() ? nlohmann::json() : nlohmann::json(a.png);
     if (!a.relax.empty()) add_relaxation(j, a.relax, "", relaxed);
-    if (a.plotter) {
+    if (a.plotter.strokes()) {
       j["plotter"] = true;
+      add_plotter_report(j, plot, a.plotter.spec);
+    } else if (a.plotter.given) {
+      j["plotter"] = true;
+      j["plotter_mode"] = "circles";
       j["path_length"] = path.length;
       j["path_length_nearest_neighbour"] = path.length_nearest_neighbour;
       j["path_seconds"] = path.seconds;
@@ -183,17 +200,23 @@ void register_stipple(CLI::App& app) {
       "rule)\n"
       "  bbn stipple data/coins.png -n 20000 --plotter -o pen.svg   (dots ordered along a short "
       "path)\n"
+      "  bbn stipple data/camera.png -n 3000 --plotter fill=spiral,pen=0.5mm -o plot.svg  (each "
+      "dot "
+      "a pen stroke)\n"
+      "  bbn stipple data/camera.png -n 5000 --plotter tsp -o line.svg   (one line through all "
+      "dots)\n"
       "Tone curve: dot density ∝ (1 − grey)^gamma; white stays empty. The SVG has one <circle> "
       "per\n"
       "dot in pixel units; the PNG is an anti-aliased render. The report (--report) holds "
       "tone_psnr,\n"
       "tone_ssim, tone_mae (render and input blurred by the same Gaussian, tone_sigma_px),\n"
       "edge_fraction (dots within one dot spacing of a Canny edge), overlap_fraction, ρ and,\n"
-      "with --plotter, path_length (pixels). Grey+alpha and RGBA images are composited onto white\n"
+      "with --plotter, path_length (pixels; fills and tsp also pen_down_length and\n"
+      "plot_seconds_estimate). Grey+alpha and RGBA images are composited onto white\n"
       "paper first (transparent parts stay empty).");
   c->add_option("image", a->image,
-                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper)")
-      ->required();
+                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper); "
+                "required");  // checked in PlotterArgs::check (a bare --plotter may take it)
   c->add_option("-n,--count", a->n, "number of dots")->capture_default_str();
   c->add_option("--metric", a->metric,
                 "bilateral | adaptive (σv = inf) | mean-conflict | min-conflict")
@@ -210,7 +233,7 @@ void register_stipple(CLI::App& app) {
                 "also write the dots as points.csv (with radius and colour)");
   c->add_option("--report", a->report,
                 "JSON report to write (with the quality measures; '-': standard output)");
-  c->add_flag("--plotter", a->plotter, "order the SVG's dots along a short pen path (NN + 2-opt)");
+  a->plotter.add_to(*c);
   c->add_option("--relax", a->relax, "then relax the dots: ccvt|lloyd (Section 4.2)");
   c->add_option("--iterations", a->iterations, "relaxation iterations")
       ->capture_default_str()
