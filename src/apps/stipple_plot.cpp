@@ -245,7 +245,9 @@ std::vector<std::uint32_t> quantise_colors(const std::vector<float>& rgb, int k,
   const std::size_t kc = centres.size() / 3;
   std::vector<double> sum(3 * kc);
   std::vector<std::size_t> count(kc);
-  for (int it = 0; it < 20; ++it) {
+  // Lloyd steps, ending on an assignment: every colour's cluster is its nearest palette colour.
+  for (int it = 0;; ++it) {
+    bool changed = it == 0;
     std::fill(sum.begin(), sum.end(), 0.0);
     std::fill(count.begin(), count.end(), 0);
     for (std::size_t i = 0; i < n; ++i) {
@@ -255,10 +257,12 @@ std::vector<std::uint32_t> quantise_colors(const std::vector<float>& rgb, int k,
         const double d = d2(&rgb[3 * i], &centres[3 * j]);
         if (d < best) best = d, arg = std::uint32_t(j);
       }
+      changed |= label[i] != arg;
       label[i] = arg;
       ++count[arg];
       for (int c = 0; c < 3; ++c) sum[3 * arg + c] += rgb[3 * i + c];
     }
+    if (!changed || it == 20) break;
     for (std::size_t j = 0; j < kc; ++j)
       if (count[j])
         for (int c = 0; c < 3; ++c) centres[3 * j + c] = sum[3 * j + c] / double(count[j]);

@@ -19,7 +19,8 @@
 // (the SVG's user unit); px_per_mm converts to paper.
 //
 // Colours: with coloured dots the colours are quantised to `pens` colours (deterministic k-means:
-// farthest-point start from the darkest colour, 20 Lloyd steps, sums in dot order), one Inkscape
+// farthest-point start from the darkest colour, at most 20 Lloyd steps ending on an assignment, so
+// each dot's pen is its nearest palette colour; sums in dot order), one Inkscape
 // layer per pen, lightest first, labelled "1 #rrggbb", "2 …" (the AxiDraw software plots a layer
 // by its leading number). Each layer gets its own plotter_path through its dots. Black dots: one
 // layer "1 black".
