@@ -57,6 +57,7 @@ void PlotPlan(benchmark::State& state) {
   state.counters["pen_down_m"] = p.pen_down_mm() / 1000;
   state.counters["plot_hours"] = p.seconds_estimate / 3600;
   state.counters["ordering_s"] = p.ordering_seconds;
+  state.counters["pen_touches"] = double(p.pen_touches);
 }
 
 void PlotSvg(benchmark::State& state) {

@@ -324,6 +324,7 @@ PlotterPlot plan_plotter(const StippleResult& r, const PlotterSpec& spec, double
   plot.ordering_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Lengths: strokes in order; pen-up travel within a layer (a pen change starts each layer).
+  for (std::size_t i = 0; i < n; ++i) plot.pen_touches += r.dot_radii[i] <= pen_px / 2;
   for (const PlotterLayer& layer : plot.layers) {
     if (layer.dots.empty()) continue;
     if (spec.mode == PlotterMode::Tsp) {

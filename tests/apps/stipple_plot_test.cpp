@@ -220,6 +220,10 @@ TEST(PlotterFill, ReportedLengthsMatchTheSvg) {
     EXPECT_NEAR(plot.pen_down_px, down, 1e-3 * down);
     EXPECT_NEAR(plot.pen_up_px, up, 1e-3 * up);
     EXPECT_EQ(plot.pen_lifts, r.size());
+    std::size_t touches = 0;  // paths of one point twice
+    for (const auto& xy : paths) touches += xy.size() == 4 && xy[0] == xy[2] && xy[1] == xy[3];
+    EXPECT_EQ(plot.pen_touches, touches);
+    EXPECT_GT(touches, 0u);
     EXPECT_NEAR(plot.seconds_estimate, down / 4.0 / 20 + up / 4.0 / 60 + 0.2 * double(r.size()),
                 1e-3 * down);
     EXPECT_EQ(count(svg, "stroke-linecap=\"round\""), 1u);

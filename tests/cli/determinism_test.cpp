@@ -152,6 +152,16 @@ TEST(Determinism, StippleAnyThreadCount) {
                                 " -n 3000 --seed 2 --dots uniform --plotter -o OUT/s.svg"
                                 " --png OUT/s.png --report OUT/r.json",
                             {"s.svg", "s.png", "r.json"});
+  expect_thread_independent("stipple-plotter-fill",
+                            "stipple " + camera() +
+                                " -n 2000 --seed 2 --plotter fill=spiral -o OUT/s.svg"
+                                " --report OUT/r.json",
+                            {"s.svg", "r.json"});
+  expect_thread_independent("stipple-plotter-tsp-color",
+                            "stipple " + camera() +
+                                " -n 2000 --seed 2 --feature rgb --color --plotter tsp,pens=3"
+                                " -o OUT/s.svg --report OUT/r.json",
+                            {"s.svg", "r.json"});
 }
 
 TEST(Determinism, CompareAnyThreadCount) {

@@ -48,6 +48,7 @@ void add_plotter_report(nlohmann::json& j, const PlotterPlot& p, const PlotterSp
   j["pen_up_length"] = p.pen_up_px;
   j["pen_up_length_mm"] = p.pen_up_mm();
   j["pen_lifts"] = p.pen_lifts;
+  if (p.mode != PlotterMode::Tsp) j["pen_touches"] = p.pen_touches;
   j["plot_seconds_estimate"] = p.seconds_estimate;
   j["plot_speed_pen_down_mm_s"] = spec.down_mm_s;
   j["plot_speed_pen_up_mm_s"] = spec.up_mm_s;

@@ -30,7 +30,8 @@ struct PlotterArgs {
 /// The pen width in image pixels: spec.pen on `page`, else kDefaultPenMm.
 double plotter_pen_px(const PlotterSpec& spec, const SvgPage& page);
 /// The plotter's report keys for a fill or tsp plot: plotter_mode, pen_width_px/_mm,
-/// pen_down_length(_mm), pen_up_length(_mm), pen_lifts, plot_seconds_estimate with the speeds
+/// pen_down_length(_mm), pen_up_length(_mm), pen_lifts, pen_touches (fills: dots no larger than
+/// the pen), plot_seconds_estimate with the speeds
 /// it assumed, path_length (Σ layers), plotter_layers; tsp adds tsp_length(_mm).
 void add_plotter_report(nlohmann::json& j, const PlotterPlot& plot, const PlotterSpec& spec);
 

@@ -91,9 +91,11 @@ struct PlotterPlot {
   std::vector<PlotterLayer> layers;
   double path_length_px = 0;                    ///< Σ layers' centre-to-centre path lengths
   double path_length_nearest_neighbour_px = 0;  ///< the same before 2-opt
-  double pen_down_px = 0;       ///< Σ stroke lengths (tsp: the line through the dots)
-  double pen_up_px = 0;         ///< Σ travel from each stroke's end to the next one's start
-  std::size_t pen_lifts = 0;    ///< strokes (one per dot; tsp: one per layer)
+  double pen_down_px = 0;     ///< Σ stroke lengths (tsp: the line through the dots)
+  double pen_up_px = 0;       ///< Σ travel from each stroke's end to the next one's start
+  std::size_t pen_lifts = 0;  ///< strokes (one per dot; tsp: one per layer)
+  /// Dots no larger than the pen (r ≤ w/2): drawn as one pen touch, darker than asked for.
+  std::size_t pen_touches = 0;
   double seconds_estimate = 0;  ///< down/speed + up/travel + lifts·lift
   double ordering_seconds = 0;  ///< time spent in plotter_path
   double pen_down_mm() const { return pen_down_px / px_per_mm; }
