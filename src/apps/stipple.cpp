@@ -208,6 +208,21 @@ double mean_ink(const StippleResult& r) {
 void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o) {
   if (!(o.max_size_ratio >= 1) || !std::isfinite(o.max_size_ratio))
     throw InputError(fmt::format("--max-size-ratio must be at least 1, got {}", o.max_size_ratio));
+  const double lo = o.dot_radius_min_px, hi = o.dot_radius_max_px;
+  if (!(lo >= 0) || !(hi >= 0) || !std::isfinite(lo) || !std::isfinite(hi) || (hi > 0 && lo > hi))
+    throw InputError(fmt::format(
+        "stipple: the dot radius bounds must be 0 (none) or positive with min <= max, got [{}, {}]",
+        lo, hi));
+  if (!(o.pen_radius_px >= 0) || !std::isfinite(o.pen_radius_px))
+    throw InputError(
+        fmt::format("stipple: the pen radius must be positive, got {}", o.pen_radius_px));
+  if (o.pen_radius_px > 0 && o.dot_mode != DotMode::Uniform)
+    throw InputError("stipple: a pen radius needs uniform dots");
+  // The radius bounds (pixels): [lo, hi], either side 0 for none.
+  auto bound = [&](double rad) {
+    if (hi > 0) rad = std::min(rad, hi);
+    return std::max(rad, lo);
+  };
   const std::size_t n = r.size();
   r.dot_mode = o.dot_mode;
   r.size_rule = o.size_rule;
@@ -225,7 +240,12 @@ void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o)
   }
   if (variable && rule == SizeRule::Fit) {  // territories, then fitted on the render
     fit_dot_sizes(r, luma(image),
-                  {o.max_size_ratio, o.territory_iterations, o.blur_fit_iterations});
+                  {o.max_size_ratio, o.territory_iterations, o.blur_fit_iterations, lo, hi});
+    return;
+  }
+  if (o.pen_radius_px > 0) {  // one pen: the size is given, the tone is N's business
+    r.dot_radii.assign(n, float(o.pen_radius_px));
+    r.dot_radius_px = o.pen_radius_px;
     return;
   }
   // Relative sizes (largest 1), then one base radius from the ink and the tone match.
@@ -254,8 +274,8 @@ void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& o)
   }
   r.dot_radii.assign(n, 0.f);
   auto set_radii = [&] {
-    for (std::size_t i = 0; i < n; ++i) r.dot_radii[i] = float(base * ratio[i]);
-    r.dot_radius_px = base;
+    for (std::size_t i = 0; i < n; ++i) r.dot_radii[i] = float(bound(base * ratio[i]));
+    r.dot_radius_px = bound(base);
   };
   set_radii();
   // The tone match: one scale s of all dot areas (base²) such that the render's mean ink is the
@@ -363,19 +383,24 @@ StippleResult stipple(const Raster& image, const StippleOptions& o) {
   return stipple(p, stipple_darts(p, o), image, o);
 }
 
-std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order) {
+std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order,
+                        const std::optional<SvgPage>& page) {
   if (!order.empty() && order.size() != r.size())
     throw InputError(fmt::format("stipple_svg: the order lists {} dots, the stippling has {}",
                                  order.size(), r.size()));
+  const SvgPage p = page ? *page : svg_page(r.width_px, r.height_px);
+  if (p.width_px != r.width_px || p.height_px != r.height_px)
+    throw InputError(
+        fmt::format("stipple_svg: the page is for a {}×{} image, the stippling is {}×{}",
+                    p.width_px, p.height_px, r.width_px, r.height_px));
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
   fmt::format_to(
       out,
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
-      "viewBox=\"0 0 {0} {1}\">\n"
+      "<svg xmlns=\"http://www.w3.org/2000/svg\"{2}>\n"
       "<rect width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n<g id=\"dots\" fill=\"black\">\n",
-      r.width_px, r.height_px);
+      r.width_px, r.height_px, svg_size_attributes(p));
   const bool color = !r.dot_colors.empty();
   for (std::size_t k = 0; k < r.size(); ++k) {
     const std::size_t i = order.empty() ? k : order[k];

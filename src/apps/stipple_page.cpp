@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -86,13 +87,17 @@ SvgPage svg_page(int width_px, int height_px, std::optional<Length> longer_side)
     throw InputError(fmt::format("an SVG page needs an image, got {}×{}", width_px, height_px));
   SvgPage p;
   p.width_px = width_px, p.height_px = height_px;
-  const double longer = std::max(width_px, height_px);
-  if (longer_side) {
-    p.unit = longer_side->unit;
-    p.image_px_per_unit = longer / longer_side->value;
+  if (!longer_side) {
+    p.width = width_px, p.height = height_px;
+    return p;
   }
-  p.width = width_px / p.image_px_per_unit;
-  p.height = height_px / p.image_px_per_unit;
+  // The longer side is the given value exactly (no round trip through the factor), the other one
+  // follows the aspect: 200mm on 640×427 is 200mm × 133.4375mm.
+  const double longer = std::max(width_px, height_px), v = longer_side->value;
+  p.unit = longer_side->unit;
+  p.image_px_per_unit = longer / v;
+  p.width = width_px >= height_px ? v : v * width_px / longer;
+  p.height = height_px >= width_px ? v : v * height_px / longer;
   return p;
 }
 

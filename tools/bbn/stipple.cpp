@@ -4,9 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "bbn/apps/stipple.hpp"
+#include "bbn/apps/stipple_page.hpp"
+#include "bbn/apps/stipple_pen.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/file.hpp"
 #include "bbn/io/image.hpp"
@@ -29,7 +33,69 @@ struct StippleArgs {
   StippleLook look;
   std::string relax;  // --relax lloyd|ccvt
   int iterations = 10;
+  // Physical output (stipple_page.hpp): --size, --dot-min / --dot-max (diameters), --pen.
+  std::string size, dot_min, dot_max, pen;
+  std::optional<Length> size_l, dot_min_l, dot_max_l, pen_l;
+  bool n_given = false, scale_given = false;
 };
+
+// --size, --dot-min, --dot-max and --pen: parsed and checked against each other and --dots before
+// anything is read. --pen implies --dots uniform.
+void check_page(StippleArgs& a, const CLI::App& c) {
+  auto parse = [&](const std::string& s, const char* opt) {
+    return s.empty() ? std::nullopt : std::optional<Length>(parse_length(s, opt));
+  };
+  a.size_l = parse(a.size, "--size");
+  a.dot_min_l = parse(a.dot_min, "--dot-min");
+  a.dot_max_l = parse(a.dot_max, "--dot-max");
+  a.pen_l = parse(a.pen, "--pen");
+  a.n_given = c.count("-n") > 0;
+  a.scale_given = c.count("--scale") > 0;
+  // A px length is a CSS px (1/96 in) on a physical page and one image pixel, i.e. one CSS px, on
+  // the default page: to_mm compares any two lengths whatever the page.
+  if (a.dot_min_l && a.dot_max_l && to_mm(*a.dot_min_l) > to_mm(*a.dot_max_l))
+    throw InputError(fmt::format("--dot-min {} is larger than --dot-max {}", a.dot_min, a.dot_max));
+  // Both bounds given: they set the range of sizes too, unless --max-size-ratio says otherwise.
+  if (a.dot_min_l && a.dot_max_l && !c.count("--max-size-ratio"))
+    a.look.max_size_ratio = std::clamp(to_mm(*a.dot_max_l) / to_mm(*a.dot_min_l), 1.0, 64.0);
+  if (a.pen_l) {
+    if (c.count("--dots") && a.look.dots != "uniform")
+      throw InputError(
+          fmt::format("--pen {} draws uniform dots of one width; it cannot be used with --dots {}",
+                      a.pen, a.look.dots));
+    if (a.dot_min_l || a.dot_max_l)
+      throw InputError(fmt::format("--pen {} fixes the dot width; --{} cannot be used with it",
+                                   a.pen, a.dot_min_l ? "dot-min" : "dot-max"));
+    a.look.dots = "uniform";
+  } else if (a.dot_min_l || a.dot_max_l) {
+    if (parse_dot_mode(a.look.dots) == DotMode::Uniform)
+      throw InputError(fmt::format(
+          "{} has no effect with --dots uniform (the tone match sets the size); use --pen for "
+          "uniform dots of one width",
+          a.dot_min_l ? "--dot-min" : "--dot-max"));
+  }
+}
+
+// The page of the loaded image and the radius bounds it gives; --size in px also sets the PNG's
+// scale when --scale is not given (the PNG then has the page's pixels).
+SvgPage apply_page(StippleArgs& a, StippleOptions& o, const Raster& image) {
+  const SvgPage page = svg_page(image.width, image.height, a.size_l);
+  if (a.dot_min_l) o.dot_radius_min_px = page.to_image_px(*a.dot_min_l) / 2;
+  if (a.dot_max_l) o.dot_radius_max_px = page.to_image_px(*a.dot_max_l) / 2;
+  if (a.pen_l) o.pen_radius_px = page.to_image_px(*a.pen_l) / 2;
+  if (a.size_l && a.size_l->unit == LengthUnit::Px && !a.scale_given && !a.png.empty()) {
+    a.scale = page.image_px_per_unit > 0 ? 1.0 / page.image_px_per_unit : 1.0;
+    if (!(a.scale > 0 && a.scale <= 16))
+      throw InputError(
+          fmt::format("--size {} would render the PNG at {:.3g}× the image, over 16×; give --scale",
+                      a.size, a.scale));
+  }
+  return page;
+}
+
+nlohmann::json length_json(const std::string& given, double image_px) {
+  return {{"length", given}, {"image_px", image_px}};
+}
 
 // -o names the SVG or the PNG by its extension; the other one goes beside it (plot.svg →
 // plot.png) unless --svg / --png name it. Without -o both go beside the image
@@ -65,6 +131,7 @@ void resolve_outputs(StippleArgs& a) {
 }
 
 void check(StippleArgs& a, const CLI::App& c, io::OutputSet& out) {
+  check_page(a, c);
   a.look.check(c, {parse_stipple_metric(a.metric)}, a.n);
   if (!a.relax.empty()) parse_relaxation_method(a.relax);
   no_effect_unless(c, "--iterations", !a.relax.empty(), "without --relax lloyd|ccvt");
@@ -94,6 +161,7 @@ void run(StippleArgs a, const CLI::App& c) {
   const auto limit = limit_threads(a.threads);
   StippleOptions o = a.look.options(std::size_t(a.n), parse_stipple_metric(a.metric));
   const Raster image = a.look.load(a.image);
+  const SvgPage page = apply_page(a, o, image);
   if (!a.png.empty()) {
     const double px = double(image.width) * image.height * a.scale * a.scale;
     if (px > a.look.image.max_pixels)
@@ -102,7 +170,10 @@ void run(StippleArgs a, const CLI::App& c) {
           px / 1e6, a.look.image.max_pixels / 1e6));
   }
   o.progress = progress_bar("stippling");
-  StippleResult r = stipple(image, o);
+  PenStipple pen;  // --pen without -n: N chosen for the tone
+  const bool pen_search = o.pen_radius_px > 0 && !a.n_given;
+  if (pen_search) pen = stipple_pen(image, o, {.max_dots = std::size_t(a.look.limits.max_samples)});
+  StippleResult r = pen_search ? std::move(pen.result) : stipple(image, o);
   end_progress();
   RelaxationResult relaxed;
   if (!a.relax.empty()) {  // Section 4.2: relax the dots with r(s) from the same tone curve
@@ -119,9 +190,23 @@ void run(StippleArgs a, const CLI::App& c) {
     r.sampling.samples = relaxed.samples;
     assign_dots(r, image, o);  // sizes and colours at the relaxed positions
   }
+  // Bounded sizes or one pen: the tone may be out of reach; say so rather than leave it silent.
+  if (a.dot_min_l || a.dot_max_l || a.pen_l) {
+    const double miss = stipple_mean_ink(r) / r.mean_darkness - 1;
+    if (std::abs(miss) > 0.03)
+      std::fprintf(stderr,
+                   "bbn: note: the drawn ink misses the image's mean darkness by %+.1f %% (the "
+                   "dot sizes cannot reach it: %s)\n",
+                   100 * miss,
+                   a.pen_l    ? (a.n_given ? "drop -n to let the dot count match it"
+                                           : "at the dot "
+                                             "count bound")
+                   : miss < 0 ? "more dots (-n) or a larger --dot-max"
+                              : "fewer dots (-n) or a smaller --dot-min");
+  }
   PlotterPath path;
   if (a.plotter) path = plotter_path(r);
-  if (!a.svg.empty()) out.put(a.svg, io::Format::Svg, stipple_svg(r, path.order));
+  if (!a.svg.empty()) out.put(a.svg, io::Format::Svg, stipple_svg(r, path.order, page));
   if (!a.png.empty()) out.put(a.png, io::Format::Png, io::encode_png(render_stipple(r, a.scale)));
   if (!a.points.empty()) {
     out.put(a.points, io::Format::Csv, io::format_points(r.sampling.samples, dot_columns(r)));
@@ -157,7 +242,22 @@ void run(StippleArgs a, const CLI::App& c) {
       j["path_length_nearest_neighbour"] = path.length_nearest_neighbour;
       j["path_seconds"] = path.seconds;
     }
-    add_measures(j, measure_stipple(r, luma(image), a.look.measure_options()));
+    const StippleMeasures m = measure_stipple(r, luma(image), a.look.measure_options());
+    add_measures(j, m);
+    j["page"] = {{"width", page.width},
+                 {"height", page.height},
+                 {"unit", to_string(page.unit)},
+                 {"image_px_per_mm", page.image_px_per_mm()}};
+    if (a.dot_min_l) j["dot_min"] = length_json(a.dot_min, 2 * o.dot_radius_min_px);
+    if (a.dot_max_l) j["dot_max"] = length_json(a.dot_max, 2 * o.dot_radius_max_px);
+    if (a.pen_l) j["pen"] = length_json(a.pen, 2 * o.pen_radius_px);
+    if (a.dot_min_l || a.dot_max_l || a.pen_l)  // the tone may be out of the sizes' reach
+      j["ink_residual"] = m.mean_ink / r.mean_darkness - 1;
+    if (pen_search) {
+      j["pen_n_iterations"] = pen.runs();
+      j["pen_counts"] = pen.counts;
+      j["pen_mean_inks"] = pen.mean_inks;
+    }
     LoadedDomain d{r.domain, "image", to_string(o.feature), a.image};
     add_spacing(j, r.sampling.samples, d, r.bilateral);
     j["peak_memory_mib"] = peak_memory_mib();
@@ -205,7 +305,20 @@ void register_stipple(CLI::App& app) {
                 "standard output, and no PNG without --png)");
   c->add_option("--svg", a->svg, "SVG to write (overrides the name -o implies)");
   c->add_option("--png", a->png, "PNG render to write (overrides the name -o implies)");
-  c->add_option("--scale", a->scale, "PNG size relative to the image")->capture_default_str();
+  c->add_option("--scale", a->scale,
+                "PNG size relative to the image (default 1, or the page's pixels with --size in "
+                "px)")
+      ->capture_default_str();
+  c->add_option("--size", a->size,
+                "the SVG's longer side on paper: 200mm, 20cm, 8in or 2000px (CSS px); the other "
+                "side follows the aspect (default: one px per image pixel)");
+  c->add_option("--dot-min", a->dot_min,
+                "variable dots: smallest dot DIAMETER (mm, cm, in, px), the tone match honours it");
+  c->add_option("--dot-max", a->dot_max,
+                "variable dots: largest dot DIAMETER (mm, cm, in, px), the tone match honours it");
+  c->add_option("--pen", a->pen,
+                "uniform dots of this pen width (e.g. 0.3mm; implies --dots uniform); without -n "
+                "the dot count is chosen to match the tone");
   c->add_option("--points", a->points,
                 "also write the dots as points.csv (with radius and colour)");
   c->add_option("--report", a->report,

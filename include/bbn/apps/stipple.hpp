@@ -32,9 +32,11 @@
 // every territory, then the blurred ink at every dot, matches its target, overlaps and spill into
 // the neighbours included (see fit_dot_sizes). Every rule applies to every metric alike.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bbn/apps/stipple_page.hpp"
 #include "bbn/core/raster.hpp"
 #include "bbn/synthesis/dart_throwing.hpp"
 
@@ -94,6 +96,16 @@ struct StippleOptions {
   /// steps, stopping once within 0.2 % (grey photos: 2 renders; colour ones 5–6, because
   /// overlapping colour dots saturate).
   int tone_match_iterations = 6;
+  /// Bounds on every drawn radius, in pixels (0: none; e.g. half the --dot-min / --dot-max pen
+  /// widths). They are applied inside every step of the tone match (and of the fit rule's
+  /// updates), so the matched ink is the ink drawn; when they make the mean darkness unreachable
+  /// the tone match ends at the bound and the render's mean ink says by how much it missed.
+  /// InputError: negative, not finite, or min > max.
+  double dot_radius_min_px = 0, dot_radius_max_px = 0;
+  /// Uniform dots only: every dot this radius in pixels (a pen's half width), no tone match (the
+  /// count N must then carry the tone: stipple_pen). 0: the tone match sets the radius.
+  /// InputError with variable dots, or negative / not finite.
+  double pen_radius_px = 0;
   std::uint64_t seed = 1;
   ProgressCallback progress{};
 };
@@ -167,6 +179,8 @@ struct DotFitOptions {
   double max_size_ratio = 4;     ///< largest / smallest dot radius
   int territory_iterations = 1;  ///< render-and-correct updates on the hard territories
   int blur_iterations = 5;       ///< then on blurred ink (σ = the mean dot spacing)
+  /// Bounds on every radius, in pixels, after every step (0: none); see StippleOptions.
+  double min_radius_px = 0, max_radius_px = 0;
 };
 /// The density size rule: sets r.dot_radii so that each dot's ink matches the darkness of its
 /// territory. Start: π r_i² e_i = Σ darkness over the territory (dot_territories; e_i the dot's
@@ -189,7 +203,12 @@ void approx_gaussian_blur(std::vector<float>& img, int w, int h, double sigma,
 /// The stippling as SVG: viewBox in pixels at the image's aspect, dots on white, one <circle> per
 /// dot with its radius (and fill colour with --color), in image units. `order` (a permutation of
 /// the dots, e.g. a plotter path) sets the order of the circles; empty keeps the sampling order.
-std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order = {});
+/// `page` sets the width and height attributes (a physical size, stipple_page.hpp); nullopt:
+/// svg_page(width_px, height_px), one CSS pixel per image pixel. The viewBox and every other
+/// number stay in image pixels whatever the page. InputError: an order of the wrong size, or a
+/// page whose viewBox is not the image's size.
+std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order = {},
+                        const std::optional<SvgPage>& page = std::nullopt);
 
 /// Anti-aliased render of the dots on white, at the image's resolution × scale: grey raster for
 /// black dots, RGB with colours. Each dot is a coverage ramp one pixel wide, drawn at the radius
