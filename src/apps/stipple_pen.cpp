@@ -23,8 +23,8 @@ std::size_t pen_dot_count(double mean_darkness, int width_px, int height_px, dou
   return std::size_t(std::max(1.0, std::round(std::min(n, 1e15))));
 }
 
-double stipple_mean_ink(const StippleResult& r) {
-  const Raster img = render_stipple_luma(r);
+double stipple_mean_ink(const StippleResult& r, double scale) {
+  const Raster img = scale == 1 ? render_stipple_luma(r) : luma(render_stipple(r, scale));
   double ink = 0;
   for (float v : img.data) ink += 1.0 - v;  // serial: the same sum whatever the thread count
   return ink / double(img.pixels());
@@ -33,8 +33,8 @@ double stipple_mean_ink(const StippleResult& r) {
 PenStipple stipple_pen(const Raster& image, StippleOptions o, const PenSearchOptions& search) {
   if (o.dot_mode != DotMode::Uniform || !(o.pen_radius_px > 0))
     throw InputError("stipple_pen: needs uniform dots and a positive pen radius");
-  if (search.max_runs < 1 || !(search.tolerance >= 0))
-    throw InputError("stipple_pen: needs at least one run and a tolerance >= 0");
+  if (search.max_runs < 1 || !(search.tolerance >= 0) || !(search.measure_scale > 0))
+    throw InputError("stipple_pen: needs at least one run, a tolerance >= 0 and a scale > 0");
   o.dots = 1;  // plan_stipple's check only; the plan does not depend on N
   const StipplePlan plan = plan_stipple(image, o);
   const double target = plan.mean_darkness;
@@ -47,7 +47,7 @@ PenStipple stipple_pen(const Raster& image, StippleOptions o, const PenSearchOpt
   for (int run = 0; run < search.max_runs; ++run) {
     o.dots = std::size_t(n);
     StippleResult r = stipple(plan, stipple_darts(plan, o), image, o);
-    const double ink = stipple_mean_ink(r);
+    const double ink = stipple_mean_ink(r, search.measure_scale);
     out.counts.push_back(o.dots);
     out.mean_inks.push_back(ink);
     const double miss = std::abs(ink / target - 1);

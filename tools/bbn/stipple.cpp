@@ -251,8 +251,11 @@ void run(StippleArgs a, const CLI::App& c) {
     if (a.dot_min_l) j["dot_min"] = length_json(a.dot_min, 2 * o.dot_radius_min_px);
     if (a.dot_max_l) j["dot_max"] = length_json(a.dot_max, 2 * o.dot_radius_max_px);
     if (a.pen_l) j["pen"] = length_json(a.pen, 2 * o.pen_radius_px);
-    if (a.dot_min_l || a.dot_max_l || a.pen_l)  // the tone may be out of the sizes' reach
+    if (a.dot_min_l || a.dot_max_l || a.pen_l) {  // the tone may be out of the sizes' reach
       j["ink_residual"] = m.mean_ink / r.mean_darkness - 1;
+      // A 4× render: close to the union of the disks, the ink on paper (stipple_pen.hpp).
+      j["mean_ink_fine"] = stipple_mean_ink(r, 4);
+    }
     if (pen_search) {
       j["pen_n_iterations"] = pen.runs();
       j["pen_counts"] = pen.counts;

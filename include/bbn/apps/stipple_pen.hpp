@@ -19,6 +19,7 @@ struct PenSearchOptions {
   int max_runs = 4;          ///< stipple runs at most (the first at pen_dot_count)
   double tolerance = 0.01;   ///< stop once |mean ink / mean darkness − 1| is below this
   std::size_t max_dots = 0;  ///< N never exceeds this (0: no bound beyond size_t)
+  double measure_scale = 1;  ///< the ink is stipple_mean_ink(r, measure_scale)
 };
 
 struct PenStipple {
@@ -36,8 +37,12 @@ struct PenStipple {
 PenStipple stipple_pen(const Raster& image, StippleOptions options,
                        const PenSearchOptions& search = {});
 
-/// The mean darkness of the render of r (render_stipple_luma): what the tone match looks at and
-/// the report's mean_ink.
-double stipple_mean_ink(const StippleResult& r);
+/// The mean darkness of the render of r: at scale 1 render_stipple_luma's, what the tone match
+/// looks at and the report's mean_ink; at scale k > 1 render_stipple(r, k)'s luma, which tends to
+/// the ink of the union of the disks (what a plotter or a fine print draws) as k grows. The
+/// 1-pixel render composites overlapping anti-aliased dots as if their coverages were independent,
+/// and blue-noise dots avoid each other within a pixel, so dense overlapping sub-pixel dots hold
+/// ~5 % more ink on paper than at scale 1 (docs/ARCHITECTURE.md, "Physical sizes").
+double stipple_mean_ink(const StippleResult& r, double scale = 1);
 
 }  // namespace bbn
