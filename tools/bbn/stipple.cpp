@@ -193,16 +193,15 @@ void run(StippleArgs a, const CLI::App& c) {
   // Bounded sizes or one pen: the tone may be out of reach; say so rather than leave it silent.
   if (a.dot_min_l || a.dot_max_l || a.pen_l) {
     const double miss = stipple_mean_ink(r) / r.mean_darkness - 1;
+    const char* why = a.pen_l    ? (a.n_given ? "-n fixes the count; drop it to let the count match"
+                                              : "the count search stopped at --max-samples or after "
+                                                "4 runs")
+                      : miss < 0 ? "more dots (-n) or a larger --dot-max would reach it"
+                                 : "fewer dots (-n) or a smaller --dot-min would reach it";
     if (std::abs(miss) > 0.03)
       std::fprintf(stderr,
-                   "bbn: note: the drawn ink misses the image's mean darkness by %+.1f %% (the "
-                   "dot sizes cannot reach it: %s)\n",
-                   100 * miss,
-                   a.pen_l    ? (a.n_given ? "drop -n to let the dot count match it"
-                                           : "at the dot "
-                                             "count bound")
-                   : miss < 0 ? "more dots (-n) or a larger --dot-max"
-                              : "fewer dots (-n) or a smaller --dot-min");
+                   "bbn: note: the drawn ink misses the image's mean darkness by %+.1f %% (%s)\n",
+                   100 * miss, why);
   }
   PlotterPath path;
   if (a.plotter) path = plotter_path(r);
