@@ -159,7 +159,16 @@ TEST(StipplePage, RadiusBoundsHoldAndTheToneMatchHonoursThem) {
   // The ink drawn is the mean darkness (the renderer's tone match, the disks' union as oracle).
   EXPECT_NEAR(stipple_mean_ink(r) / dark, 1.0, 0.01);
   EXPECT_NEAR(union_ink(r) / dark, 1.0, 0.03);
-
+  // A bound above only: clamped after the match the ink would fall short; inside it, the smaller
+  // dots grow to make up for the capped ones.
+  StippleOptions capped = o;
+  capped.dot_radius_min_px = 0, capped.dot_radius_max_px = *a + 0.7 * (*b - *a);
+  StippleResult after = free_sizes;
+  for (float& rad : after.dot_radii) rad = std::min(rad, float(capped.dot_radius_max_px));
+  EXPECT_LT(stipple_mean_ink(after) / dark, 0.97);
+  const StippleResult inside = stipple(img, capped);
+  EXPECT_NEAR(stipple_mean_ink(inside) / dark, 1.0, 0.01);
+  for (float rad : inside.dot_radii) EXPECT_LE(rad, float(capped.dot_radius_max_px) * (1 + 1e-6f));
   // The fit rule keeps the bounds too.
   o.size_rule = SizeRule::Fit;
   for (float rad : stipple(img, o).dot_radii) {
