@@ -211,6 +211,21 @@ void assign_dots(StippleResult& r, const Raster& original, const StippleOptions&
   Raster storage;
   const Raster& image = toned_image(original, o.tone, storage);
   r.inverted = o.tone.invert;
+  const double lo = o.dot_radius_min_px, hi = o.dot_radius_max_px;
+  if (!(lo >= 0) || !(hi >= 0) || !std::isfinite(lo) || !std::isfinite(hi) || (hi > 0 && lo > hi))
+    throw InputError(fmt::format(
+        "stipple: the dot radius bounds must be 0 (none) or positive with min <= max, got [{}, {}]",
+        lo, hi));
+  if (!(o.pen_radius_px >= 0) || !std::isfinite(o.pen_radius_px))
+    throw InputError(
+        fmt::format("stipple: the pen radius must be positive, got {}", o.pen_radius_px));
+  if (o.pen_radius_px > 0 && o.dot_mode != DotMode::Uniform)
+    throw InputError("stipple: a pen radius needs uniform dots");
+  // The radius bounds (pixels): [lo, hi], either side 0 for none.
+  auto bound = [&](double rad) {
+    if (hi > 0) rad = std::min(rad, hi);
+    return std::max(rad, lo);
+  };
   const std::size_t n = r.size();
   r.dot_mode = o.dot_mode;
   r.size_rule = o.size_rule;
@@ -228,7 +243,12 @@ void assign_dots(StippleResult& r, const Raster& original, const StippleOptions&
   }
   if (variable && rule == SizeRule::Fit) {  // territories, then fitted on the render
     fit_dot_sizes(r, luma(image),
-                  {o.max_size_ratio, o.territory_iterations, o.blur_fit_iterations});
+                  {o.max_size_ratio, o.territory_iterations, o.blur_fit_iterations, lo, hi});
+    return;
+  }
+  if (o.pen_radius_px > 0) {  // one pen: the size is given, the tone is N's business
+    r.dot_radii.assign(n, float(o.pen_radius_px));
+    r.dot_radius_px = o.pen_radius_px;
     return;
   }
   // Relative sizes (largest 1), then one base radius from the ink and the tone match.
@@ -257,8 +277,8 @@ void assign_dots(StippleResult& r, const Raster& original, const StippleOptions&
   }
   r.dot_radii.assign(n, 0.f);
   auto set_radii = [&] {
-    for (std::size_t i = 0; i < n; ++i) r.dot_radii[i] = float(base * ratio[i]);
-    r.dot_radius_px = base;
+    for (std::size_t i = 0; i < n; ++i) r.dot_radii[i] = float(bound(base * ratio[i]));
+    r.dot_radius_px = bound(base);
   };
   set_radii();
   // The tone match: one scale s of all dot areas (base²) such that the render's mean ink is the
@@ -373,19 +393,25 @@ StippleResult stipple(const Raster& image, const StippleOptions& o) {
   return stipple(p, stipple_darts(p, o), image, o);
 }
 
-std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order) {
+std::string stipple_svg(const StippleResult& r, const std::vector<std::uint32_t>& order,
+                        const std::optional<SvgPage>& page) {
   if (!order.empty() && order.size() != r.size())
     throw InputError(fmt::format("stipple_svg: the order lists {} dots, the stippling has {}",
                                  order.size(), r.size()));
+  const SvgPage p = page ? *page : svg_page(r.width_px, r.height_px);
+  if (p.width_px != r.width_px || p.height_px != r.height_px)
+    throw InputError(
+        fmt::format("stipple_svg: the page is for a {}×{} image, the stippling is {}×{}",
+                    p.width_px, p.height_px, r.width_px, r.height_px));
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
   fmt::format_to(
       out,
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
-      "viewBox=\"0 0 {0} {1}\">\n"
+      "<svg xmlns=\"http://www.w3.org/2000/svg\"{4}>\n"
       "<rect width=\"{0}\" height=\"{1}\" fill=\"{2}\"/>\n<g id=\"dots\" fill=\"{3}\">\n",
-      r.width_px, r.height_px, r.inverted ? "black" : "white", r.inverted ? "white" : "black");
+      r.width_px, r.height_px, r.inverted ? "black" : "white", r.inverted ? "white" : "black",
+      svg_size_attributes(p));
   const bool color = !r.dot_colors.empty();
   for (std::size_t k = 0; k < r.size(); ++k) {
     const std::size_t i = order.empty() ? k : order[k];
