@@ -305,11 +305,12 @@ PlotterPlot plan_plotter(const StippleResult& r, const PlotterSpec& spec, double
   for (std::size_t l = 0; l < layers; ++l) {
     PlotterLayer layer;
     auto byte = [&](int c) {
-      return int(std::lround(std::clamp(palette[3 * l + c], 0.f, 1.f) * 255));
+      const float v = std::clamp(palette[3 * l + c], 0.f, 1.f);
+      return int(std::lround((r.inverted ? 1 - v : v) * 255));  // inverted: light ink (stipple_svg)
     };
     layer.color = fmt::format("#{:02x}{:02x}{:02x}", byte(0), byte(1), byte(2));
-    layer.label =
-        r.dot_colors.empty() ? std::string("1 black") : fmt::format("{} {}", l + 1, layer.color);
+    layer.label = r.dot_colors.empty() ? std::string(r.inverted ? "1 white" : "1 black")
+                                       : fmt::format("{} {}", l + 1, layer.color);
     const auto& m = members[l];
     xy.resize(2 * m.size());
     for (std::size_t q = 0; q < m.size(); ++q)

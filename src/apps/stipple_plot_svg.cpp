@@ -37,6 +37,14 @@ std::string plotter_svg(const StippleResult& r, const PlotterPlot& plot, const S
                  "<svg xmlns=\"http://www.w3.org/2000/svg\" "
                  "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\"{}>\n",
                  svg_size_attributes(page));
+  // Inverted: light ink on black paper. The paper is drawn for viewers in a layer whose name
+  // starts with '%', which AxiDraw's software does not plot (a plotter would trace a rect).
+  if (r.inverted)
+    fmt::format_to(
+        out,
+        "<g inkscape:groupmode=\"layer\" inkscape:label=\"% paper (black, not "
+        "plotted)\" id=\"paper\">\n<rect width=\"{}\" height=\"{}\" fill=\"black\"/>\n</g>\n",
+        r.width_px, r.height_px);
   std::vector<double> stroke;
   for (std::size_t l = 0; l < plot.layers.size(); ++l) {
     const PlotterLayer& layer = plot.layers[l];

@@ -112,7 +112,9 @@ PlotterPlot plan_plotter(const StippleResult& r, const PlotterSpec& spec, double
 /// would trace it), one Inkscape layer (<g inkscape:groupmode="layer">) per PlotterLayer, stroked
 /// fill="none", round caps and joins, at plot.pen_px. Fills: one <path> per dot; tsp: one
 /// <path> per layer through its dots. Circles mode: stipple_svg's discs in layer order, one layer
-/// per pen. Coordinates to 0.01 px.
+/// per pen. Coordinates to 0.01 px. Inverted (r.inverted): light ink (colours 1 − stored, "1
+/// white" without colour) over a black paper rect in a first layer labelled "% paper …", which
+/// AxiDraw's software skips (layers named "%…" are not plotted).
 std::string plotter_svg(const StippleResult& r, const PlotterPlot& plot, const SvgPage& page);
 
 }  // namespace bbn
