@@ -14,6 +14,18 @@ PlanarDomain PlanarDomain::unit_square(bool toroidal) {
   return d;
 }
 
+PlanarDomain PlanarDomain::pixel_grid(int width, int height, bool toroidal) {
+  if (width < 1 || height < 1)
+    throw InputError(
+        fmt::format("a pixel grid needs at least 1×1 pixels, got {}×{}", width, height));
+  PlanarDomain d;
+  d.toroidal_ = toroidal;
+  d.pixel_ = 1.0 / std::sqrt(double(width) * height);  // as from_raster computes it
+  d.width_ = width * d.pixel_;
+  d.height_ = height * d.pixel_;
+  return d;
+}
+
 PlanarDomain PlanarDomain::analytic(AnalyticFeature f, bool toroidal, int resolution,
                                     const FeatureFieldOptions& fit) {
   if (resolution < 8) throw InputError(fmt::format("resolution must be >= 8, got {}", resolution));

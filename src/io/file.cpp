@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -13,7 +14,46 @@
 
 namespace bbn::io {
 
+namespace {
+// Standard input, read to its end once: a second read of "-" in the same run gets the same bytes.
+struct StdinBytes {
+  bool read = false;
+  std::string bytes;
+};
+StdinBytes& stdin_bytes() {
+  static StdinBytes s;
+  return s;
+}
+
+std::string read_stdin(const std::string& what, std::uint64_t max_bytes) {
+  StdinBytes& s = stdin_bytes();
+  if (!s.read) {
+    std::string bytes;
+    char buf[1 << 16];
+    for (;;) {
+      const ssize_t got = ::read(STDIN_FILENO, buf, sizeof buf);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0)
+        throw InputError(
+            fmt::format("cannot read {} from standard input: {}", what, std::strerror(errno)));
+      if (got == 0) break;
+      bytes.append(buf, std::size_t(got));
+      if (bytes.size() > max_bytes)
+        throw InputError(fmt::format("{} on standard input is larger than the {:.1f} GB bbn reads",
+                                     what, double(max_bytes) / 1e9));
+    }
+    s.bytes = std::move(bytes);
+    s.read = true;
+  }
+  if (s.bytes.size() > max_bytes)
+    throw InputError(fmt::format("{} on standard input is larger than the {:.1f} GB bbn reads",
+                                 what, double(max_bytes) / 1e9));
+  return s.bytes;
+}
+}  // namespace
+
 std::string read_input(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+  if (path == "-") return read_stdin(what, max_bytes);
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     if (errno == ENOENT)

@@ -84,11 +84,13 @@ bool next_line(std::string_view text, std::size_t& pos, std::string_view& line) 
 }
 }  // namespace
 
-SampleSet read_points(const std::string& path) {
-  return parse_points(read_input(path, "points file"), path);
+SampleSet read_points(const std::string& path, std::vector<ExtraColumn>* others) {
+  return parse_points(read_input(path, "points file"), path == "-" ? "standard input" : path,
+                      others);
 }
 
-SampleSet parse_points(std::string_view text, const std::string& name) {
+SampleSet parse_points(std::string_view text, const std::string& name,
+                       std::vector<ExtraColumn>* others) {
   if (text.substr(0, 3) == "\xef\xbb\xbf") text.remove_prefix(3);  // UTF-8 byte-order mark
   std::size_t pos = 0;
   std::string_view first;
@@ -97,7 +99,7 @@ SampleSet parse_points(std::string_view text, const std::string& name) {
   const std::string line0(first);
   const auto header = split(line0);
   int np = 0, nv = 0, radius_col = -1;
-  std::vector<int> pos_col(3, -1), feat_col;
+  std::vector<int> pos_col(3, -1), feat_col, other_col;
   for (int c = 0; c < int(header.size()); ++c) {
     const std::string& h = header[c];
     int* slot = nullptr;
@@ -123,6 +125,8 @@ SampleSet parse_points(std::string_view text, const std::string& name) {
       if (*slot >= 0)
         throw InputError(fmt::format("'{}': the header names column {} twice", name, h));
       *slot = c;
+    } else {
+      other_col.push_back(c);
     }
   }
   if (pos_col[0] < 0 || pos_col[1] < 0)
@@ -134,6 +138,10 @@ SampleSet parse_points(std::string_view text, const std::string& name) {
     if (feat_col[k] < 0)
       throw InputError(fmt::format("'{}': feature column v{} is missing", name, k));
   SampleSet s(np, nv);
+  if (others) {
+    others->clear();
+    for (int c : other_col) others->push_back({header[std::size_t(c)], {}});
+  }
   std::vector<double> row(header.size());
   std::string_view view;
   for (std::size_t lineno = 2; next_line(text, pos, view); ++lineno) {
@@ -159,6 +167,9 @@ SampleSet parse_points(std::string_view text, const std::string& name) {
             fmt::format("'{}' line {}: radius {} is not positive", name, lineno, row[radius_col]));
       s.radius.push_back(row[radius_col]);
     }
+    if (others)
+      for (std::size_t k = 0; k < other_col.size(); ++k)
+        (*others)[k].values.push_back(row[std::size_t(other_col[k])]);
   }
   if (s.empty()) throw InputError(fmt::format("'{}' has a header but no samples", name));
   return s;

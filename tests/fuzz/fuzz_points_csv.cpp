@@ -3,7 +3,8 @@
 // Contract checked: any bytes either parse into a consistent sample set or throw bbn::InputError.
 // A crash, a sanitizer report, any other exception (libFuzzer reports it as a deadly signal) or a
 // broken invariant (trapped below) is a finding. A parsed set must also survive a round trip
-// through format_points, value for value.
+// through format_points, value for value, its other columns (bbn render's dot radii and colours)
+// included.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -39,8 +40,9 @@ bool all_finite(const std::vector<double>& v) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   bbn::SampleSet s;
+  std::vector<bbn::io::ExtraColumn> others;
   try {
-    s = bbn::io::parse_points(text, "fuzz.csv");
+    s = bbn::io::parse_points(text, "fuzz.csv", &others);
   } catch (const bbn::InputError&) {
     return 0;  // rejected cleanly
   }
@@ -53,16 +55,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check(all_finite(s.positions) && all_finite(s.features) && all_finite(s.radius),
         "values are finite");
   for (double r : s.radius) check(r > 0, "radii are positive");
+  for (const auto& e : others) {
+    check(e.values.size() == s.size(), "another column has one value per sample");
+    check(all_finite(e.values), "another column's values are finite");
+  }
 
   // What bbn writes, bbn reads back identically (shortest round-trip formatting).
-  const std::string again = bbn::io::format_points(s);
+  const std::string again = bbn::io::format_points(s, others);
   bbn::SampleSet t;
+  std::vector<bbn::io::ExtraColumn> others_again;
   try {
-    t = bbn::io::parse_points(again, "fuzz-roundtrip.csv");
+    t = bbn::io::parse_points(again, "fuzz-roundtrip.csv", &others_again);
   } catch (const bbn::InputError& e) {
     std::fprintf(stderr, "fuzz_points_csv: format_points output rejected: %s\n", e.what());
     __builtin_trap();
   }
   check(same(s, t), "parse(format(s)) == s");
+  check(others_again.size() == others.size(), "the other columns come back");
+  for (std::size_t k = 0; k < others.size(); ++k)
+    check(others_again[k].name == others[k].name && others_again[k].values == others[k].values,
+          "the other columns come back value for value");
   return 0;
 }

@@ -16,8 +16,8 @@ namespace bbn::cli {
 
 namespace {
 
-constexpr std::array<const char*, 7> kCommands = {"sample",  "stipple", "mesh",   "analyze",
-                                                  "compare", "video",   "animate"};
+constexpr std::array<const char*, 8> kCommands = {"sample",  "stipple", "mesh",    "analyze",
+                                                  "compare", "video",   "animate", "render"};
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -46,13 +46,13 @@ bool check_command_word(int argc, const char* const* argv) {
       if (edit_distance(w, c) <= 2) near = c;
     std::fprintf(stderr,
                  "bbn: error: unknown command '%s'%s; the commands are sample, stipple, "
-                 "mesh, analyze, compare, video and animate (see --help)\n",
+                 "mesh, analyze, compare, video, animate and render (see --help)\n",
                  w.c_str(), near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near).c_str());
     return false;
   }
   std::fprintf(stderr,
-               "bbn: error: a command is needed: sample, stipple, mesh, analyze, compare, video or "
-               "animate (see --help)\n");
+               "bbn: error: a command is needed: sample, stipple, mesh, analyze, compare, video, "
+               "animate or render (see --help)\n");
   return false;
 }
 
@@ -89,6 +89,7 @@ int run_command_line(int argc, const char* const* argv, bool validate) {
   register_compare(app);
   register_video(app);
   register_animate(app);
+  register_render(app);
   if (!check_command_word(argc, argv)) return 2;
   try {
     app.parse(argc, argv);

@@ -121,5 +121,6 @@ void register_analyze(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_video(CLI::App& app);
 void register_animate(CLI::App& app);
+void register_render(CLI::App& app);
 
 }  // namespace bbn::cli

@@ -19,9 +19,11 @@ namespace bbn::cli {
 
 namespace {
 struct CompareArgs {
-  std::string image, sheet, report, metrics = "bilateral,adaptive,mean-conflict,min-conflict";
+  // Adaptive is not in the default list: with the default conflict rule (mean) it is the
+  // mean-conflict sampler, the same run (the same dots and numbers).
+  std::string image, sheet, report, metrics = "bilateral,mean-conflict,min-conflict";
   long long n = 20000;
-  int panel = 512, columns = 3, threads = 0;
+  int panel = 512, columns = 0, threads = 0;  // columns 0: the layout that fills every row
   StippleLook look;
 };
 
@@ -60,6 +62,14 @@ Raster resample(const Raster& img, int w, int h) {
   return out;
 }
 
+// The columns that fill every row of a sheet of `cells` panels, the layout nearest a square (a
+// prime count above 3 goes in one row).
+int full_columns(int cells) {
+  for (int c = 1; c < cells; ++c)
+    if (cells % c == 0 && c * c >= cells) return c;
+  return cells;
+}
+
 void paste(Raster& sheet, const Raster& img, int x0, int y0) {
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x)
@@ -70,6 +80,8 @@ void paste(Raster& sheet, const Raster& img, int x0, int y0) {
 void run(CompareArgs a, const CLI::App& c) {
   const std::vector<StippleMetric> metrics = parse_metric_list(a.metrics);
   a.look.check(c, metrics, a.n, "--metrics");
+  if (a.sheet.empty() && a.image == "-")
+    throw InputError("the image comes from standard input ('-'): name the sheet with -o");
   if (a.sheet.empty()) a.sheet = io::stem_path(a.image) + ".compare.png";
   io::OutputSet out;
   out.add_input(a.image);
@@ -119,9 +131,23 @@ void run(CompareArgs a, const CLI::App& c) {
     add_measures(e, m);
     LoadedDomain d{r.domain, "image", to_string(o.feature), a.image};
     add_spacing(e, r.sampling.samples, d, r.bilateral);
-    j["runs"].push_back(e);
     std::string name = upper(to_string(metrics[k]));
     if (metrics[k] == StippleMetric::Bilateral) name += " SIGMA_V " + upper(a.look.sigma_v);
+    // Adaptive is σv = ∞ with --conflict's rule: say which sampler it is, and when another panel
+    // is the same run.
+    if (metrics[k] == StippleMetric::Adaptive)
+      name += fmt::format(" ({}-CONFLICT)", upper(a.look.conflict));
+    for (std::size_t q = 0; q < metrics.size(); ++q) {
+      StippleOptions other = a.look.options(std::size_t(a.n), metrics[q]);
+      if (q != k && metrics[q] != metrics[k] &&
+          stipple_metric(other).sigma_v == stipple_metric(o).sigma_v &&
+          stipple_conflict(other) == stipple_conflict(o)) {
+        name += " = " + upper(to_string(metrics[q]));
+        e["same_run_as"] = to_string(metrics[q]);
+        break;
+      }
+    }
+    j["runs"].push_back(e);
     cells.push_back(
         {render_stipple(r, scale),
          {name, fmt::format("PSNR {:.2f} DB  SSIM {:.3f}", m.tone_psnr, m.tone_ssim),
@@ -134,7 +160,8 @@ void run(CompareArgs a, const CLI::App& c) {
                      fmt::format("TONE BLUR SIGMA {:.2f} PX", first.tone_sigma_px),
                      fmt::format("EDGE: DOTS WITHIN {:.2f} PX", first.edge_distance_px),
                      fmt::format("OF CANNY EDGES ({:.3f} OF AREA)", first.edge_area_fraction)}});
-  const int cols = std::clamp(a.columns, 1, int(cells.size()));
+  const int cols =
+      a.columns > 0 ? std::clamp(a.columns, 1, int(cells.size())) : full_columns(int(cells.size()));
   const int rows = (int(cells.size()) + cols - 1) / cols;
   const int cw = pw + gap, chh = ph + caption_lines * line + gap;
   Raster sheet = io::canvas(gap + cols * cw, gap + rows * chh);
@@ -169,7 +196,8 @@ void register_compare(CLI::App& app) {
       "fraction of dots within one dot spacing of a Canny edge, OUTLINE = fraction of edge pixels\n"
       "with a dot that close, OVERLAP = fraction of dots touching another.");
   c->add_option("image", a->image,
-                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper)")
+                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper; "
+                "'-': standard input)")
       ->required();
   c->add_option("-n,--count", a->n, "number of dots (the same for every metric)")
       ->capture_default_str();
@@ -177,13 +205,17 @@ void register_compare(CLI::App& app) {
                 "sheet PNG to write (default: IMAGE.compare.png; '-': standard output)");
   c->add_option("--report", a->report,
                 "JSON report to write (the measures of every run; '-': standard output)");
-  c->add_option("--metrics", a->metrics, "comma-separated metrics to compare")
+  c->add_option("--metrics", a->metrics,
+                "comma-separated metrics to compare, of bilateral, adaptive (σv = inf with "
+                "--conflict's rule: mean-conflict by default, so not listed), mean-conflict and "
+                "min-conflict")
       ->capture_default_str();
   c->add_option("--panel", a->panel, "longest side of each panel in pixels (≤ the image's)")
       ->capture_default_str()
       ->check(CLI::Range(16, 8192));
-  c->add_option("--columns", a->columns, "panels per row")
-      ->capture_default_str()
+  c->add_option("--columns", a->columns,
+                "panels per row (default: the layout that fills every row, e.g. 2 × 2 for the "
+                "input and three metrics)")
       ->check(CLI::Range(1, 16));
   a->look.add_to(*c);
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();

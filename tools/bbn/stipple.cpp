@@ -59,6 +59,9 @@ void resolve_outputs(StippleArgs& a) {
     }
     return;
   }
+  if (a.image == "-")
+    throw InputError(
+        "the image comes from standard input ('-'): name the output with -o (or --svg / --png)");
   const std::string stem = io::stem_path(a.image);
   if (a.svg.empty()) a.svg = stem + ".stipple.svg";
   if (a.png.empty()) a.png = stem + ".stipple.png";
@@ -124,7 +127,8 @@ void run(StippleArgs a, const CLI::App& c) {
   if (!a.svg.empty()) out.put(a.svg, io::Format::Svg, stipple_svg(r, path.order));
   if (!a.png.empty()) out.put(a.png, io::Format::Png, io::encode_png(render_stipple(r, a.scale)));
   if (!a.points.empty()) {
-    out.put(a.points, io::Format::Csv, io::format_points(r.sampling.samples, dot_columns(r)));
+    out.put(a.points, io::Format::Csv,
+            io::format_points(r.sampling.samples, with_image_size(dot_columns(r), r)));
   }
   if (!a.report.empty()) {
     const double secs = r.sampling.seconds;
@@ -183,6 +187,7 @@ void register_stipple(CLI::App& app) {
       "rule)\n"
       "  bbn stipple data/coins.png -n 20000 --plotter -o pen.svg   (dots ordered along a short "
       "path)\n"
+      "  cat data/camera.png | bbn stipple - -n 5000 -o -   (a pipe: the SVG on standard output)\n"
       "Tone curve: dot density ∝ (1 − grey)^gamma; white stays empty. The SVG has one <circle> "
       "per\n"
       "dot in pixel units; the PNG is an anti-aliased render. The report (--report) holds "
@@ -192,7 +197,8 @@ void register_stipple(CLI::App& app) {
       "with --plotter, path_length (pixels). Grey+alpha and RGBA images are composited onto white\n"
       "paper first (transparent parts stay empty).");
   c->add_option("image", a->image,
-                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper)")
+                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper; "
+                "'-': standard input)")
       ->required();
   c->add_option("-n,--count", a->n, "number of dots")->capture_default_str();
   c->add_option("--metric", a->metric,
@@ -207,7 +213,8 @@ void register_stipple(CLI::App& app) {
   c->add_option("--png", a->png, "PNG render to write (overrides the name -o implies)");
   c->add_option("--scale", a->scale, "PNG size relative to the image")->capture_default_str();
   c->add_option("--points", a->points,
-                "also write the dots as points.csv (with radius and colour)");
+                "also write the dots as points.csv (with radius, colour and the image's size: "
+                "bbn render draws it again)");
   c->add_option("--report", a->report,
                 "JSON report to write (with the quality measures; '-': standard output)");
   c->add_flag("--plotter", a->plotter, "order the SVG's dots along a short pen path (NN + 2-opt)");

@@ -147,6 +147,15 @@ inline std::vector<io::ExtraColumn> dot_columns(const StippleResult& r) {
   return extra;
 }
 
+/// `extra` and the image's size in pixels (image_width_px, image_height_px, the same on every
+/// line): what `bbn render` needs to draw a stipple points file again, bit for bit.
+inline std::vector<io::ExtraColumn> with_image_size(std::vector<io::ExtraColumn> extra,
+                                                    const StippleResult& r) {
+  extra.push_back({"image_width_px", std::vector<double>(r.size(), double(r.width_px))});
+  extra.push_back({"image_height_px", std::vector<double>(r.size(), double(r.height_px))});
+  return extra;
+}
+
 inline void add_dot_sizes(nlohmann::json& j, const StippleResult& r) {
   float lo = 0, hi = 0;
   if (!r.dot_radii.empty()) {

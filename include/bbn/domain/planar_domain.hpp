@@ -33,6 +33,10 @@ class PlanarDomain {
   /// step (v = 1 for x > ½), ramp (v = x) or circle (v = 1 inside radius ¼ around the centre).
   static PlanarDomain analytic(AnalyticFeature f, bool toroidal, int resolution = 1024,
                                const FeatureFieldOptions& fit = {});
+  /// The rectangle of a width × height image without a feature field: the coordinates and pixel
+  /// size from_raster gives such an image (unit area, pixel 1/√(WH), bit for bit), for drawing
+  /// positions read back from a file (bbn render). InputError below 1×1.
+  static PlanarDomain pixel_grid(int width, int height, bool toroidal = false);
   /// A raster of features in [0, 1] (1 channel for grey, 3 for RGB); unit area, aspect kept.
   static PlanarDomain from_raster(const Raster& features, bool toroidal = false,
                                   const FeatureFieldOptions& fit = {});

@@ -26,7 +26,7 @@ struct ImageLimits {
 Raster decode_image(std::string_view bytes, const std::string& name, ImageChannels channels,
                     const ImageLimits& limits = {});
 
-/// Reads and decodes an image file (see decode_image).
+/// Reads and decodes an image file (see decode_image); "-" is standard input (read_input).
 Raster load_image(const std::string& path, ImageChannels channels, const ImageLimits& limits = {});
 
 /// Writes a 1- or 3-channel raster with values in [0, 1] as an 8-bit PNG (through the output

@@ -23,13 +23,16 @@ void write_points(const std::string& path, const SampleSet& s,
 std::string format_points(const SampleSet& s, const std::vector<ExtraColumn>& extra = {},
                           const std::vector<ExtraColumn>& leading = {});
 
-/// Reads x,y[,z], v0..vK and radius columns (others are ignored; a UTF-8 byte-order mark is
-/// skipped). Throws InputError naming the file and line for a missing file, a bad header, a
+/// Reads x,y[,z], v0..vK and radius columns (a UTF-8 byte-order mark is skipped). Every other
+/// column (e.g. stippling's dot_radius_px) must hold finite numbers too; it is returned in
+/// `others` (header order, one value per sample) when given, ignored otherwise. "-" is standard
+/// input. Throws InputError naming the file and line for a missing file, a bad header, a
 /// non-numeric or non-finite value, a radius ≤ 0, or no samples.
-SampleSet read_points(const std::string& path);
+SampleSet read_points(const std::string& path, std::vector<ExtraColumn>* others = nullptr);
 
 /// The same for text held in memory (`name` is used in messages).
-SampleSet parse_points(std::string_view text, const std::string& name);
+SampleSet parse_points(std::string_view text, const std::string& name,
+                       std::vector<ExtraColumn>* others = nullptr);
 
 /// The most feature columns a points file may have.
 inline constexpr int kMaxFeatureColumns = 16;
