@@ -59,9 +59,12 @@ void resolve_outputs(StippleArgs& a) {
     }
     return;
   }
-  if (a.image == "-")
-    throw InputError(
-        "the image comes from standard input ('-'): name the output with -o (or --svg / --png)");
+  if (a.image == "-") {  // nothing to name the outputs after: only the ones named are written
+    if (a.svg.empty() && a.png.empty())
+      throw InputError(
+          "the image comes from standard input ('-'): name the output with -o (or --svg / --png)");
+    return;
+  }
   const std::string stem = io::stem_path(a.image);
   if (a.svg.empty()) a.svg = stem + ".stipple.svg";
   if (a.png.empty()) a.png = stem + ".stipple.png";
