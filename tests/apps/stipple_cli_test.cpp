@@ -129,9 +129,11 @@ TEST(StippleCli, CompareWritesASheetAndEveryMetricsMeasures) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(test::file_exists(dir + "/sheet.png"));
   const auto j = nlohmann::json::parse(test::read_file(dir + "/c.json"));
-  ASSERT_EQ(j["runs"].size(), 4u);
-  const char* names[] = {"bilateral", "adaptive", "mean-conflict", "min-conflict"};
-  for (int k = 0; k < 4; ++k) {
+  // The default list leaves adaptive out: under the default conflict rule it is mean-conflict's
+  // run (issue #16; tests/cli/render_cli_test.cpp, CompareCli.*).
+  ASSERT_EQ(j["runs"].size(), 3u);
+  const char* names[] = {"bilateral", "mean-conflict", "min-conflict"};
+  for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(j["runs"][k]["metric"], names[k]);
     for (const char* key :
          {"tone_psnr", "tone_ssim", "tone_mae", "edge_fraction", "overlap_fraction"})

@@ -91,7 +91,8 @@ TEST(Readme, EveryDocumentedCommandParses) {
   std::vector<std::string> files = {test::source_path("README.md")};
   for (const auto& e : fs::directory_iterator(test::source_path("docs")))
     if (e.path().extension() == ".md") files.push_back(e.path().string());
-  const std::regex start(R"(^(?:.*?\s)?((?:build/)?bbn (?:sample|stipple|analyze|compare)\b.*)$)");
+  const std::regex start(
+      R"(^(?:.*?\s)?((?:build/)?bbn (?:sample|stipple|analyze|compare|render)\b.*)$)");
   std::size_t checked = 0;
   for (const auto& f : files) {
     std::istringstream in(test::read_file(f));

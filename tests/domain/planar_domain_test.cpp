@@ -17,6 +17,21 @@ TEST(PlanarDomain, ImageHasUnitAreaWithItsAspect) {
   EXPECT_NEAR(d.pixel_size(), 1 / std::sqrt(200.0 * 50), 1e-12);
 }
 
+// bbn render draws positions read back from a file on pixel_grid: its coordinates must be the
+// ones from_raster gave the image, bit for bit.
+TEST(PlanarDomain, PixelGridHasTheCoordinatesOfARaster) {
+  for (auto [w, h] : {std::pair{512, 512}, {640, 427}, {3, 1000}, {101, 99}}) {
+    const PlanarDomain r = PlanarDomain::from_raster(Raster(w, h, 1, 0.5f));
+    const PlanarDomain g = PlanarDomain::pixel_grid(w, h);
+    EXPECT_EQ(g.pixel_size(), r.pixel_size()) << w << "x" << h;
+    EXPECT_EQ(g.width(), r.width());
+    EXPECT_EQ(g.height(), r.height());
+    EXPECT_NEAR(g.area(), 1.0, 1e-12);
+    EXPECT_FALSE(g.has_raster());
+  }
+  EXPECT_THROW(PlanarDomain::pixel_grid(0, 5), InputError);
+}
+
 TEST(PlanarDomain, FlatFieldHasTheSpatialLiftedArea) {
   Raster r(64, 64, 3, 0.3f);
   const PlanarDomain d = PlanarDomain::from_raster(r);

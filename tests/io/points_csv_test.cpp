@@ -48,6 +48,28 @@ TEST(PointsCsv, RadiusColumnAndExtrasRoundTrip) {
   EXPECT_EQ(test::read_file(dir + "/p.csv").substr(0, 20), "x,y,v0,radius,red\n0.");
 }
 
+// The columns the reader does not know come back by name, in the header's order, one value per
+// sample, with blank lines skipped; without the out-parameter they are ignored as before.
+TEST(PointsCsv, OtherColumnsAreKeptInHeaderOrder) {
+  const std::string text = "dot_red,x,y,radius,w\n0.25,0.1,0.2,0.5,7\n\n1,0.3,0.4,0.125,-2e3\n";
+  std::vector<io::ExtraColumn> others;
+  const SampleSet s = io::parse_points(text, "t.csv", &others);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s.positions, (std::vector<double>{0.1, 0.2, 0.3, 0.4}));
+  EXPECT_EQ(s.radius, (std::vector<double>{0.5, 0.125}));
+  ASSERT_EQ(others.size(), 2u);
+  EXPECT_EQ(others[0].name, "dot_red");
+  EXPECT_EQ(others[0].values, (std::vector<double>{0.25, 1}));
+  EXPECT_EQ(others[1].name, "w");
+  EXPECT_EQ(others[1].values, (std::vector<double>{7, -2000}));
+  EXPECT_EQ(io::parse_points(text, "t.csv").positions, s.positions);
+  // Written back after the known columns, they read back the same.
+  std::vector<io::ExtraColumn> again;
+  (void)io::parse_points(io::format_points(s, others), "u.csv", &again);
+  ASSERT_EQ(again.size(), 2u);
+  EXPECT_EQ(again[1].values, others[1].values);
+}
+
 TEST(PointsCsv, BadFilesAreRejectedWithTheirLine) {
   const std::string dir = test::temp_dir("csv3");
   auto write = [&](const std::string& name, const std::string& text) {
