@@ -133,16 +133,22 @@ void run(CompareArgs a, const CLI::App& c) {
     add_spacing(e, r.sampling.samples, d, r.bilateral);
     std::string name = upper(to_string(metrics[k]));
     if (metrics[k] == StippleMetric::Bilateral) name += " SIGMA_V " + upper(a.look.sigma_v);
-    // Adaptive is σv = ∞ with --conflict's rule: say which sampler it is, and when another panel
-    // is the same run.
+    // Adaptive is σv = ∞ with --conflict's rule, so it is mean- or min-conflict's run under that
+    // rule: the caption says which ("MEAN-CONFLICT = ADAPTIVE", listed or not), and a listed
+    // duplicate is named in the report (same_run_as).
+    const bool fixed_rule =
+        metrics[k] == StippleMetric::MeanConflict || metrics[k] == StippleMetric::MinConflict;
+    const ConflictRule user_rule = parse_conflict_rule(a.look.conflict.c_str());
+    if (fixed_rule && stipple_conflict(o) == user_rule) name += " = ADAPTIVE";
     if (metrics[k] == StippleMetric::Adaptive)
-      name += fmt::format(" ({}-CONFLICT)", upper(a.look.conflict));
+      name += user_rule == ConflictRule::Max   ? " (MAX RULE)"
+              : user_rule == ConflictRule::Min ? " = MIN-CONFLICT"
+                                               : " = MEAN-CONFLICT";
     for (std::size_t q = 0; q < metrics.size(); ++q) {
-      StippleOptions other = a.look.options(std::size_t(a.n), metrics[q]);
+      const StippleOptions other = a.look.options(std::size_t(a.n), metrics[q]);
       if (q != k && metrics[q] != metrics[k] &&
           stipple_metric(other).sigma_v == stipple_metric(o).sigma_v &&
           stipple_conflict(other) == stipple_conflict(o)) {
-        name += " = " + upper(to_string(metrics[q]));
         e["same_run_as"] = to_string(metrics[q]);
         break;
       }
