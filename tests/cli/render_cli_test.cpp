@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -147,6 +148,37 @@ TEST(RenderCli, InfersTheExtentOrTakesTheDomain) {
   EXPECT_EQ(img.height, 100);
 }
 
+// A file with its image's size (200 × 100): positions are normalised by 1/√(W·H); --size 400
+// doubles the picture, the centres and the radii.
+TEST(RenderCli, SizeRescalesTheImageGrid) {
+  const std::string dir = test::temp_dir("render-size");
+  const double px = 1.0 / std::sqrt(200.0 * 100.0);
+  char csv[256];
+  std::snprintf(csv, sizeof csv,
+                "x,y,dot_radius_px,image_width_px,image_height_px\n%.17g,%.17g,1.5,200,100\n"
+                "%.17g,%.17g,3,200,100\n",
+                50 * px, 20 * px, 150 * px, 90 * px);
+  test::write_bytes(dir + "/p.csv", csv);
+  auto r = test::run_cli("render " + dir + "/p.csv -o " + dir + "/a.svg");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::string svg = test::read_file(dir + "/a.svg");
+  EXPECT_NE(svg.find("viewBox=\"0 0 200 100\""), std::string::npos);
+  auto cs = circles(svg);
+  ASSERT_EQ(cs.size(), 2u);
+  EXPECT_NEAR(cs[0].cx, 50, 1e-3);
+  EXPECT_NEAR(cs[0].cy, 20, 1e-3);
+  EXPECT_NEAR(cs[0].r, 1.5, 1e-3);
+  r = test::run_cli("render " + dir + "/p.csv --size 400 -o " + dir + "/b.svg");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  svg = test::read_file(dir + "/b.svg");
+  EXPECT_NE(svg.find("viewBox=\"0 0 400 200\""), std::string::npos);
+  cs = circles(svg);
+  ASSERT_EQ(cs.size(), 2u);
+  EXPECT_NEAR(cs[1].cx, 300, 1e-3);
+  EXPECT_NEAR(cs[1].cy, 180, 1e-3);
+  EXPECT_NEAR(cs[1].r, 6, 1e-3);
+}
+
 // Bad input: one line on stderr, exit 1, nothing written.
 TEST(RenderCli, BadInputIsOneLineAndWritesNothing) {
   const std::string dir = test::temp_dir("render-bad");
@@ -167,8 +199,6 @@ TEST(RenderCli, BadInputIsOneLineAndWritesNothing) {
       {"z", "x,y,z\n0.5,0.5,0.5\n", "", "z column"},
       {"size", "x,y,image_width_px,image_height_px\n0.5,0.5,10,10\n0.2,0.2,11,10\n", "",
        "changes from line to line"},
-      {"dots", "x,y\n0.5,0.5\n", "--dots blobs", "use stipple or scatter"},
-      {"ext", "x,y\n0.5,0.5\n", "-o " + dir + "/out.csv", "SVG or PNG"},
   };
   for (const Case& c : cases) {
     const std::string in = dir + "/" + c.name + ".csv";
@@ -181,6 +211,24 @@ TEST(RenderCli, BadInputIsOneLineAndWritesNothing) {
     EXPECT_EQ(test::count_lines(r.err), 1) << c.name << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << c.name;
     EXPECT_FALSE(test::file_exists(out)) << c.name;
+  }
+}
+
+TEST(RenderCli, BadOptionsAreOneLineAndWriteNothing) {
+  const std::string dir = test::temp_dir("render-bad-options");
+  test::write_bytes(dir + "/p.csv", "x,y\n0.5,0.5\n");
+  for (auto [args, says] :
+       {std::pair<std::string, std::string>{"--dots blobs -o OUT.svg", "use stipple or scatter"},
+        {"-o OUT.csv", "SVG or PNG"},
+        {"--format png -o OUT.svg", "contradicts"},
+        {"--domain 0x5 -o OUT.svg", "whole numbers from 1"}}) {
+    args = std::regex_replace(args, std::regex("OUT"), dir + "/out");
+    const auto r = test::run_cli("render " + dir + "/p.csv " + args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_NE(r.err.find(says), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
+    EXPECT_FALSE(test::file_exists(dir + "/out.svg")) << args;
+    EXPECT_FALSE(test::file_exists(dir + "/out.csv")) << args;
   }
 }
 
