@@ -127,6 +127,12 @@ void resolve_outputs(StippleArgs& a) {
     }
     return;
   }
+  if (a.image == "-") {  // nothing to name the outputs after: only the ones named are written
+    if (a.svg.empty() && a.png.empty())
+      throw InputError(
+          "the image comes from standard input ('-'): name the output with -o (or --svg / --png)");
+    return;
+  }
   const std::string stem = io::stem_path(a.image);
   if (a.svg.empty()) a.svg = stem + ".stipple.svg";
   if (a.png.empty()) a.png = stem + ".stipple.png";
@@ -229,7 +235,8 @@ void run(StippleArgs a, const CLI::App& c) {
             a.plotter.strokes() ? plotter_svg(r, plot, page) : stipple_svg(r, path.order, page));
   if (!a.png.empty()) out.put(a.png, io::Format::Png, io::encode_png(render_stipple(r, a.scale)));
   if (!a.points.empty()) {
-    out.put(a.points, io::Format::Csv, io::format_points(r.sampling.samples, dot_columns(r)));
+    out.put(a.points, io::Format::Csv,
+            io::format_points(r.sampling.samples, with_image_size(dot_columns(r), r)));
   }
   if (!a.report.empty()) {
     const double secs = r.sampling.seconds;
@@ -319,6 +326,7 @@ void register_stipple(CLI::App& app) {
       "  bbn stipple data/camera.png --size 200mm --pen 0.5mm -o plot.svg   (a 200 mm page, one "
       "pen width,\n"
       "      the dot count chosen for the tone; --dot-min/--dot-max bound variable dots instead)\n"
+      "  cat data/camera.png | bbn stipple - -n 5000 -o -   (a pipe: the SVG on standard output)\n"
       "Tone: the image is adjusted first, in this order: --levels B:W (or --auto-levels[=P]), "
       "--invert,\n"
       "--gamma (darkness → darkness^gamma: < 1 more ink, > 1 less), --white-cutoff T (paper where\n"
@@ -332,8 +340,9 @@ void register_stipple(CLI::App& app) {
       "plot_seconds_estimate). Grey+alpha and RGBA images are composited onto white\n"
       "paper first (transparent parts stay empty).");
   c->add_option("image", a->image,
-                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper); "
-                "required");  // checked in PlotterArgs::check (a bare --plotter may take it)
+                "input image (PNG, JPEG, BMP, GIF, TGA, PGM/PPM; transparent parts are paper; "
+                "'-': standard input); required");  // checked in PlotterArgs::check (a bare
+                                                    // --plotter may take it)
   c->add_option("-n,--count", a->n, "number of dots")->capture_default_str();
   c->add_option("--metric", a->metric,
                 "bilateral | adaptive (σv = inf) | mean-conflict | min-conflict")
@@ -360,7 +369,8 @@ void register_stipple(CLI::App& app) {
                 "uniform dots of this pen width (e.g. 0.3mm; implies --dots uniform); without -n "
                 "the dot count is chosen to match the tone");
   c->add_option("--points", a->points,
-                "also write the dots as points.csv (with radius and colour)");
+                "also write the dots as points.csv (with radius, colour and the image's size: "
+                "bbn render draws it again)");
   c->add_option("--report", a->report,
                 "JSON report to write (with the quality measures; '-': standard output)");
   a->plotter.add_to(*c);
