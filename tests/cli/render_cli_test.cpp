@@ -177,6 +177,14 @@ TEST(RenderCli, SizeRescalesTheImageGrid) {
   EXPECT_NEAR(cs[1].cx, 300, 1e-3);
   EXPECT_NEAR(cs[1].cy, 180, 1e-3);
   EXPECT_NEAR(cs[1].r, 6, 1e-3);
+  // A physical --size is the SVG's page (as bbn stipple's): the pixels stay, the page is 80 mm.
+  r = test::run_cli("render " + dir + "/p.csv --size 80mm -o " + dir + "/c.svg");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  svg = test::read_file(dir + "/c.svg");
+  EXPECT_NE(svg.find("width=\"80mm\" height=\"40mm\" viewBox=\"0 0 200 100\""), std::string::npos);
+  r = test::run_cli("render " + dir + "/p.csv --size 80mm -o " + dir + "/c.png");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("a PNG takes --size in pixels"), std::string::npos) << r.err;
 }
 
 // Bad input: one line on stderr, exit 1, nothing written.

@@ -27,7 +27,9 @@ constexpr int kMaxSide = 65535;
 struct RenderArgs {
   std::string points, output, format, domain, dots;
   double dot_radius = 0;
-  int size = 0;
+  std::string size;  ///< --size: a length; px (or bare) the picture's pixels, mm/cm/in the page
+  int size_px = 0;   ///< --size in pixels
+  std::optional<Length> page;  ///< --size in mm, cm or in: the SVG's physical page
   ImageLimitArgs image;
 };
 
@@ -123,7 +125,7 @@ struct Grid {
 Grid grid_of(const DomainSpec& d, const SampleSet& s, const std::vector<io::ExtraColumn>& cols,
              const RenderArgs& a) {
   Grid g;
-  const int side = a.size > 0 ? a.size : kDefaultSize;
+  const int side = a.size_px > 0 ? a.size_px : kDefaultSize;
   switch (d.kind) {
     case DomainKind::Square:
     case DomainKind::Torus:
@@ -248,8 +250,20 @@ void run(RenderArgs a, const CLI::App& c) {
   if (c.count("--dot-radius") && !(a.dot_radius > 0 && a.dot_radius <= 1e4))
     throw InputError(
         fmt::format("--dot-radius must be in (0, 10000] pixels, got {}", a.dot_radius));
-  if (c.count("--size") && !(a.size >= 1 && a.size <= kMaxSide))
-    throw InputError(fmt::format("--size must be from 1 to {} pixels, got {}", kMaxSide, a.size));
+  if (c.count("--size")) {  // as bbn stipple's --size: px sets the picture, a unit the page
+    const Length l = parse_length(a.size, "--size");
+    if (l.unit == LengthUnit::Px) {
+      if (!(l.value >= 1 && l.value <= kMaxSide && l.value == std::floor(l.value)))
+        throw InputError(
+            fmt::format("--size must be from 1 to {} whole pixels, got {}", kMaxSide, a.size));
+      a.size_px = int(l.value);
+    } else {
+      if (output_format(a) != io::Format::Svg)
+        throw InputError(fmt::format(
+            "--size {}: a physical size is the SVG's page; a PNG takes --size in pixels", a.size));
+      a.page = l;
+    }
+  }
   const DomainSpec spec = parse_domain(a.domain);
   for (const char* opt : {"--max-pixels", "--downscale"})
     no_effect_unless(c, opt, spec.kind == DomainKind::Image,
@@ -280,8 +294,8 @@ void run(RenderArgs a, const CLI::App& c) {
   const bool grid_given =
       spec.kind == DomainKind::Pixels || spec.kind == DomainKind::Image ||
       (spec.kind == DomainKind::Infer && column(cols, "image_width_px") != nullptr);
-  if (a.size > 0 && grid_given) {
-    const double f = double(a.size) / std::max(r.width_px, r.height_px);
+  if (a.size_px > 0 && grid_given) {
+    const double f = double(a.size_px) / std::max(r.width_px, r.height_px);
     if (f != 1) r = scaled(std::move(r), f);
   }
   if (format == io::Format::Png && double(r.width_px) * r.height_px > 4e8)
@@ -293,7 +307,8 @@ void run(RenderArgs a, const CLI::App& c) {
     r.dot_radius_px = rad;
   }
   out.put(a.output, format,
-          format == io::Format::Svg ? stipple_svg(r) : io::encode_png(render_stipple(r)));
+          format == io::Format::Svg ? stipple_svg(r, {}, svg_page(r.width_px, r.height_px, a.page))
+                                    : io::encode_png(render_stipple(r)));
   out.commit();
   print_written(out, {a.output});
 }
@@ -334,8 +349,9 @@ void register_render(CLI::App& app) {
   c->add_option("--dot-radius", a->dot_radius,
                 "every dot this many pixels of the output picture (overrides dot_radius_px)");
   c->add_option("--size", a->size,
-                "pixels of the picture's longer side (default: the image's size, or 1024 for "
-                "the unit square and inferred domains)");
+                "the picture's longer side: pixels (2000 or 2000px; default: the image's size, "
+                "or 1024 for the unit square and inferred domains), or the SVG's page on paper "
+                "(200mm, 20cm, 8in) as in bbn stipple");
   a->image.add_to(*c);
   c->callback([a, c] { run(*a, *c); });
 }
