@@ -112,10 +112,12 @@ TEST(StipplePageCli, PenDrawsOneWidthAndItsCountMatchesTheTone) {
   const int runs = j["pen_n_iterations"].get<int>();
   EXPECT_GE(runs, 1);
   EXPECT_LE(runs, 4);
-  // The tone: the render's mean ink within 3 % of the image's mean darkness.
-  const double ink = j["mean_ink"].get<double>(), dark = j["mean_darkness"].get<double>();
+  // The tone on paper: the 4× render's mean ink (within 2 % of the disks' union, see
+  // StipplePage tests) within 3 % of the image's mean darkness; the 1× render reads lighter.
+  const double ink = j["mean_ink_fine"].get<double>(), dark = j["mean_darkness"].get<double>();
   EXPECT_NEAR(ink / dark, 1.0, 0.03);
   EXPECT_NEAR(j["ink_residual"].get<double>(), ink / dark - 1, 1e-12);
+  EXPECT_LT(j["mean_ink"].get<double>(), ink);
 
   // An explicit -n keeps N; the mismatch is reported (few dots: far too light).
   const auto few = test::run_cli("stipple " + img + " --size 40mm --pen 0.5mm -n 200 -o " + dir +

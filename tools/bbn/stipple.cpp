@@ -25,6 +25,8 @@
 namespace bbn::cli {
 
 namespace {
+// The render scale whose ink stands for the ink on paper (stipple_pen.hpp, stipple_mean_ink).
+constexpr double kPaperInkScale = 4;
 struct StippleArgs {
   std::string image, output, svg, png, points, report, metric = "bilateral";
   bool svg_implied = false, png_implied = false;  // named after -o, not by the user
@@ -188,7 +190,12 @@ void run(StippleArgs a, const CLI::App& c) {
   o.progress = progress_bar("stippling");
   PenStipple pen;  // --pen without -n: N chosen for the tone
   const bool pen_search = o.pen_radius_px > 0 && !a.n_given;
-  if (pen_search) pen = stipple_pen(image, o, {.max_dots = std::size_t(a.look.limits.max_samples)});
+  // One pen is a physical dot: its count is matched on the ink on paper, a 4× render (within 2 %
+  // of the disks' union), where the 1-pixel render reads dense sub-pixel pen dots ~5 % light.
+  const double ink_scale = a.pen_l ? kPaperInkScale : 1.0;
+  if (pen_search)
+    pen = stipple_pen(
+        image, o, {.max_dots = std::size_t(a.look.limits.max_samples), .measure_scale = ink_scale});
   StippleResult r = pen_search ? std::move(pen.result) : stipple(image, o);
   end_progress();
   // The image as stippled (tone-adjusted): what the relaxation and the measures look at.
@@ -211,7 +218,7 @@ void run(StippleArgs a, const CLI::App& c) {
   }
   // Bounded sizes or one pen: the tone may be out of reach; say so rather than leave it silent.
   if (a.dot_min_l || a.dot_max_l || a.pen_l) {
-    const double miss = stipple_mean_ink(r) / r.mean_darkness - 1;
+    const double miss = stipple_mean_ink(r, ink_scale) / r.mean_darkness - 1;
     const char* why = a.pen_l    ? (a.n_given ? "-n fixes the count; drop it to let the count match"
                                               : "the count search stopped at --max-samples or after "
                                                 "4 runs")
@@ -284,9 +291,12 @@ void run(StippleArgs a, const CLI::App& c) {
     if (a.dot_max_l) j["dot_max"] = length_json(a.dot_max, 2 * o.dot_radius_max_px);
     if (a.pen_l) j["pen"] = length_json(a.pen, 2 * o.pen_radius_px);
     if (a.dot_min_l || a.dot_max_l || a.pen_l) {  // the tone may be out of the sizes' reach
-      j["ink_residual"] = m.mean_ink / r.mean_darkness - 1;
+      // --pen: the ink on paper (the 4× render); bounds: the tone match's 1-pixel render.
+      j["ink_residual"] =
+          (a.pen_l ? stipple_mean_ink(r, kPaperInkScale) : m.mean_ink) / r.mean_darkness - 1;
+      j["ink_measure"] = a.pen_l ? "render at 4x (paper)" : "render at 1x (mean_ink)";
       // A 4× render: close to the union of the disks, the ink on paper (stipple_pen.hpp).
-      j["mean_ink_fine"] = stipple_mean_ink(r, 4);
+      j["mean_ink_fine"] = stipple_mean_ink(r, kPaperInkScale);
     }
     if (pen_search) {
       j["pen_n_iterations"] = pen.runs();
