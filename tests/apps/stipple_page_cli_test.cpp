@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
+#include "bbn/io/image.hpp"
 #include "support/helpers.hpp"
 
 namespace bbn {
@@ -118,6 +119,17 @@ TEST(StipplePageCli, PenDrawsOneWidthAndItsCountMatchesTheTone) {
   EXPECT_NEAR(ink / dark, 1.0, 0.03);
   EXPECT_NEAR(j["ink_residual"].get<double>(), ink / dark - 1, 1e-12);
   EXPECT_LT(j["mean_ink"].get<double>(), ink);
+  // An independent oracle: librsvg's render of the SVG at 4× holds that ink too.
+  if (test::on_path("rsvg-convert")) {
+    const std::string cmd = "rsvg-convert -b white -w " + std::to_string(4 * kW) + " '" + dir +
+                            "/p.svg' -o '" + dir + "/p4.png' 2>'" + dir + "/rsvg.txt'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_file(dir + "/rsvg.txt");
+    const Raster g = io::load_image(dir + "/p4.png", io::ImageChannels::Grey);
+    ASSERT_EQ(g.width, 4 * kW);
+    double sum = 0;
+    for (const float v : g.data) sum += 1 - v;
+    EXPECT_NEAR(sum / double(g.data.size()) / dark, 1.0, 0.04);
+  }
 
   // An explicit -n keeps N; the mismatch is reported (few dots: far too light).
   const auto few = test::run_cli("stipple " + img + " --size 40mm --pen 0.5mm -n 200 -o " + dir +

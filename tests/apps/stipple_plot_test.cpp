@@ -95,15 +95,6 @@ StippleResult random_dots(std::size_t n, int w, int h, double r0, double r1, std
   return r;
 }
 
-bool on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::istringstream dirs(path);
-  for (std::string d; std::getline(dirs, d, ':');)
-    if (!d.empty() && std::filesystem::exists(std::filesystem::path(d) / program)) return true;
-  return false;
-}
-
 }  // namespace
 
 TEST(PlotterFill, StrokeCoversTheDiscAndStaysInside) {
@@ -133,7 +124,7 @@ TEST(PlotterFill, StrokeCoversTheDiscAndStaysInside) {
 }
 
 TEST(PlotterFill, RsvgConvertRendersACoveredDisc) {
-  if (!on_path("rsvg-convert")) GTEST_SKIP() << "rsvg-convert is not installed";
+  if (!test::on_path("rsvg-convert")) GTEST_SKIP() << "rsvg-convert is not installed";
   const std::string dir = test::temp_dir("plot-rsvg");
   // One dot of radius 12 px with a 2 px pen and one dot smaller than the pen, on a 64×32 image.
   StippleResult r = random_dots(2, 64, 32, 1, 1, 1);

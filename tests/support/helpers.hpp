@@ -27,6 +27,8 @@ struct RunResult {
 RunResult run_cli(const std::string& args);
 
 bool file_exists(const std::string& path);
+/// Whether `program` is an executable name found in one of $PATH's directories.
+bool on_path(const std::string& program);
 std::string read_file(const std::string& path);
 /// Writes `bytes` to `path` as they are (binary), replacing the file.
 void write_bytes(const std::string& path, const std::string& bytes);
