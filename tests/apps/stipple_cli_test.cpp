@@ -12,28 +12,17 @@
 namespace bbn {
 
 namespace {
-std::string copy_data(const std::string& dir, const std::string& name) {
-  std::ifstream src(test::source_path("data/" + name), std::ios::binary);
-  const std::string dst = dir + "/" + name;
-  std::ofstream(dst, std::ios::binary) << src.rdbuf();
-  return dst;
-}
 std::vector<std::string> split_csv(const std::string& line) {
   std::vector<std::string> out;
   std::stringstream ss(line);
   for (std::string cell; std::getline(ss, cell, ',');) out.push_back(cell);
   return out;
 }
-std::size_t count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
-  return n;
-}
 }  // namespace
 
 TEST(StippleCli, ReportHasTheMeasuresAndPointsCsvRoundTrips) {
   const std::string dir = test::temp_dir("stipple-cli-report");
-  const std::string img = copy_data(dir, "coffee.png");
+  const std::string img = test::copy_data(dir, "coffee.png");
   const auto r = test::run_cli(
       "stipple " + img + " -n 2500 --feature rgb --color --dots variable --plotter -o " + dir +
       "/s.svg --png " + dir + "/s.png --points " + dir + "/p.csv --report " + dir + "/r.json");
@@ -64,8 +53,8 @@ TEST(StippleCli, ReportHasTheMeasuresAndPointsCsvRoundTrips) {
   ASSERT_GE(rad, 0);
   ASSERT_GE(red, 0);
   const std::string svg = test::read_file(dir + "/s.svg");
-  EXPECT_EQ(count(svg, "<circle"), 2500u);
-  EXPECT_EQ(count(svg, "fill=\"#"), 2500u);
+  EXPECT_EQ(test::count(svg, "<circle"), 2500u);
+  EXPECT_EQ(test::count(svg, "fill=\"#"), 2500u);
   std::size_t rows = 0;
   while (std::getline(csv, row)) {
     const auto cells = split_csv(row);
@@ -80,7 +69,7 @@ TEST(StippleCli, ReportHasTheMeasuresAndPointsCsvRoundTrips) {
 
 TEST(StippleCli, DeterministicPerSeedAndMetricsDiffer) {
   const std::string dir = test::temp_dir("stipple-cli-seed");
-  const std::string img = copy_data(dir, "coins.png");
+  const std::string img = test::copy_data(dir, "coins.png");
   auto svg = [&](const std::string& extra, const std::string& name) {
     const auto r = test::run_cli("stipple " + img + " -n 1500 " + extra + " -o " + dir + "/" +
                                  name + ".svg --png " + dir + "/" + name + ".png");
@@ -98,7 +87,7 @@ TEST(StippleCli, BadImagesAndOptionsAreRejectedCleanly) {
   const std::string dir = test::temp_dir("stipple-cli-bad");
   std::ofstream(dir + "/corrupt.png") << "\x89PNG\r\n\x1a\n this is not an image";
   std::ofstream(dir + "/empty.png");
-  const std::string good = copy_data(dir, "coins.png");
+  const std::string good = test::copy_data(dir, "coins.png");
   const std::string out =
       " -o " + dir + "/s.svg --png " + dir + "/s.png --points " + dir + "/p.csv";
   for (const std::string& args :
@@ -110,7 +99,7 @@ TEST(StippleCli, BadImagesAndOptionsAreRejectedCleanly) {
     const auto r = test::run_cli(args);
     EXPECT_NE(r.exit_code, 0) << args;
     EXPECT_NE(r.err.find("bbn: error: "), std::string::npos) << args << ": " << r.err;
-    EXPECT_EQ(count(r.err, "\n"), 1u) << args << ": " << r.err;
+    EXPECT_EQ(test::count(r.err, "\n"), 1u) << args << ": " << r.err;
     EXPECT_FALSE(test::file_exists(dir + "/s.svg")) << args;
     EXPECT_FALSE(test::file_exists(dir + "/s.png")) << args;
     EXPECT_FALSE(test::file_exists(dir + "/p.csv")) << args;
@@ -123,7 +112,7 @@ TEST(StippleCli, BadImagesAndOptionsAreRejectedCleanly) {
 
 TEST(StippleCli, CompareWritesASheetAndEveryMetricsMeasures) {
   const std::string dir = test::temp_dir("stipple-cli-compare");
-  const std::string img = copy_data(dir, "coins.png");
+  const std::string img = test::copy_data(dir, "coins.png");
   const auto r = test::run_cli("compare " + img + " -n 1500 --panel 200 -o " + dir +
                                "/sheet.png --report " + dir + "/c.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -14,46 +14,11 @@
 
 namespace bbn {
 
-namespace {
-std::string copy_data(const std::string& dir, const std::string& name) {
-  std::ifstream src(test::source_path("data/" + name), std::ios::binary);
-  const std::string dst = dir + "/" + name;
-  std::ofstream(dst, std::ios::binary) << src.rdbuf();
-  return dst;
-}
-std::size_t count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
-  return n;
-}
-std::vector<std::vector<double>> svg_paths(const std::string& svg) {
-  std::vector<std::vector<double>> out;
-  const std::string tag = "<path d=\"";
-  for (std::size_t p = svg.find(tag); p != std::string::npos; p = svg.find(tag, p + 1)) {
-    const std::size_t from = p + tag.size();
-    std::string s = svg.substr(from, svg.find('"', from) - from);
-    for (char& c : s)
-      if (c == 'M' || c == 'L') c = ' ';
-    std::istringstream in(s);
-    std::vector<double> xy;
-    for (double v; in >> v;) xy.push_back(v);
-    out.push_back(std::move(xy));
-  }
-  return out;
-}
-bool on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::istringstream dirs(path);
-  for (std::string d; std::getline(dirs, d, ':');)
-    if (!d.empty() && std::filesystem::exists(std::filesystem::path(d) / program)) return true;
-  return false;
-}
-}  // namespace
+namespace {}  // namespace
 
 TEST(StipplePlotCli, BothSpellingsParseAndBarePlotterStaysDiscs) {
   const std::string dir = test::temp_dir("stipple-plot-cli");
-  const std::string img = copy_data(dir, "camera.png");
+  const std::string img = test::copy_data(dir, "camera.png");
   const std::string common = " -n 600 --dots uniform --seed 3 ";
   const auto a = test::run_cli("stipple " + img + common + "--plotter fill=spiral -o " + dir +
                                "/a.svg --report " + dir + "/a.json");
@@ -73,8 +38,8 @@ TEST(StipplePlotCli, BothSpellingsParseAndBarePlotterStaysDiscs) {
               1e-6);
   EXPECT_EQ(j["pen_lifts"], 600);
   const std::string svg = test::read_file(dir + "/a.svg");
-  EXPECT_EQ(count(svg, "<path "), 600u);
-  EXPECT_EQ(count(svg, "<circle"), 0u);
+  EXPECT_EQ(test::count(svg, "<path "), 600u);
+  EXPECT_EQ(test::count(svg, "<circle"), 0u);
   // Bare --plotter: discs in pen order, as before; also when the image follows it.
   const auto c = test::run_cli("stipple " + img + common + "--plotter -o " + dir +
                                "/c.svg --report " + dir + "/c.json");
@@ -83,8 +48,8 @@ TEST(StipplePlotCli, BothSpellingsParseAndBarePlotterStaysDiscs) {
   ASSERT_EQ(d.exit_code, 0) << d.err;
   const std::string circles = test::read_file(dir + "/c.svg");
   EXPECT_EQ(circles, test::read_file(dir + "/d.svg"));
-  EXPECT_EQ(count(circles, "<circle"), 600u);
-  EXPECT_EQ(count(circles, "<path"), 0u);
+  EXPECT_EQ(test::count(circles, "<circle"), 600u);
+  EXPECT_EQ(test::count(circles, "<path"), 0u);
   const auto jc = nlohmann::json::parse(test::read_file(dir + "/c.json"));
   EXPECT_EQ(jc["plotter_mode"], "circles");
   EXPECT_GT(jc["path_length"].get<double>(), 0.0);
@@ -92,12 +57,12 @@ TEST(StipplePlotCli, BothSpellingsParseAndBarePlotterStaysDiscs) {
 
 TEST(StipplePlotCli, TspReportMatchesTheLine) {
   const std::string dir = test::temp_dir("stipple-plot-tsp");
-  const std::string img = copy_data(dir, "camera.png");
+  const std::string img = test::copy_data(dir, "camera.png");
   const auto r = test::run_cli("stipple " + img + " -n 1500 --plotter tsp,pen=0.5mm -o " + dir +
                                "/t.svg --report " + dir + "/t.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(test::read_file(dir + "/t.json"));
-  const auto paths = svg_paths(test::read_file(dir + "/t.svg"));
+  const auto paths = test::svg_paths(test::read_file(dir + "/t.svg"));
   ASSERT_EQ(paths.size(), 1u);
   ASSERT_EQ(paths[0].size(), 2u * 1500);
   double len = 0;
@@ -111,7 +76,7 @@ TEST(StipplePlotCli, TspReportMatchesTheLine) {
 
 TEST(StipplePlotCli, ColourLayersPartitionTheDots) {
   const std::string dir = test::temp_dir("stipple-plot-layers");
-  const std::string img = copy_data(dir, "coffee.png");
+  const std::string img = test::copy_data(dir, "coffee.png");
   const auto r = test::run_cli("stipple " + img +
                                " -n 2000 --feature rgb --color --plotter fill=hatch,pens=3 -o " +
                                dir + "/l.svg --report " + dir + "/l.json");
@@ -122,18 +87,18 @@ TEST(StipplePlotCli, ColourLayersPartitionTheDots) {
   std::size_t dots = 0;
   for (const auto& l : j["plotter_layers"]) dots += l["dots"].get<std::size_t>();
   EXPECT_EQ(dots, 2000u);
-  EXPECT_EQ(count(svg, "<g inkscape:groupmode=\"layer\" inkscape:label=\""), 3u);
-  EXPECT_EQ(count(svg, "xmlns:inkscape="), 1u);
-  EXPECT_EQ(count(svg, "<path "), 2000u);
+  EXPECT_EQ(test::count(svg, "<g inkscape:groupmode=\"layer\" inkscape:label=\""), 3u);
+  EXPECT_EQ(test::count(svg, "xmlns:inkscape="), 1u);
+  EXPECT_EQ(test::count(svg, "<path "), 2000u);
   // Every layer's <path>s sit between its <g> and </g>.
   std::size_t from = 0;
   for (const auto& l : j["plotter_layers"]) {
     const std::size_t g = svg.find("<g ", from), end = svg.find("</g>", g);
     ASSERT_NE(end, std::string::npos);
-    EXPECT_EQ(count(svg.substr(g, end - g), "<path "), l["dots"].get<std::size_t>());
+    EXPECT_EQ(test::count(svg.substr(g, end - g), "<path "), l["dots"].get<std::size_t>());
     from = end;
   }
-  if (on_path("python3")) {  // well-formed XML
+  if (test::on_path("python3")) {  // well-formed XML
     const std::string cmd = "python3 -c \"import xml.etree.ElementTree as E; E.parse('" + dir +
                             "/l.svg')\" 2>'" + dir + "/err.txt'";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << test::read_file(dir + "/err.txt");
@@ -142,7 +107,7 @@ TEST(StipplePlotCli, ColourLayersPartitionTheDots) {
 
 TEST(StipplePlotCli, BadSpecsNameTheOptionAndWriteNothing) {
   const std::string dir = test::temp_dir("stipple-plot-bad");
-  const std::string img = copy_data(dir, "camera.png");
+  const std::string img = test::copy_data(dir, "camera.png");
   for (const char* spec : {"fill=zigzag", "pen=-1mm", "tsp,fill=spiral", "fill=spiral,pens=3"}) {
     const auto r = test::run_cli("stipple " + img + " -n 300 --plotter " + spec + " -o " + dir +
                                  "/x.svg --report " + dir + "/x.json");

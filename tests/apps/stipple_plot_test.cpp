@@ -50,29 +50,6 @@ double disc_coverage(const std::vector<double>& xy, double r, double w, double h
   return double(covered) / double(in);
 }
 
-// Every "M…L…" path's points, in order.
-std::vector<std::vector<double>> svg_paths(const std::string& svg) {
-  std::vector<std::vector<double>> out;
-  const std::string tag = "<path d=\"";
-  for (std::size_t p = svg.find(tag); p != std::string::npos; p = svg.find(tag, p + 1)) {
-    const std::size_t from = p + tag.size();
-    std::string s = svg.substr(from, svg.find('"', from) - from);
-    for (char& c : s)
-      if (c == 'M' || c == 'L') c = ' ';
-    std::istringstream in(s);
-    std::vector<double> xy;
-    for (double v; in >> v;) xy.push_back(v);
-    out.push_back(std::move(xy));
-  }
-  return out;
-}
-
-std::size_t count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
-  return n;
-}
-
 // A hand-made stippling of n random dots on a w×h image (radii in [r0, r1] px).
 StippleResult random_dots(std::size_t n, int w, int h, double r0, double r1, std::uint64_t seed,
                           bool color = false) {
@@ -165,7 +142,7 @@ TEST(PlotterTsp, OneLineVisitsEveryDotOnce) {
   spec.mode = PlotterMode::Tsp;
   const PlotterPlot plot = plan_plotter(r, spec, 1.0, 96 / 25.4);
   const std::string svg = plotter_svg(r, plot, svg_page(300, 200));
-  const auto paths = svg_paths(svg);
+  const auto paths = test::svg_paths(svg);
   ASSERT_EQ(paths.size(), 1u);
   const std::vector<double>& xy = paths[0];
   ASSERT_EQ(xy.size(), 2 * r.size());
@@ -197,7 +174,7 @@ TEST(PlotterFill, ReportedLengthsMatchTheSvg) {
     spec.mode = mode, spec.down_mm_s = 20, spec.up_mm_s = 60, spec.lift_s = 0.2;
     const PlotterPlot plot = plan_plotter(r, spec, 1.2, 4.0);
     const std::string svg = plotter_svg(r, plot, svg_page(200, 150));
-    const auto paths = svg_paths(svg);
+    const auto paths = test::svg_paths(svg);
     ASSERT_EQ(paths.size(), r.size());
     double down = 0, up = 0;
     for (std::size_t p = 0; p < paths.size(); ++p) {
@@ -217,8 +194,8 @@ TEST(PlotterFill, ReportedLengthsMatchTheSvg) {
     EXPECT_GT(touches, 0u);
     EXPECT_NEAR(plot.seconds_estimate, down / 4.0 / 20 + up / 4.0 / 60 + 0.2 * double(r.size()),
                 1e-3 * down);
-    EXPECT_EQ(count(svg, "stroke-linecap=\"round\""), 1u);
-    EXPECT_EQ(count(svg, "inkscape:groupmode=\"layer\""), 1u);
+    EXPECT_EQ(test::count(svg, "stroke-linecap=\"round\""), 1u);
+    EXPECT_EQ(test::count(svg, "inkscape:groupmode=\"layer\""), 1u);
     EXPECT_EQ(plotter_svg(r, plan_plotter(r, spec, 1.2, 4.0), svg_page(200, 150)), svg);
   }
 }
@@ -242,8 +219,8 @@ TEST(PlotterLayers, EachDotInOneLayerOfItsNearestPen) {
   }
   EXPECT_EQ(plot.layers[0].label.substr(0, 2), "1 ");
   const std::string svg = plotter_svg(r, plot, svg_page(120, 90));
-  EXPECT_EQ(count(svg, "inkscape:groupmode=\"layer\""), 3u);
-  EXPECT_EQ(count(svg, "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\""), 1u);
+  EXPECT_EQ(test::count(svg, "inkscape:groupmode=\"layer\""), 3u);
+  EXPECT_EQ(test::count(svg, "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\""), 1u);
   // Palette: each colour's cluster is its nearest palette colour; lightest first.
   std::vector<float> palette;
   const auto label = quantise_colors(r.dot_colors, 3, palette);

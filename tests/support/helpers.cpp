@@ -60,6 +60,35 @@ RunResult run_cli(const std::string& args) {
   return r;
 }
 
+std::string copy_data(const std::string& dir, const std::string& name) {
+  std::ifstream src(source_path("data/" + name), std::ios::binary);
+  const std::string dst = dir + "/" + name;
+  std::ofstream(dst, std::ios::binary) << src.rdbuf();
+  return dst;
+}
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+
+std::vector<std::vector<double>> svg_paths(const std::string& svg) {
+  std::vector<std::vector<double>> out;
+  const std::string tag = "<path d=\"";
+  for (std::size_t p = svg.find(tag); p != std::string::npos; p = svg.find(tag, p + 1)) {
+    const std::size_t from = p + tag.size();
+    std::string s = svg.substr(from, svg.find('"', from) - from);
+    for (char& c : s)
+      if (c == 'M' || c == 'L') c = ' ';
+    std::istringstream in(s);
+    std::vector<double> xy;
+    for (double v; in >> v;) xy.push_back(v);
+    out.push_back(std::move(xy));
+  }
+  return out;
+}
+
 bool on_path(const std::string& program) {
   const char* path = std::getenv("PATH");
   if (!path) return false;

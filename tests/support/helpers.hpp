@@ -4,6 +4,7 @@
 #include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <vector>
 
 #include "bbn/core/metric.hpp"
 #include "bbn/core/sample_set.hpp"
@@ -27,6 +28,12 @@ struct RunResult {
 RunResult run_cli(const std::string& args);
 
 bool file_exists(const std::string& path);
+/// Copies data/NAME of the source tree into `dir`; returns the copy's path.
+std::string copy_data(const std::string& dir, const std::string& name);
+/// How many times `what` occurs in `s` (overlapping occurrences counted).
+std::size_t count(const std::string& s, const std::string& what);
+/// The points of every `<path d="M… L…">` of an SVG, in order (x0 y0 x1 y1 …).
+std::vector<std::vector<double>> svg_paths(const std::string& svg);
 /// Whether `program` is an executable name found in one of $PATH's directories.
 bool on_path(const std::string& program);
 std::string read_file(const std::string& path);
