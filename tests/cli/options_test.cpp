@@ -42,6 +42,8 @@ TEST(Options, ThoseWithoutEffectAreRefusedWithTheReason) {
                  "--rho-target has no effect with --radius");
   expect_refused("stipple " + cam + " -n 100 --dots uniform --size-rule fit -o " + kSvg,
                  "--size-rule has no effect with --dots uniform");
+  expect_refused("stipple " + cam + " -n 100 --pen 0.5mm --size-rule fit -o " + kSvg,
+                 "--size-rule has no effect with uniform dots (--pen)");
   expect_refused("stipple " + cam + " -n 100 --metric min-conflict --conflict max -o " + kSvg,
                  "--conflict has no effect with --metric mean-conflict or min-conflict");
   expect_refused("compare " + cam + " -n 100 --metrics adaptive --sigma-v 5 -o " + kSvg,

@@ -132,8 +132,10 @@ struct StippleLook {
     no_effect_unless(c, "--conflict", own_rule,
                      "with " + m + " mean-conflict or min-conflict (the metric names the rule)");
     const bool variable = parse_dot_mode(dots) == DotMode::Variable;
-    no_effect_unless(c, "--size-rule", variable, "with --dots uniform");
-    no_effect_unless(c, "--max-size-ratio", variable, "with --dots uniform");
+    // bbn stipple's --pen sets dots to uniform: say so rather than name a flag not typed.
+    const char* uniform = c.count("--dots") ? "with --dots uniform" : "with uniform dots (--pen)";
+    no_effect_unless(c, "--size-rule", variable, uniform);
+    no_effect_unless(c, "--max-size-ratio", variable, uniform);
   }
   StippleMeasureOptions measure_options() const {
     StippleMeasureOptions m;
