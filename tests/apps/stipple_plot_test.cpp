@@ -273,3 +273,65 @@ TEST(PlotterSpecParse, ModesKeysAndErrors) {
 }
 
 }  // namespace bbn
+
+namespace bbn {
+
+namespace {
+double ink(const Raster& g) {
+  double s = 0;
+  for (const float v : g.data) s += 1 - v;
+  return s;
+}
+}  // namespace
+
+// The PNG of a plot draws the pen's strokes: a TSP line between two dots is a capsule of the
+// pen's width (area w·L + π(w/2)², closed form), solid on its axis and empty a pen away.
+TEST(PlotterRender, TspLineIsACapsuleOfThePensWidth) {
+  StippleResult r = random_dots(2, 64, 32, 1, 1, 1);
+  const double px = r.domain.pixel_size();
+  r.sampling.samples.positions = {10 * px, 16 * px, 50 * px, 16 * px};
+  PlotterSpec spec;
+  spec.mode = PlotterMode::Tsp;
+  const PlotterPlot plot = plan_plotter(r, spec, 4.0, 1.0);
+  for (const double scale : {1.0, 2.0}) {
+    SCOPED_TRACE(scale);
+    const Raster g = render_plot(r, plot, scale);
+    ASSERT_EQ(g.channels, 1);
+    ASSERT_EQ(g.width, int(64 * scale));
+    const double w = 4 * scale, len = 40 * scale;
+    EXPECT_NEAR(ink(g), w * len + std::numbers::pi * w * w / 4, 0.01 * w * len);
+    EXPECT_EQ(g.at(int(30 * scale), int(16 * scale)), 0.f);
+    EXPECT_EQ(g.at(int(30 * scale), int(16 * scale + w)), 1.f);
+    EXPECT_EQ(g.at(int(4 * scale), int(16 * scale)), 1.f);  // before the first dot's cap
+  }
+}
+
+// A filled dot renders as its disc: the union of the spiral's (hatch's, rings') turns, each
+// counted once, holds π r² of ink (within the stroke's 0.02 w overshoot and the 4×4 sampling),
+// where summing the turns' coverages would hold far more. Coloured layers composite in colour.
+TEST(PlotterRender, AFilledDotHoldsItsDiscsInk) {
+  StippleResult r = random_dots(1, 64, 64, 1, 1, 1);
+  const double px = r.domain.pixel_size();
+  r.sampling.samples.positions = {32 * px, 32 * px};
+  r.dot_radii = {14.f};
+  for (const PlotterMode mode : {PlotterMode::Spiral, PlotterMode::Hatch, PlotterMode::Circle}) {
+    SCOPED_TRACE(to_string(mode));
+    PlotterSpec spec;
+    spec.mode = mode;
+    const PlotterPlot plot = plan_plotter(r, spec, 1.5, 1.0);
+    const Raster g = render_plot(r, plot, 1.0);
+    EXPECT_NEAR(ink(g), std::numbers::pi * 14 * 14, 0.02 * std::numbers::pi * 14 * 14);
+    EXPECT_EQ(g.at(32, 32), 0.f);
+    EXPECT_EQ(g.at(32, 32 + 16), 1.f);
+  }
+  r.dot_colors = {0.8f, 0.2f, 0.1f};
+  PlotterSpec spec;
+  spec.mode = PlotterMode::Spiral;
+  const Raster c = render_plot(r, plan_plotter(r, spec, 1.5, 1.0), 1.0);
+  ASSERT_EQ(c.channels, 3);
+  EXPECT_NEAR(c.at(32, 32, 0), 0.8f, 0.01f);  // the palette of one colour is that colour
+  EXPECT_NEAR(c.at(32, 32, 2), 0.1f, 0.01f);
+  EXPECT_EQ(c.at(2, 2, 1), 1.f);
+}
+
+}  // namespace bbn

@@ -240,7 +240,10 @@ void run(StippleArgs a, const CLI::App& c) {
   if (!a.svg.empty())
     out.put(a.svg, io::Format::Svg,
             a.plotter.strokes() ? plotter_svg(r, plot, page) : stipple_svg(r, path.order, page));
-  if (!a.png.empty()) out.put(a.png, io::Format::Png, io::encode_png(render_stipple(r, a.scale)));
+  if (!a.png.empty())  // fills and tsp: the pen's strokes, as the SVG draws them
+    out.put(a.png, io::Format::Png,
+            io::encode_png(a.plotter.strokes() ? render_plot(r, plot, a.scale)
+                                               : render_stipple(r, a.scale)));
   if (!a.points.empty()) {
     out.put(a.points, io::Format::Csv,
             io::format_points(r.sampling.samples, with_image_size(dot_columns(r), r)));

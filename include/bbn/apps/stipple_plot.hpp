@@ -31,6 +31,7 @@
 
 #include "bbn/apps/stipple.hpp"
 #include "bbn/apps/stipple_page.hpp"
+#include "bbn/core/raster.hpp"
 
 namespace bbn {
 
@@ -116,5 +117,14 @@ PlotterPlot plan_plotter(const StippleResult& r, const PlotterSpec& spec, double
 /// white" without colour) over a black paper rect in a first layer labelled "% paper …", which
 /// AxiDraw's software skips (layers named "%…" are not plotted).
 std::string plotter_svg(const StippleResult& r, const PlotterPlot& plot, const SvgPage& page);
+
+/// The plot as the pen draws it (stipple_plot_render.cpp), at the image's resolution × scale:
+/// every stroke (a dot's fill, or a layer's TSP line) at the pen's width with round caps, over
+/// white paper (black when r.inverted) in its layer's colour; grey for one black or white layer,
+/// RGB otherwise. A pixel's coverage by a stroke is the share of a 4×4 grid of points in the pixel
+/// within w/2 of the polyline (the union of its segments: a stroke over itself does not darken
+/// twice), and the strokes are composited "over" in pen order. Circles mode is stipple_svg's
+/// discs: render_stipple. InputError for a scale that is not positive and finite.
+Raster render_plot(const StippleResult& r, const PlotterPlot& plot, double scale = 1.0);
 
 }  // namespace bbn
