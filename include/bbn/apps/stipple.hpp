@@ -38,8 +38,8 @@
 #include <string>
 #include <vector>
 
-#include "bbn/apps/stipple_tone.hpp"
 #include "bbn/apps/stipple_page.hpp"
+#include "bbn/apps/stipple_tone.hpp"
 #include "bbn/core/raster.hpp"
 #include "bbn/synthesis/dart_throwing.hpp"
 
