@@ -204,6 +204,23 @@ void dot_stroke(PlotterMode mode, double cx, double cy, double r, double pen_px,
   }
 }
 
+void for_each_stroke(const StippleResult& r, PlotterMode mode, double pen_px,
+                     const PlotterLayer& layer,
+                     const std::function<void(const std::vector<double>&)>& f) {
+  if (layer.dots.empty()) return;
+  std::vector<double> xy;
+  if (mode == PlotterMode::Tsp) {
+    for (const std::uint32_t i : layer.dots) push(xy, r.x_px(i), r.y_px(i));
+    if (layer.dots.size() == 1) push(xy, xy[0], xy[1]);
+    return f(xy);
+  }
+  for (const std::uint32_t i : layer.dots) {
+    xy.clear();
+    dot_stroke(mode, r.x_px(i), r.y_px(i), r.dot_radii[i], pen_px, xy);
+    f(xy);
+  }
+}
+
 double polyline_length(const std::vector<double>& xy) {
   double len = 0;
   for (std::size_t k = 2; k + 1 < xy.size(); k += 2)
@@ -218,7 +235,7 @@ std::vector<std::uint32_t> quantise_colors(const std::vector<float>& rgb, int k,
   std::vector<std::uint32_t> label(n, 0);
   palette.clear();
   if (n == 0) return label;
-  auto luma = [](const float* c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
+  auto luma = [](const auto* c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
   auto d2 = [](const float* a, const double* b) {
     double s = 0;
     for (int c = 0; c < 3; ++c) s += (a[c] - b[c]) * (a[c] - b[c]);
@@ -271,9 +288,7 @@ std::vector<std::uint32_t> quantise_colors(const std::vector<float>& rgb, int k,
   std::vector<std::uint32_t> ids;
   for (std::size_t j = 0; j < kc; ++j)
     if (count[j]) ids.push_back(std::uint32_t(j));
-  auto cluma = [&](std::uint32_t j) {
-    return 0.2126 * centres[3 * j] + 0.7152 * centres[3 * j + 1] + 0.0722 * centres[3 * j + 2];
-  };
+  auto cluma = [&](std::uint32_t j) { return luma(&centres[3 * j]); };
   std::stable_sort(ids.begin(), ids.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return cluma(a) > cluma(b); });
   std::vector<std::uint32_t> rank(kc, 0);
@@ -301,7 +316,7 @@ PlotterPlot plan_plotter(const StippleResult& r, const PlotterSpec& spec, double
   std::vector<std::vector<std::uint32_t>> members(layers);
   for (std::size_t i = 0; i < n; ++i) members[label[i]].push_back(std::uint32_t(i));
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<double> xy, stroke;
+  std::vector<double> xy;
   for (std::size_t l = 0; l < layers; ++l) {
     PlotterLayer layer;
     auto byte = [&](int c) {
@@ -327,26 +342,15 @@ PlotterPlot plan_plotter(const StippleResult& r, const PlotterSpec& spec, double
   // Lengths: strokes in order; pen-up travel within a layer (a pen change starts each layer).
   for (std::size_t i = 0; i < n; ++i) plot.pen_touches += r.dot_radii[i] <= pen_px / 2;
   for (const PlotterLayer& layer : plot.layers) {
-    if (layer.dots.empty()) continue;
-    if (spec.mode == PlotterMode::Tsp) {
-      stroke.clear();
-      for (const std::uint32_t i : layer.dots)
-        stroke.push_back(r.x_px(i)), stroke.push_back(r.y_px(i));
-      plot.pen_down_px += polyline_length(stroke);
-      ++plot.pen_lifts;
-      continue;
-    }
     double px = 0, py = 0;
     bool first = true;
-    for (const std::uint32_t i : layer.dots) {
-      stroke.clear();
-      dot_stroke(spec.mode, r.x_px(i), r.y_px(i), r.dot_radii[i], pen_px, stroke);
+    for_each_stroke(r, spec.mode, pen_px, layer, [&](const std::vector<double>& stroke) {
       if (!first) plot.pen_up_px += std::hypot(stroke[0] - px, stroke[1] - py);
       first = false;
       plot.pen_down_px += polyline_length(stroke);
       px = stroke[stroke.size() - 2], py = stroke.back();
       ++plot.pen_lifts;
-    }
+    });
   }
   plot.seconds_estimate = plot.pen_down_mm() / spec.down_mm_s + plot.pen_up_mm() / spec.up_mm_s +
                           double(plot.pen_lifts) * spec.lift_s;

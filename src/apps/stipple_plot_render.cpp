@@ -96,24 +96,13 @@ Raster render_plot(const StippleResult& r, const PlotterPlot& plot, double scale
   std::vector<double> xy;
   std::vector<std::uint16_t> cov;
   const double pen = plot.pen_px * scale;
-  for (std::size_t l = 0; l < plot.layers.size(); ++l) {
-    const PlotterLayer& layer = plot.layers[l];
-    const float* col = &colors[3 * l];
-    if (plot.mode == PlotterMode::Tsp) {
-      if (layer.dots.empty()) continue;
-      xy.clear();
-      for (const std::uint32_t i : layer.dots) xy.insert(xy.end(), {r.x_px(i), r.y_px(i)});
-      for (double& v : xy) v *= scale;
-      draw_stroke(xy, pen, col, img, cov);
-      continue;
-    }
-    for (const std::uint32_t i : layer.dots) {
-      xy.clear();
-      dot_stroke(plot.mode, r.x_px(i), r.y_px(i), r.dot_radii[i], plot.pen_px, xy);
-      for (double& v : xy) v *= scale;
-      draw_stroke(xy, pen, col, img, cov);
-    }
-  }
+  for (std::size_t l = 0; l < plot.layers.size(); ++l)
+    for_each_stroke(r, plot.mode, plot.pen_px, plot.layers[l],
+                    [&](const std::vector<double>& stroke) {
+                      xy = stroke;
+                      for (double& v : xy) v *= scale;
+                      draw_stroke(xy, pen, &colors[3 * l], img, cov);
+                    });
   return img;
 }
 

@@ -45,7 +45,6 @@ std::string plotter_svg(const StippleResult& r, const PlotterPlot& plot, const S
         "<g inkscape:groupmode=\"layer\" inkscape:label=\"% paper (black, not "
         "plotted)\" id=\"paper\">\n<rect width=\"{}\" height=\"{}\" fill=\"black\"/>\n</g>\n",
         r.width_px, r.height_px);
-  std::vector<double> stroke;
   for (std::size_t l = 0; l < plot.layers.size(); ++l) {
     const PlotterLayer& layer = plot.layers[l];
     fmt::format_to(out, "<g inkscape:groupmode=\"layer\" inkscape:label=\"{}\" id=\"layer{}\"",
@@ -62,27 +61,11 @@ std::string plotter_svg(const StippleResult& r, const PlotterPlot& plot, const S
                    " fill=\"none\" stroke=\"{}\" stroke-width=\"{:.4g}\" stroke-linecap=\"round\" "
                    "stroke-linejoin=\"round\">\n",
                    layer.color, plot.pen_px);
-    if (plot.mode == PlotterMode::Tsp) {
-      if (!layer.dots.empty()) {
-        stroke.clear();
-        for (const std::uint32_t i : layer.dots) {
-          stroke.push_back(r.x_px(i));
-          stroke.push_back(r.y_px(i));
-        }
-        if (layer.dots.size() == 1) stroke.insert(stroke.end(), {stroke[0], stroke[1]});
-        fmt::format_to(out, "<path d=\"");
-        path_data(b, stroke);
-        fmt::format_to(out, "\"/>\n");
-      }
-    } else {
-      for (const std::uint32_t i : layer.dots) {
-        stroke.clear();
-        dot_stroke(plot.mode, r.x_px(i), r.y_px(i), r.dot_radii[i], plot.pen_px, stroke);
-        fmt::format_to(out, "<path d=\"");
-        path_data(b, stroke);
-        fmt::format_to(out, "\"/>\n");
-      }
-    }
+    for_each_stroke(r, plot.mode, plot.pen_px, layer, [&](const std::vector<double>& stroke) {
+      fmt::format_to(out, "<path d=\"");
+      path_data(b, stroke);
+      fmt::format_to(out, "\"/>\n");
+    });
     fmt::format_to(out, "</g>\n");
   }
   fmt::format_to(out, "</svg>\n");

@@ -25,6 +25,7 @@
 // by its leading number). Each layer gets its own plotter_path through its dots. Black dots: one
 // layer "1 black".
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -84,6 +85,14 @@ struct PlotterLayer {
   std::vector<std::uint32_t> dots;  ///< dot indices in pen order
   double path_length_px = 0;        ///< centre-to-centre length of that order
 };
+
+/// Calls `f` with every pen stroke of `layer`, in pen order, as a polyline in image pixels: each
+/// dot's dot_stroke, or (tsp) the layer's one line through its dots (a single dot: its centre
+/// twice). Nothing for an empty layer. What plan_plotter measures, plotter_svg writes and
+/// render_plot draws.
+void for_each_stroke(const StippleResult& r, PlotterMode mode, double pen_px,
+                     const PlotterLayer& layer,
+                     const std::function<void(const std::vector<double>&)>& f);
 
 struct PlotterPlot {
   PlotterMode mode = PlotterMode::Circles;
