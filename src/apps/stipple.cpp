@@ -212,20 +212,13 @@ void assign_dots(StippleResult& r, const Raster& original, const StippleOptions&
   const Raster& image = toned_image(original, o.tone, storage);
   r.inverted = o.tone.invert;
   const double lo = o.dot_radius_min_px, hi = o.dot_radius_max_px;
-  if (!(lo >= 0) || !(hi >= 0) || !std::isfinite(lo) || !std::isfinite(hi) || (hi > 0 && lo > hi))
-    throw InputError(fmt::format(
-        "stipple: the dot radius bounds must be 0 (none) or positive with min <= max, got [{}, {}]",
-        lo, hi));
+  check_radius_bounds(lo, hi, "stipple");
   if (!(o.pen_radius_px >= 0) || !std::isfinite(o.pen_radius_px))
     throw InputError(
         fmt::format("stipple: the pen radius must be positive, got {}", o.pen_radius_px));
   if (o.pen_radius_px > 0 && o.dot_mode != DotMode::Uniform)
     throw InputError("stipple: a pen radius needs uniform dots");
-  // The radius bounds (pixels): [lo, hi], either side 0 for none.
-  auto bound = [&](double rad) {
-    if (hi > 0) rad = std::min(rad, hi);
-    return std::max(rad, lo);
-  };
+  auto bound = [&](double rad) { return bound_radius(rad, lo, hi); };
   const std::size_t n = r.size();
   r.dot_mode = o.dot_mode;
   r.size_rule = o.size_rule;

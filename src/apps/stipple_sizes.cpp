@@ -152,13 +152,17 @@ void approx_gaussian_blur(std::vector<float>& img, int w, int h, double sigma,
     }
 }
 
+void check_radius_bounds(double lo, double hi, const char* who) {
+  if (!(lo >= 0) || !(hi >= 0) || !std::isfinite(lo) || !std::isfinite(hi) || (hi > 0 && lo > hi))
+    throw InputError(fmt::format(
+        "{}: the dot radius bounds must be 0 (none) or positive with min <= max, got [{}, {}]", who,
+        lo, hi));
+}
+
 void fit_dot_sizes(StippleResult& r, const Raster& grey, const DotFitOptions& o) {
   if (!(o.max_size_ratio >= 1) || !std::isfinite(o.max_size_ratio))
     throw InputError(fmt::format("--max-size-ratio must be at least 1, got {}", o.max_size_ratio));
-  if (!(o.min_radius_px >= 0) || !(o.max_radius_px >= 0) || !std::isfinite(o.min_radius_px) ||
-      !std::isfinite(o.max_radius_px) || (o.max_radius_px > 0 && o.min_radius_px > o.max_radius_px))
-    throw InputError(
-        fmt::format("fit_dot_sizes: bad radius bounds [{}, {}]", o.min_radius_px, o.max_radius_px));
+  check_radius_bounds(o.min_radius_px, o.max_radius_px, "fit_dot_sizes");
   const std::size_t n = r.size();
   if (grey.channels != 1 || grey.width != r.width_px || grey.height != r.height_px)
     throw InputError("fit_dot_sizes: the grey input must have the stippled image's size");
@@ -198,10 +202,7 @@ void fit_dot_sizes(StippleResult& r, const Raster& grey, const DotFitOptions& o)
     const double hi = std::sqrt(std::max(sorted[q], 1e-12) / std::numbers::pi);
     const double lo = hi / o.max_size_ratio;
     // The caller's bounds (pixels, 0: none) after the ratio's, so that they always hold.
-    auto bound = [&](double rad) {
-      if (o.max_radius_px > 0) rad = std::min(rad, o.max_radius_px);
-      return std::max(rad, o.min_radius_px);
-    };
+    auto bound = [&](double rad) { return bound_radius(rad, o.min_radius_px, o.max_radius_px); };
     for (std::size_t i = 0; i < n; ++i) {
       const double rad =
           bound(std::clamp(std::sqrt(std::min(area[i], cap[i]) / std::numbers::pi), lo, hi));

@@ -52,6 +52,10 @@ std::string read_stdin(const std::string& what, std::uint64_t max_bytes) {
 }
 }  // namespace
 
+std::string input_name(const std::string& path) {
+  return path == "-" ? "standard input" : path;
+}
+
 std::string read_input(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
   if (path == "-") return read_stdin(what, max_bytes);
   struct stat st {};

@@ -192,10 +192,10 @@ void run(StippleArgs a, const CLI::App& c) {
   const bool pen_search = o.pen_radius_px > 0 && !a.n_given;
   // One pen is a physical dot: its count is matched on the ink on paper, a 4× render (within 2 %
   // of the disks' union), where the 1-pixel render reads dense sub-pixel pen dots ~5 % light.
-  const double ink_scale = a.pen_l ? kPaperInkScale : 1.0;
   if (pen_search)
     pen = stipple_pen(
-        image, o, {.max_dots = std::size_t(a.look.limits.max_samples), .measure_scale = ink_scale});
+        image, o,
+        {.max_dots = std::size_t(a.look.limits.max_samples), .measure_scale = kPaperInkScale});
   StippleResult r = pen_search ? std::move(pen.result) : stipple(image, o);
   end_progress();
   // The image as stippled (tone-adjusted): what the relaxation and the measures look at.
@@ -217,8 +217,12 @@ void run(StippleArgs a, const CLI::App& c) {
     assign_dots(r, image, o);  // sizes and colours at the relaxed positions
   }
   // Bounded sizes or one pen: the tone may be out of reach; say so rather than leave it silent.
-  if (a.dot_min_l || a.dot_max_l || a.pen_l) {
-    const double miss = stipple_mean_ink(r, ink_scale) / r.mean_darkness - 1;
+  // The 4× render's ink (the ink on paper) is taken once, for --pen's note and the report.
+  const bool sized = a.dot_min_l || a.dot_max_l || a.pen_l;
+  const double paper_ink =
+      a.pen_l || (sized && !a.report.empty()) ? stipple_mean_ink(r, kPaperInkScale) : 0;
+  if (sized) {
+    const double miss = (a.pen_l ? paper_ink : stipple_mean_ink(r)) / r.mean_darkness - 1;
     const char* why = a.pen_l    ? (a.n_given ? "-n fixes the count; drop it to let the count match"
                                               : "the count search stopped at --max-samples or after "
                                                 "4 runs")
@@ -293,13 +297,12 @@ void run(StippleArgs a, const CLI::App& c) {
     if (a.dot_min_l) j["dot_min"] = length_json(a.dot_min, 2 * o.dot_radius_min_px);
     if (a.dot_max_l) j["dot_max"] = length_json(a.dot_max, 2 * o.dot_radius_max_px);
     if (a.pen_l) j["pen"] = length_json(a.pen, 2 * o.pen_radius_px);
-    if (a.dot_min_l || a.dot_max_l || a.pen_l) {  // the tone may be out of the sizes' reach
+    if (sized) {  // the tone may be out of the sizes' reach
       // --pen: the ink on paper (the 4× render); bounds: the tone match's 1-pixel render.
-      j["ink_residual"] =
-          (a.pen_l ? stipple_mean_ink(r, kPaperInkScale) : m.mean_ink) / r.mean_darkness - 1;
+      j["ink_residual"] = (a.pen_l ? paper_ink : m.mean_ink) / r.mean_darkness - 1;
       j["ink_measure"] = a.pen_l ? "render at 4x (paper)" : "render at 1x (mean_ink)";
       // A 4× render: close to the union of the disks, the ink on paper (stipple_pen.hpp).
-      j["mean_ink_fine"] = stipple_mean_ink(r, kPaperInkScale);
+      j["mean_ink_fine"] = paper_ink;
     }
     if (pen_search) {
       j["pen_n_iterations"] = pen.runs();

@@ -33,6 +33,7 @@
 // `SizeRule::Fit` goes on from there: the radii are corrected on the render so that the ink of
 // every territory, then the blurred ink at every dot, matches its target, overlaps and spill into
 // the neighbours included (see fit_dot_sizes). Every rule applies to every metric alike.
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -189,6 +190,14 @@ void assign_dots(StippleResult& r, const Raster& image, const StippleOptions& op
 /// `darkness` may be empty (every pixel is labelled). Uniform grid of the dots, ring search,
 /// parallel over rows.
 std::vector<std::int32_t> dot_territories(const StippleResult& r, const Raster* darkness = nullptr);
+
+/// A radius clamped to the bounds [lo, hi] (pixels; hi 0: no upper bound, lo 0: no lower one).
+inline double bound_radius(double r, double lo, double hi) {
+  if (hi > 0) r = std::min(r, hi);
+  return std::max(r, lo);
+}
+/// InputError, naming `who`, unless lo and hi are 0 (none) or positive and finite with lo ≤ hi.
+void check_radius_bounds(double lo, double hi, const char* who);
 
 struct DotFitOptions {
   double max_size_ratio = 4;     ///< largest / smallest dot radius

@@ -12,6 +12,9 @@ namespace bbn::io {
 std::string read_input(const std::string& path, const std::string& what,
                        std::uint64_t max_bytes = std::uint64_t(1) << 32);
 
+/// How messages name an input: "standard input" for "-", the path otherwise.
+std::string input_name(const std::string& path);
+
 /// The path without its extension ("a/b.png" → "a/b").
 std::string stem_path(const std::string& path);
 
