@@ -29,6 +29,7 @@
 namespace bbn {
 
 class SurfaceIndex;       // the k-d tree over a surface's dense points (discrete_domain.cpp)
+class AnisotropyField;    // J̇ (domain/anisotropy_field.hpp)
 class SurfaceProjection;  // the closest point of a surface (domain/surface_projection.hpp)
 
 /// Dense points of a surface for DiscreteDomain::from_surface: positions, unit normals (the
@@ -72,6 +73,11 @@ struct DiscreteDomainOptions {
   /// taken from (make_surface_projection). project() and feature_at() then use it; without it
   /// they project onto the nearest dense point's tangent plane and read that point's normal.
   std::shared_ptr<const SurfaceProjection> projection{};
+  /// Anisotropic relaxation (domain/anisotropy_field.hpp, planar domains only): J̇(x) multiplies
+  /// the distance and the Jacobian, so d²(x, s) = Δpᵀ (M(x) + M(s))/2 Δp/σp² + |Δv|²/σv² and JᵀJ
+  /// becomes M/σp² + GᵀG/σv² (masses and Eq. 8's centroid). nullptr = isotropic. Must fit the
+  /// planar domain (AnisotropyField::check_fits); the caller keeps it alive.
+  const AnisotropyField* anisotropy = nullptr;
 };
 
 class DiscreteDomain {

@@ -19,6 +19,7 @@
 namespace bbn {
 
 class SurfaceDomain;
+class AnisotropyField;
 
 struct DartThrowingOptions {
   std::size_t target_count = 20000;  ///< N: exactly this many samples come out
@@ -55,6 +56,13 @@ struct DartThrowingOptions {
   /// is an InputError. In the result the fixed samples come first, in the given order (sample i <
   /// fixed->size() is fixed sample i), then the new ones.
   const SampleSet* fixed = nullptr;
+  /// Anisotropic sampling (domain/anisotropy_field.hpp): J̇(p) multiplies the distance and the
+  /// Jacobian; the conflict test uses the pair's mean metric (M(s) + M(s'))/2 and darts are drawn
+  /// ∝ importance · √det(M/σp² + GᵀG/σv²). nullptr = isotropic. The field must fit the domain
+  /// (AnisotropyField::check_fits). The identity field gives the isotropic samples bit for bit,
+  /// except for σv = ∞ with one radius, where the isotropic run has a faster path of its own.
+  /// Not with fixed samples yet (InputError).
+  const AnisotropyField* anisotropy = nullptr;
 };
 
 struct DartThrowingResult {
