@@ -9,10 +9,10 @@
 //
 // The pairwise rule. A pair's metric is the mean of the two samples' metric tensors, so d² is the
 // mean of the two samples' own squared distances |J̇(s)Δp|² and |J̇(s')Δp|². Why this one of Li et
-// al.'s symmetric combinations: it is symmetric; exact for a constant field; a quadratic form in Δp,
-// so every bound the dart thrower needs is an ellipse (M̄ ⪰ M(s)/2 bounds a dart's search by its own
-// ellipse, M̄ ⪯ (M(s) + U)/2 bounds culling, U an upper bound of M over a cell); and for J̇ = I it
-// is the isotropic distance bit for bit (a run with the identity field gives today's samples).
+// al.'s symmetric combinations: it is symmetric; exact for a constant field; a quadratic form in
+// Δp, so every bound the dart thrower needs is an ellipse (M̄ ⪰ M(s)/2 bounds a dart's search by its
+// own ellipse, M̄ ⪯ (M(s) + U)/2 bounds culling, U an upper bound of M over a cell); and for J̇ = I
+// it is the isotropic distance bit for bit (a run with the identity field gives today's samples).
 //
 // Only positions are transformed (J̇ is np × np): the feature part of d keeps its σv. The field is
 // given per pixel of a grid that covers the domain's rectangle (pixel centres as in PlanarDomain)

@@ -73,6 +73,9 @@ class PlanarDomain {
 
   /// The fitted feature values per pixel (the raster feature() interpolates).
   const Raster& feature_raster() const { return value_; }
+  /// The fitted gradients per pixel (2 channels per feature channel: ∂/∂x then ∂/∂y, per unit of
+  /// position), the raster gradient() interpolates.
+  const Raster& gradient_raster() const { return gradient_; }
 
   /// Pixel containing p (clamped, or wrapped on the torus).
   int pixel_x(double x) const;
