@@ -611,6 +611,8 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
     throw InputError("adaptive sampling (an importance field) is not available on surfaces yet");
   if (opt.fixed)
     throw InputError("fixed samples (options.fixed) are available on planar domains only");
+  if (opt.anisotropy)
+    throw InputError("anisotropic sampling (a J̇ field) is available on planar domains only");
   SurfacePlan P;
   P.domain = &domain;
   P.metric = opt.metric;

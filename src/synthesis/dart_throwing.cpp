@@ -31,6 +31,7 @@
 
 #include "bbn/core/error.hpp"
 #include "bbn/core/rng.hpp"
+#include "bbn/domain/anisotropy_field.hpp"
 #include "dart/columns.hpp"
 #include "dart/driver.hpp"
 #include "dart/planar_fixed.hpp"
@@ -198,19 +199,28 @@ DartDensities dart_densities(const PlanarDomain& domain, const DartThrowingOptio
   const double sp = opt.metric.sigma_p, px2 = domain.pixel_size() * domain.pixel_size() / (sp * sp);
   const bool lifted = !opt.metric.spatial_only() && domain.feature_dim() > 0;
   // The area element per pixel, computed once: it gives A_M and the dart density.
-  d.density = lifted ? domain.area_element_raster(opt.metric) : Raster();
+  // With J̇ the area element is √det(M/σp² + GᵀG/σv²) (domain/anisotropy_field.hpp), on the
+  // domain's pixel grid, or on the field's when the domain has none.
+  const AnisotropyField* F = opt.anisotropy;
+  d.density = F        ? anisotropic_area_element_raster(domain, opt.metric, *F)
+              : lifted ? domain.area_element_raster(opt.metric)
+                       : Raster();
+  const double cell2 =
+      F && !domain.has_raster()
+          ? domain.width() / d.density.width * domain.height() / d.density.height / (sp * sp)
+          : px2;
   if (d.density.empty()) {
     d.lifted_area = domain.lifted_area(opt.metric);
   } else {
     double s = 0;
     for (float v : d.density.data) s += v;
-    d.lifted_area = s * px2;
+    d.lifted_area = s * cell2;
   }
   d.runit = radius_ratio(domain, opt, &d.density);
   if (!d.density.empty()) {
     double s = 0;
     for (float v : d.density.data) s += v;
-    d.weighted_area = s * px2;
+    d.weighted_area = s * cell2;
   } else {
     d.weighted_area = domain.width() / sp * domain.height() / sp;
   }
@@ -252,6 +262,19 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     fixed = opt.fixed->positions;
     check_fixed(domain, opt, fixed, "fixed samples");
   }
+  if (opt.anisotropy) {
+    const AnisotropyField& F = *opt.anisotropy;
+    F.check_fits(domain);
+    if (opt.fixed) throw InputError("anisotropic dart throwing does not take fixed samples yet");
+    if (!domain.has_raster() &&
+        std::abs(F.width() / F.grid_width() - F.height() / F.grid_height()) >
+            1e-9 * F.width() / F.grid_width())
+      throw InputError(fmt::format("anisotropy field: its {}x{} pixels over {} x {} are not square",
+                                   F.grid_width(), F.grid_height(), F.width(), F.height()));
+    P.aniso = &F;
+    P.lambda_lo = F.min_eigenvalue();
+    P.reach = 1 / std::sqrt(P.lambda_lo);
+  }
   const DartDensities dens = dart_densities(domain, opt);
   const Raster& density = dens.density;
   const Raster& runit = dens.runit;  // r(s)/r0 per pixel
@@ -262,7 +285,8 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
   if (!density.empty()) {
     P.density = density.data.data();
     P.pw = density.width, P.ph = density.height;
-    P.to_pixel = sp / domain.pixel_size();
+    P.to_pixel =
+        domain.has_raster() ? sp / domain.pixel_size() : sp * density.width / domain.width();
   }
 
   const std::size_t N = opt.target_count;
@@ -278,20 +302,21 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     if (P.torus) {
       // Cells as close to c0 as the period allows; an even number of tiles per axis (parity
       // colours must alternate across the seam), each tile at least r_max wide.
-      for (P.t = std::max(1, int(std::ceil(P.r_max / c0)));; ++P.t) {
+      const double reach = P.r_max * P.reach;  // the farthest a conflict can be (Euclidean)
+      for (P.t = std::max(1, int(std::ceil(reach / c0)));; ++P.t) {
         auto tiles = [&](double extent) {
           int n = std::max(2, int(std::ceil(extent / (P.t * c0))));
           return n + (n & 1);
         };
         P.ntx = tiles(P.W), P.nty = tiles(P.H);
         const bool wide =
-            (P.W / P.ntx >= P.r_max || P.ntx == 2) && (P.H / P.nty >= P.r_max || P.nty == 2);
+            (P.W / P.ntx >= reach || P.ntx == 2) && (P.H / P.nty >= reach || P.nty == 2);
         if (wide) break;
       }
       P.nx = P.ntx * P.t, P.ny = P.nty * P.t;
       P.cx = P.W / P.nx, P.cy = P.H / P.ny;
     } else {
-      P.t = std::max(1, int(std::ceil(P.r_max / c0)));
+      P.t = std::max(1, int(std::ceil(P.r_max * P.reach / c0)));
       P.cx = P.cy = c0;
       P.ntx = int(std::ceil(P.W / (P.t * c0))), P.nty = int(std::ceil(P.H / (P.t * c0)));
       P.nx = P.ntx * P.t, P.ny = P.nty * P.t;
@@ -312,6 +337,7 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
       }
     }
     if (P.nv_lift > 0) plan_feature_bounds(P);
+    if (P.aniso) dart::plan_metric_bounds(P);
     // One instantiation per lifted dimension 2 + nv (nv ≤ 4 is checked by PlanarDomain).
     using Runner = bool (*)(const Plan&, std::size_t, bool, const ProgressCallback&,
                             std::span<const double>, DartThrowingResult&);

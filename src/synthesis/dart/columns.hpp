@@ -46,12 +46,14 @@ struct NoInit : std::allocator<T> {
 template <class T>
 using Buffer = std::vector<T, NoInit<T>>;
 
-/// A candidate sample: its lifted point, its principal feature coordinate and its radius.
+/// A candidate sample: its lifted point, its principal feature coordinate, its radius and, in an
+/// anisotropic run, its metric tensor M = J̇ᵀJ̇ (xx, xy, yy; domain/anisotropy_field.hpp).
 template <int D>
 struct Dart {
   double q[D];
   double w;
   float r;
+  float m[3];
 };
 
 /// The samples placed so far and the columns they hang in (see the file comment).
@@ -63,9 +65,11 @@ class Columns {
     std::int32_t next;
   };
 
-  void init(std::size_t cells, bool adaptive, ConflictRule rule, double r0) {
+  /// `aniso`: the samples carry a metric tensor and the spatial part of the distance is the pair
+  /// rule Δpᵀ (M + M')/2 Δp (planar lattices only, P = 2).
+  void init(std::size_t cells, bool adaptive, ConflictRule rule, double r0, bool aniso = false) {
     head_.assign(cells, -1);
-    adaptive_ = adaptive, rule_ = rule, r0_ = r0;
+    adaptive_ = adaptive, rule_ = rule, r0_ = r0, aniso_ = aniso;
   }
   /// Room for `need` samples in all.
   void reserve(std::size_t need, std::size_t count) {
@@ -74,6 +78,7 @@ class Columns {
       q_.resize(cap * D);
       node_.resize(cap);
       if (adaptive_) r_.resize(cap);
+      if (aniso_) m_.resize(cap * 3);
     }
   }
   /// Stores sample idx and links it into column c, in order of w.
@@ -81,6 +86,7 @@ class Columns {
     std::memcpy(&q_[idx * D], dart.q, sizeof(double) * D);
     node_[idx].w = float(dart.w);
     if (adaptive_) r_[idx] = dart.r;
+    if (aniso_) std::memcpy(&m_[idx * 3], dart.m, sizeof(float) * 3);
     std::int32_t* link = &head_[c];
     while (*link >= 0 && node_[std::size_t(*link)].w <= node_[idx].w)
       link = &node_[std::size_t(*link)].next;
@@ -108,10 +114,21 @@ class Columns {
       const double* qe = &q_[std::size_t(e) * D];
       const double t = adaptive_ ? conflict_threshold(rule_, dart.r, r_[e]) : r0_;
       double d2 = 0;
-      for (int j = 0; j < P; ++j) {
-        const double dd = qe[j] + shift[j] - dart.q[j];
-        d2 += dd * dd;
+      if constexpr (P == 2) {
+        if (aniso_) {
+          // The pair rule: (M + M')/2, bit for bit the isotropic sum when both are I.
+          const float* me = &m_[std::size_t(e) * 3];
+          const double dx = qe[0] + shift[0] - dart.q[0], dy = qe[1] + shift[1] - dart.q[1];
+          const double a = 0.5 * (double(me[0]) + dart.m[0]), b = 0.5 * (double(me[1]) + dart.m[1]);
+          const double c = 0.5 * (double(me[2]) + dart.m[2]);
+          d2 = (a * dx * dx + c * dy * dy) + 2 * b * dx * dy;
+        }
       }
+      if (!(P == 2 && aniso_))
+        for (int j = 0; j < P; ++j) {
+          const double dd = qe[j] + shift[j] - dart.q[j];
+          d2 += dd * dd;
+        }
       for (int j = P; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
       if (d2 < t * t) {
         hit = e;
@@ -126,6 +143,9 @@ class Columns {
   std::int32_t next(std::int32_t e) const { return node_[std::size_t(e)].next; }
   const double* q(std::size_t e) const { return &q_[e * D]; }
   float r(std::size_t e) const { return r_[e]; }
+  /// Sample e's metric tensor (anisotropic runs only).
+  const float* m(std::size_t e) const { return &m_[e * 3]; }
+  bool aniso() const { return aniso_; }
   Buffer<double>& lifted() { return q_; }
   Buffer<float>& radii() { return r_; }
 
@@ -134,7 +154,8 @@ class Columns {
   Buffer<Node> node_;
   Buffer<double> q_;
   Buffer<float> r_;
-  bool adaptive_ = false;
+  Buffer<float> m_;  // anisotropic runs: M per sample (xx, xy, yy)
+  bool adaptive_ = false, aniso_ = false;
   ConflictRule rule_ = ConflictRule::Mean;
   double r0_ = 0;
 };

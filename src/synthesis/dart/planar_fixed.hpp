@@ -168,7 +168,7 @@ void Run<D>::cover_fixed(std::uint32_t c, const Dart& d) {
         continue;
       }
       const double shift[2] = {sx, sy};
-      const auto gone = std::uint16_t(~covered_mask(std::uint32_t(j), d.q, d.r, shift));
+      const auto gone = std::uint16_t(~covered_mask(std::uint32_t(j), d.q, d.r, nullptr, shift));
       if (par_)
         mj.fetch_and(gone, std::memory_order_relaxed);
       else

@@ -78,6 +78,46 @@ void plan_feature_bounds(Plan& P) {
   });
 }
 
+// Anisotropic runs: U = M_c + ε·I per cell, M_c the metric at the cell's centre and ε the largest
+// spectral norm of M_pixel − M_c over the pixels the cell's bilinear interpolation reads. Every
+// M(x) in the cell is a convex combination of those pixels' M, so M(x) − M_c ⪯ ε·I.
+void plan_metric_bounds(Plan& P) {
+  const Raster& mr = P.aniso->metric_raster();
+  const std::size_t cells = std::size_t(P.nx) * P.ny;
+  P.mbound.assign(cells * 3, 0.f);
+  const double sp = P.metric.sigma_p;
+  const double fx = mr.width / P.aniso->width() * sp, fy = mr.height / P.aniso->height() * sp;
+  tbb::parallel_for(0, P.ny, [&](int iy) {
+    for (int ix = 0; ix < P.nx; ++ix) {
+      const std::size_t c = std::size_t(iy) * P.nx + ix;
+      float mc[3];
+      P.metric_at(std::min((ix + 0.5) * P.cx, P.W), std::min((iy + 0.5) * P.cy, P.H), mc);
+      const int i0 = int(std::floor(ix * P.cx * fx - 0.5));
+      const int i1 = int(std::floor((ix + 1) * P.cx * fx + 0.5));
+      const int j0 = int(std::floor(iy * P.cy * fy - 0.5));
+      const int j1 = int(std::floor((iy + 1) * P.cy * fy + 0.5));
+      double eps = 0;
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          const int ii = P.torus ? Raster::wrap(i, mr.width) : std::clamp(i, 0, mr.width - 1);
+          const int jj = P.torus ? Raster::wrap(j, mr.height) : std::clamp(j, 0, mr.height - 1);
+          const double a = double(mr.at(ii, jj, 0)) - mc[0], b = double(mr.at(ii, jj, 1)) - mc[1];
+          const double d = double(mr.at(ii, jj, 2)) - mc[2];
+          eps = std::max(eps, std::abs(0.5 * (a + d)) + std::hypot(0.5 * (a - d), b));
+        }
+      // Rounding of the bilinear weights: a relative pad where the field varies (none where it is
+      // constant, so that J̇ = I keeps the isotropic bounds bit for bit).
+      if (eps > 0) eps = eps * (1 + 1e-6) + 1e-7 * (std::abs(mc[0]) + std::abs(mc[2]));
+      P.mbound[c * 3] = float(mc[0] + eps), P.mbound[c * 3 + 1] = mc[1];
+      P.mbound[c * 3 + 2] = float(mc[2] + eps);
+      if (eps > 0) {  // float rounding up, never down
+        P.mbound[c * 3] = std::nextafter(P.mbound[c * 3], 1e30f);
+        P.mbound[c * 3 + 2] = std::nextafter(P.mbound[c * 3 + 2], 1e30f);
+      }
+    }
+  });
+}
+
 namespace {
 
 // The running maximum over the window [i − k, i + k] of `lanes` lines of n values at once (value
@@ -148,7 +188,8 @@ void plan_rnear(Plan& P) {
       P.rmin[c] = rlo;  // for culling only (an estimate is enough there)
     }
   });
-  const int kx = int(std::ceil(P.r_max / P.cx)) + 1, ky = int(std::ceil(P.r_max / P.cy)) + 1;
+  const int kx = int(std::ceil(P.r_max * P.reach / P.cx)) + 1;
+  const int ky = int(std::ceil(P.r_max * P.reach / P.cy)) + 1;
   std::vector<float> tmp(cells, 0.f);
   P.rnear.assign(cells, 0.f);
   tbb::parallel_for(0, P.ny, [&](int iy) {

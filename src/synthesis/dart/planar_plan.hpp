@@ -9,6 +9,7 @@
 
 #include "bbn/core/conflict.hpp"
 #include "bbn/core/metric.hpp"
+#include "bbn/domain/anisotropy_field.hpp"
 #include "bbn/domain/planar_domain.hpp"
 
 namespace bbn::dart {
@@ -35,6 +36,20 @@ struct Plan {
   std::vector<float> fbound;  // with features: per cell, per channel, (min, max) of v/σv
   std::uint64_t seed = 1;
   int max_failures = 48;
+  // Anisotropic runs (domain/anisotropy_field.hpp): the field, the smallest eigenvalue L of its
+  // metric anywhere (M ⪰ L·I), reach = 1/√L (a lifted threshold t reaches at most t·reach in
+  // Euclidean terms: M̄ ⪰ L·I) and per cell an upper bound U = M_c + ε·I of M over the cell (over
+  // the pixels its bilinear interpolation reads), the culling's bound: M̄(x, s) ⪯ (M(s) + U)/2.
+  const AnisotropyField* aniso = nullptr;
+  double lambda_lo = 1, reach = 1;
+  std::vector<float> mbound;  // per cell: (xx, xy, yy) of U
+
+  /// M at a lifted position (X, Y), written as floats to m.
+  void metric_at(double X, double Y, float* m) const {
+    double M[3];
+    aniso->metric(X * metric.sigma_p, Y * metric.sigma_p, M);
+    m[0] = float(M[0]), m[1] = float(M[1]), m[2] = float(M[2]);
+  }
 
   std::size_t pixel_index(double X, double Y) const {
     int i = int(X * to_pixel), j = int(Y * to_pixel);
@@ -47,6 +62,8 @@ struct Plan {
 void plan_cells(Plan& P);
 /// With features: each cell's range of every lifted feature coordinate (the culling's bound).
 void plan_feature_bounds(Plan& P);
+/// Anisotropic runs: each cell's upper bound U of the metric (Plan::mbound).
+void plan_metric_bounds(Plan& P);
 /// Adaptive radius: the largest r(s) any sample near a cell can have, and the cell's smallest.
 void plan_rnear(Plan& P);
 /// Adaptive radius with fixed samples (X, Y, r(s) in lifted units): rnear also bounds the radius

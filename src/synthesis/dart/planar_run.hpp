@@ -37,7 +37,8 @@ class Run {
  public:
   Run(const Plan& P, std::size_t target, bool parallel) : P_(P), target_(target), par_(parallel) {
     const std::size_t cells = std::size_t(P.nx) * P.ny;
-    if (!(D == 2 && !P.adaptive)) cols_.init(cells, P.adaptive, P.rule, P.r0);
+    aniso_ = P.aniso != nullptr;
+    if (!(D == 2 && !P.adaptive) || aniso_) cols_.init(cells, P.adaptive, P.rule, P.r0, aniso_);
     fails_.assign(cells, 0);
     // Live quarter-cells (4×4 per cell): darts go only where a sample could still be placed. A
     // sub-cell outside the domain starts dead.
@@ -96,7 +97,7 @@ class Run {
       axis_.fill(a);
     }
     if (!P.adaptive) setup_columns();
-    if (D == 2 && !P.adaptive) setup_fast();
+    if (D == 2 && !P.adaptive && !aniso_) setup_fast();
     setup_bands();
   }
 
@@ -118,9 +119,13 @@ class Run {
   // One radius: per sub-cell, the columns a dart there can reach (their nearest point closer than
   // r), nearest first, so the test never visits the ~half of the 5×5 neighbourhood that is out of
   // reach, and most failing darts stop at the first columns.
+  //
+  // Anisotropic runs: a conflict needs |Δ| < r·reach (M̄ ⪰ L·I), so the columns within r·reach;
+  // each dart then skips those outside its own ellipse's bounding box (accept_columns).
   void setup_columns() {
-    reach_ = int(std::ceil(P_.r0 / std::min(P_.cx, P_.cy)));
-    const double r2 = P_.r0 * P_.r0;
+    const double R = P_.r0 * P_.reach;
+    reach_ = int(std::ceil(R / std::min(P_.cx, P_.cy)));
+    const double r2 = R * R;
     std::vector<std::tuple<double, int, int>> order;
     for (int sub = 0; sub < 16; ++sub) {
       const double sx0 = (sub & 3) * 0.25 * P_.cx, sx1 = sx0 + 0.25 * P_.cx;
@@ -432,9 +437,9 @@ class Run {
         double hit_shift[2] = {0, 0};
 
         bool ok;
-        if constexpr (D == 2) {
+        if (fast_) {
           // (σv = ∞: no hit is needed, its cover was applied when it was placed.)
-          ok = fast_ ? accept_uniform(c, sub, dart) : accept(c, dart, hit, hit_shift);
+          ok = accept_uniform(c, sub, dart);
         } else {
           ok = P_.adaptive ? accept(c, dart, hit, hit_shift)
                            : accept_columns(c, sub, dart, hit, hit_shift);
@@ -442,7 +447,8 @@ class Run {
         if (ok) {
           insert(c, dart, placed);
           fails_[c] = 0;
-          if constexpr (D == 2) mask_[c] = 0;  // σv = ∞: a sample covers its cell
+          // σv = ∞: a sample covers its cell (not an elongated one's).
+          if (D == 2 && !aniso_) mask_[c] = 0;
         } else {
           const int limit = dart::failure_limit(P_.max_failures, m);
           if (++fails_[c] >= limit) {
@@ -450,7 +456,8 @@ class Run {
           } else if (hit >= 0) {
             const double* qe = cols_.q(std::size_t(hit));
             const float re = P_.adaptive ? cols_.r(std::size_t(hit)) : float(P_.r0);
-            const std::uint16_t gone = covered_mask(c, qe, re, hit_shift);
+            const float* me = aniso_ ? cols_.m(std::size_t(hit)) : nullptr;
+            const std::uint16_t gone = covered_mask(c, qe, re, me, hit_shift);
             mask_[c] &= std::uint16_t(~gone);
           }
         }
@@ -529,6 +536,7 @@ class Run {
         }
       }
       dart.r = P_.adaptive ? P_.r_pixel[pix] : float(P_.r0);
+      if (aniso_) P_.metric_at(X, Y, dart.m);
       return true;
     }
     return false;
@@ -552,10 +560,44 @@ class Run {
   // setup_columns), each walked in its window of the principal feature coordinate.
   bool accept_columns(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
                       double shift[2]) const {
+    if (!aniso_)
+      return !any_reachable_column(c, sub,
+                                   [&](std::size_t col, double, double, double sx, double sy) {
+                                     return walk_column(col, sx, sy, dart, P_.r0, hit, shift);
+                                   });
+    // Anisotropic: the columns within r·reach, those outside the bounding box of the dart's own
+    // search ellipse (search_extent) skipped.
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double fx = dart.q[0] - ix * P_.cx, fy = dart.q[1] - iy * P_.cy;
+    double ex, ey;
+    search_extent(dart, P_.r0, ex, ey);
     return !any_reachable_column(c, sub,
-                                 [&](std::size_t col, double, double, double sx, double sy) {
+                                 [&](std::size_t col, double ox, double oy, double sx, double sy) {
+                                   const double gx = std::max({0.0, ox - fx, fx - (ox + P_.cx)});
+                                   const double gy = std::max({0.0, oy - fy, fy - (oy + P_.cy)});
+                                   if (gx > ex || gy > ey) return false;
                                    return walk_column(col, sx, sy, dart, P_.r0, hit, shift);
                                  });
+  }
+
+  // Anisotropic runs: a conflict of the dart with a sample s under a threshold t ≤ T needs
+  // Δᵀ M̄ Δ < T², and M̄ = (M(d) + M(s))/2 ⪰ Q = (M(d) + L·I)/2: Δ lies in the ellipse ΔᵀQΔ < T²,
+  // whose bounding box has the half-sides T·√(Q_yy/det Q) and T·√(Q_xx/det Q) (padded). For
+  // J̇ = I these are T itself.
+  void search_ellipse(const Dart& d, double Q[3]) const {
+    Q[0] = 0.5 * (double(d.m[0]) + P_.lambda_lo), Q[1] = 0.5 * double(d.m[1]);
+    Q[2] = 0.5 * (double(d.m[2]) + P_.lambda_lo);
+  }
+  void search_extent(const Dart& d, double T, double& ex, double& ey) const {
+    double Q[3];
+    search_ellipse(d, Q);
+    const double det = Q[0] * Q[2] - Q[1] * Q[1];
+    if (Q[1] == 0 && Q[0] == 1 && Q[2] == 1) {
+      ex = ey = T;
+      return;
+    }
+    const double pad = 1 + 1e-9;
+    ex = T * std::sqrt(Q[2] / det) * pad, ey = T * std::sqrt(Q[0] / det) * pad;
   }
 
   // The exact conflict test against every sample within reach. On a conflict, `hit` is the sample
@@ -563,6 +605,7 @@ class Run {
   bool accept(std::uint32_t c, const Dart& dart, std::int32_t& hit, double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
     const double T = P_.adaptive ? conflict_threshold(P_.rule, dart.r, P_.rnear[c]) : P_.r0;
+    if (aniso_) return accept_ellipse(c, dart, T, hit, shift);
     const int kx = ceil_int(T / P_.cx), ky = ceil_int(T / P_.cy);
     const double T2 = T * T;
     const double fx = dart.q[0] - ix * P_.cx;  // the dart within its cell, in [0, cx)
@@ -610,13 +653,67 @@ class Run {
     return true;
   }
 
+  // accept() in an anisotropic run: the rows of columns the dart's search ellipse (search_ellipse)
+  // reaches, in each the columns within the x-range of the ellipse over the row's y-band (a box
+  // around it, padded): for a row at vertical gaps [y_lo, y_hi] from the dart, the ellipse's x at
+  // height y is centred at −(Q_xy/Q_xx)·y with half-width √(Q_xx·T² − det·y²)/Q_xx, widest at the
+  // y of the band nearest to the dart.
+  bool accept_ellipse(std::uint32_t c, const Dart& dart, double T, std::int32_t& hit,
+                      double shift[2]) const {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    double Q[3], ex, ey;
+    search_ellipse(dart, Q);
+    search_extent(dart, T, ex, ey);
+    const double det = Q[0] * Q[2] - Q[1] * Q[1], T2 = T * T, slope = Q[1] / Q[0];
+    const int kx = ceil_int(ex / P_.cx), ky = ceil_int(ey / P_.cy);
+    const double icx = 1 / P_.cx;
+    const bool inside = ix >= kx && iy >= ky && ix + kx < P_.nx && iy + ky < P_.ny;
+    for (int dy = -ky; dy <= ky; ++dy) {
+      const double ylo = (iy + dy) * P_.cy - dart.q[1], yhi = ylo + P_.cy;  // the band, relative
+      const double gy = std::max({0.0, ylo, -yhi});
+      const double room = Q[0] * T2 - det * gy * gy;
+      if (room <= 0) continue;
+      const double hw = std::sqrt(room) / Q[0] * (1 + 1e-9) + 1e-12 * P_.cx;
+      // x-range relative to the dart: centre −slope·y over y ∈ [ylo, yhi], ± hw.
+      const double c0 = -slope * ylo, c1 = -slope * yhi;
+      const double xlo = std::min(c0, c1) - hw + dart.q[0], xhi = std::max(c0, c1) + hw + dart.q[0];
+      const int lo = std::max(-kx, int(std::floor(xlo * icx)) - ix);
+      const int hi = std::min(kx, int(std::floor(xhi * icx)) - ix);
+      int jy = iy + dy;
+      double sy = 0;
+      if (!inside && (jy < 0 || jy >= P_.ny)) {
+        if (!P_.torus) continue;
+        const int wrapped = Raster::wrap(jy, P_.ny);
+        sy = double(jy - wrapped) / P_.ny * P_.H;
+        jy = wrapped;
+      }
+      for (int dx = lo; dx <= hi; ++dx) {
+        int jx = ix + dx;
+        double sx = 0;
+        if (!inside && (jx < 0 || jx >= P_.nx)) {
+          if (!P_.torus) continue;
+          const int wrapped = Raster::wrap(jx, P_.nx);
+          sx = double(jx - wrapped) / P_.nx * P_.W;
+          jx = wrapped;
+        }
+        if (walk_column(std::size_t(jy) * P_.nx + jx, sx, sy, dart, T, hit, shift)) return false;
+      }
+    }
+    return true;
+  }
+
   // Which sub-cells of cell c lie inside the conflict ball of sample e (seen at `shift`) for any
   // dart they could throw? A sub-cell is covered when its farthest corner is inside the ball
   // spatially (the ball is convex) and, with features, with the largest feature difference the
   // cell can have from e's (from the cell's precomputed feature range) added: an exact bound, so
   // culling never removes a place a sample could still go; and no feature lookup is needed. Only
   // maximality depends on this test, never the no-conflict guarantee.
-  std::uint16_t covered_mask(std::uint32_t c, const double* qe, float re,
+  //
+  // Anisotropic runs (me = e's metric): the ball is the ellipse Δᵀ Q Δ < t² with Q = (M(e) + U)/2,
+  // U the cell's upper bound of M (plan_metric_bounds), which contains every x of the cell whose
+  // pair metric M̄(x, e) = (M(e) + M(x))/2 would put it in conflict; for J̇ = I the same floats as
+  // the ball.
+  std::uint16_t covered_mask(std::uint32_t c, const double* qe, float re, const float* me,
                              const double shift[2]) const {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
     const double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0;
@@ -637,12 +734,29 @@ class Run {
     }
     std::uint32_t in = 0;  // bit gy*5+gx: corner (gx, gy) of the 4×4 sub-grid inside the ball
     // The corners inside form, row by row, one run of columns (the ball is convex).
-    for (int gy = 0; gy <= 4; ++gy) {
-      const double room = t2 - ddy[gy];
-      if (room <= 0) continue;
-      std::uint32_t row = 0;
-      for (int gx = 0; gx <= 4; ++gx) row |= std::uint32_t(ddx[gx] < room) << gx;
-      in |= row << (gy * 5);
+    if (me) {
+      const float* u = &P_.mbound[std::size_t(c) * 3];
+      const double qa = 0.5 * (double(me[0]) + u[0]), qb = 0.5 * (double(me[1]) + u[1]);
+      const double qc = 0.5 * (double(me[2]) + u[2]);
+      for (int gy = 0; gy <= 4; ++gy) {
+        const double room = t2 - qc * ddy[gy];
+        if (room <= 0) continue;
+        const double vy = ey - (iy + 0.25 * gy) * P_.cy;
+        std::uint32_t row = 0;
+        for (int gx = 0; gx <= 4; ++gx) {
+          const double vx = ex - (ix + 0.25 * gx) * P_.cx;
+          row |= std::uint32_t(qa * ddx[gx] + 2 * qb * vx * vy < room) << gx;
+        }
+        in |= row << (gy * 5);
+      }
+    } else {
+      for (int gy = 0; gy <= 4; ++gy) {
+        const double room = t2 - ddy[gy];
+        if (room <= 0) continue;
+        std::uint32_t row = 0;
+        for (int gx = 0; gx <= 4; ++gx) row |= std::uint32_t(ddx[gx] < room) << gx;
+        in |= row << (gy * 5);
+      }
     }
     // Sub-cell (gx, gy) is covered when corners k, k+1, k+5, k+6 (k = 5gy+gx) all are.
     const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
@@ -658,6 +772,7 @@ class Run {
   void cull_around(std::uint32_t c, const Dart& d) {
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
     const double tbox = conflict_threshold(P_.rule, d.r, P_.rnear[c]);
+    if (aniso_) return cull_around_ellipse(c, d, tbox);
     const int kx = ceil_int(tbox / P_.cx), ky = ceil_int(tbox / P_.cy);
     const double X = d.q[0], Y = d.q[1];
     for (int dy = -ky; dy <= ky; ++dy) {
@@ -682,6 +797,55 @@ class Run {
         const std::size_t j = std::size_t(jy) * P_.nx + jx;
         std::atomic_ref<std::uint16_t> m(mask_[j]);
         if (!m.load(std::memory_order_relaxed)) continue;
+        const double t = conflict_threshold(P_.rule, d.r, P_.rmin[j]);
+        if constexpr (D > 2) {
+          const float* b = &P_.fbound[j * (D - 2) * 2];
+          for (int k = 0; k < D - 2; ++k) {
+            const double dv = std::max(d.q[2 + k] - b[2 * k], b[2 * k + 1] - d.q[2 + k]);
+            far2 += dv * dv;
+          }
+        }
+        if (far2 < t * t) m.store(0, std::memory_order_relaxed);
+      }
+    }
+  }
+
+  // cull_around() in an anisotropic run: a cell is surely covered when its four corners lie in the
+  // ellipse Δᵀ Q Δ < t² with Q = (M(d) + U)/2 (U the cell's upper bound of M; the region is
+  // convex) and, with features, with the cell's whole feature range added. Candidates: the cells
+  // within the bounding box of the search ellipse (search_extent), which contains that ellipse.
+  void cull_around_ellipse(std::uint32_t c, const Dart& d, double tbox) {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    double ex, ey;
+    search_extent(d, tbox, ex, ey);
+    const int kx = ceil_int(ex / P_.cx), ky = ceil_int(ey / P_.cy);
+    const double X = d.q[0], Y = d.q[1];
+    for (int dy = -ky; dy <= ky; ++dy) {
+      int jy = iy + dy;
+      if (jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        jy = Raster::wrap(jy, P_.ny);
+      }
+      const double y0 = (iy + dy) * P_.cy - Y, y1 = y0 + P_.cy;
+      if (std::max(std::abs(y0), std::abs(y1)) >= ey) continue;
+      for (int dx = -kx; dx <= kx; ++dx) {
+        int jx = ix + dx;
+        if (jx < 0 || jx >= P_.nx) {
+          if (!P_.torus) continue;
+          jx = Raster::wrap(jx, P_.nx);
+        }
+        const double x0 = (ix + dx) * P_.cx - X, x1 = x0 + P_.cx;
+        if (std::max(std::abs(x0), std::abs(x1)) >= ex) continue;
+        const std::size_t j = std::size_t(jy) * P_.nx + jx;
+        std::atomic_ref<std::uint16_t> m(mask_[j]);
+        if (!m.load(std::memory_order_relaxed)) continue;
+        const float* u = &P_.mbound[j * 3];
+        const double qa = 0.5 * (double(d.m[0]) + u[0]), qb = 0.5 * (double(d.m[1]) + u[1]);
+        const double qc = 0.5 * (double(d.m[2]) + u[2]);
+        double far2 = 0;
+        for (const double vx : {x0, x1})
+          for (const double vy : {y0, y1})
+            far2 = std::max(far2, (qa * vx * vx + qc * vy * vy) + 2 * qb * vx * vy);
         const double t = conflict_threshold(P_.rule, d.r, P_.rmin[j]);
         if constexpr (D > 2) {
           const float* b = &P_.fbound[j * (D - 2) * 2];
@@ -810,6 +974,7 @@ class Run {
   std::vector<std::uint64_t> work_;  // a step's items: (phase, tile row, first tile column)
   std::array<double, 4> axis_{};
   bool fast_ = false;
+  bool aniso_ = false;      // an anisotropic run (Plan::aniso)
   bool unit_mass_ = false;  // every cell has mass 1 (σv = ∞ on the torus): no need to read it
   int reach_ = 2;
   struct Offset {
