@@ -137,6 +137,10 @@ void AnisotropyField::finish() {
       lo = std::min(lo, l0), hi = std::max(hi, l1), ratio = std::max(ratio, l1 / l0);
     }
   identity_ = id;
+  constant_ = true;
+  for (int c = 0; c < 3 && constant_; ++c)
+    for (std::size_t i = 0; i < metric_.pixels() && constant_; ++i)
+      constant_ = metric_.plane(c)[i] == metric_.plane(c)[0];
   lambda_min_ = id ? 1.0 : lo, lambda_max_ = id ? 1.0 : hi, ratio_max_ = id ? 1.0 : ratio;
 }
 

@@ -22,6 +22,8 @@
 // Normalisation. The analytic and structure fields have det J̇ = 1, so they change the shape of the
 // spacing, not the density: N samples keep the same lifted area. A field from a file is taken as
 // given (det J̇ > 1 packs samples more densely there).
+#include <algorithm>
+#include <cstddef>
 #include <string>
 
 #include "bbn/core/metric.hpp"
@@ -64,14 +66,38 @@ class AnisotropyField {
   /// M(p) = (xx, xy, yy), bilinear in M over the pixel centres (clamped at the border, wrapped on
   /// the torus). Writes 3 values. Inline: dart throwing calls it once per dart.
   void metric(double x, double y, double* M) const {
-    const double px = x * inv_pixel_x_, py = y * inv_pixel_y_;
-    for (int c = 0; c < 3; ++c) M[c] = metric_.bilinear(px, py, c, toroidal_);
+    if (constant_) {
+      M[0] = metric_.plane(0)[0], M[1] = metric_.plane(1)[0], M[2] = metric_.plane(2)[0];
+      return;
+    }
+    // Raster::bilinear's formula, the pixel addressing done once for the three channels.
+    const double fx = x * inv_pixel_x_ - 0.5, fy = y * inv_pixel_y_ - 0.5;
+    const int w = metric_.width, h = metric_.height;
+    int x0 = Raster::fast_floor(fx), y0 = Raster::fast_floor(fy);
+    const float tx = float(fx - x0), ty = float(fy - y0);
+    int x1 = x0 + 1, y1 = y0 + 1;
+    if (toroidal_) {
+      x0 = Raster::wrap(x0, w), x1 = Raster::wrap(x1, w), y0 = Raster::wrap(y0, h);
+      y1 = Raster::wrap(y1, h);
+    } else {
+      x0 = std::clamp(x0, 0, w - 1), x1 = std::clamp(x1, 0, w - 1);
+      y0 = std::clamp(y0, 0, h - 1), y1 = std::clamp(y1, 0, h - 1);
+    }
+    const std::size_t i00 = std::size_t(y0) * w + x0, i01 = std::size_t(y0) * w + x1;
+    const std::size_t i10 = std::size_t(y1) * w + x0, i11 = std::size_t(y1) * w + x1;
+    for (int c = 0; c < 3; ++c) {
+      const float* p = metric_.plane(c);
+      const float a = p[i00], b = p[i01], d = p[i10], e = p[i11];
+      M[c] = (a + (b - a) * tx) + ((d + (e - d) * tx) - (a + (b - a) * tx)) * ty;
+    }
   }
   /// The smallest and largest eigenvalue of M over the pixels: bounds of every M(p).
   double min_eigenvalue() const { return lambda_min_; }
   double max_eigenvalue() const { return lambda_max_; }
   /// Largest ratio of M's eigenvalues over the pixels (the stretch², 1 for an isotropic field).
   double max_ratio() const { return ratio_max_; }
+  /// True when every pixel has the same M (a constant field).
+  bool constant() const { return constant_; }
   /// True when every pixel's J̇ is exactly the identity.
   bool identity() const { return identity_; }
 
@@ -87,7 +113,7 @@ class AnisotropyField {
   void finish();
   Raster jacobian_, metric_;
   double width_ = 1, height_ = 1, inv_pixel_x_ = 1, inv_pixel_y_ = 1;
-  bool toroidal_ = false, identity_ = true;
+  bool toroidal_ = false, identity_ = true, constant_ = true;
   double lambda_min_ = 1, lambda_max_ = 1, ratio_max_ = 1;
 };
 

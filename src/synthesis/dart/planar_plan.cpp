@@ -97,14 +97,16 @@ void plan_metric_bounds(Plan& P) {
       const int j0 = int(std::floor(iy * P.cy * fy - 0.5));
       const int j1 = int(std::floor((iy + 1) * P.cy * fy + 0.5));
       double eps = 0;
-      for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) {
-          const int ii = P.torus ? Raster::wrap(i, mr.width) : std::clamp(i, 0, mr.width - 1);
-          const int jj = P.torus ? Raster::wrap(j, mr.height) : std::clamp(j, 0, mr.height - 1);
-          const double a = double(mr.at(ii, jj, 0)) - mc[0], b = double(mr.at(ii, jj, 1)) - mc[1];
-          const double d = double(mr.at(ii, jj, 2)) - mc[2];
-          eps = std::max(eps, std::abs(0.5 * (a + d)) + std::hypot(0.5 * (a - d), b));
-        }
+      if (!P.aniso->constant())
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const int ii = P.torus ? Raster::wrap(i, mr.width) : std::clamp(i, 0, mr.width - 1);
+            const int jj = P.torus ? Raster::wrap(j, mr.height) : std::clamp(j, 0, mr.height - 1);
+            const double a = double(mr.at(ii, jj, 0)) - mc[0], b = double(mr.at(ii, jj, 1)) - mc[1];
+            const double d = double(mr.at(ii, jj, 2)) - mc[2];
+            eps = std::max(eps,
+                           std::abs(0.5 * (a + d)) + std::sqrt(0.25 * (a - d) * (a - d) + b * b));
+          }
       // Rounding of the bilinear weights: a relative pad where the field varies (none where it is
       // constant, so that J̇ = I keeps the isotropic bounds bit for bit).
       if (eps > 0) eps = eps * (1 + 1e-6) + 1e-7 * (std::abs(mc[0]) + std::abs(mc[2]));

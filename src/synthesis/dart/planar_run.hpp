@@ -122,7 +122,11 @@ class Run {
   //
   // Anisotropic runs: a conflict needs |Δ| < r·reach (M̄ ⪰ L·I), so the columns within r·reach;
   // each dart then skips those outside its own ellipse's bounding box (accept_columns).
+  // Beyond this reach (1/√L) accept_columns walks the dart's ellipse instead of the table: measured
+  // on camera.png, 10⁵ samples, the rotating field k = 4 (reach 2): 332 → see docs/BENCHMARKS.md.
+  static constexpr double kTableReach = 1e30;
   void setup_columns() {
+    if (P_.reach > kTableReach) return;
     const double R = P_.r0 * P_.reach;
     reach_ = int(std::ceil(R / std::min(P_.cx, P_.cy)));
     const double r2 = R * R;
@@ -565,6 +569,9 @@ class Run {
                                    [&](std::size_t col, double, double, double sx, double sy) {
                                      return walk_column(col, sx, sy, dart, P_.r0, hit, shift);
                                    });
+    // Strongly anisotropic fields: the table's disc of r·reach holds reach² times the columns a
+    // dart's own ellipse can reach; walk the ellipse's rows instead (accept_ellipse).
+    if (P_.reach > kTableReach) return accept_ellipse(c, dart, P_.r0, hit, shift);
     // Anisotropic: the columns within r·reach, those outside the bounding box of the dart's own
     // search ellipse (search_extent) skipped.
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
@@ -859,6 +866,58 @@ class Run {
     }
   }
 
+  // σv = ∞ with one radius, anisotropic: a new sample's cover applied at once to every cell its
+  // search ellipse reaches (covered_mask of each, its own bound), as the isotropic fast path does
+  // from its table, instead of each cell finding out with darts of its own (a cell may hold several
+  // samples here, so it is not simply emptied). Concurrent tiles meet only in cells between them,
+  // where the AND is atomic and commutes. (With features the cells are left to find out, as in the
+  // isotropic run, whose samples J̇ = I reproduces; likewise with adaptive radii, culled by
+  // cull_around.)
+  void cover_around_ellipse(std::uint32_t c, const Dart& d) {
+    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    const double T = P_.adaptive ? conflict_threshold(P_.rule, d.r, P_.rnear[c]) : P_.r0;
+    double ex, ey, Q[3];
+    search_extent(d, T, ex, ey);
+    search_ellipse(d, Q);
+    const int kx = ceil_int(ex / P_.cx), ky = ceil_int(ey / P_.cy);
+    for (int dy = -ky; dy <= ky; ++dy) {
+      int jy = iy + dy;
+      double sy = 0;
+      if (jy < 0 || jy >= P_.ny) {
+        if (!P_.torus) continue;
+        const int wrapped = Raster::wrap(jy, P_.ny);
+        sy = double(wrapped - jy) / P_.ny * P_.H;
+        jy = wrapped;
+      }
+      for (int dx = -kx; dx <= kx; ++dx) {
+        int jx = ix + dx;
+        double sx = 0;
+        if (jx < 0 || jx >= P_.nx) {
+          if (!P_.torus) continue;
+          const int wrapped = Raster::wrap(jx, P_.nx);
+          sx = double(wrapped - jx) / P_.nx * P_.W;
+          jx = wrapped;
+        }
+        const std::size_t j = std::size_t(jy) * P_.nx + jx;
+        if (!mask_[j]) continue;
+        // Cells whose centre lies outside the dart's search ellipse would lose a sliver at most:
+        // left to their darts (culling decides only how many darts are spent, never a conflict).
+        const double vx = (ix + dx + 0.5) * P_.cx - d.q[0], vy = (iy + dy + 0.5) * P_.cy - d.q[1];
+        if ((Q[0] * vx * vx + Q[2] * vy * vy) + 2 * Q[1] * vx * vy >= T * T) continue;
+        const double shift[2] = {sx, sy};
+        const std::uint16_t gone = covered_mask(std::uint32_t(j), d.q, d.r, d.m, shift);
+        if (!gone) continue;
+        if (par_) {
+          std::atomic_ref<std::uint16_t> a(mask_[j]);
+          if (a.load(std::memory_order_relaxed) & gone)
+            a.fetch_and(std::uint16_t(~gone), std::memory_order_relaxed);
+        } else {
+          mask_[j] &= std::uint16_t(~gone);
+        }
+      }
+    }
+  }
+
   // σv = ∞: a cell holds at most one sample and its 16-bit offsets are the sample (see
   // accept_uniform), so nothing else is stored while darts are thrown: `placed` counts it, and the
   // round's new cells are listed for the final round's trimming (finish).
@@ -872,7 +931,10 @@ class Run {
       return;
     }
     const std::size_t idx = par_ ? atomic_count_.fetch_add(1) : count_++;
-    if (P_.adaptive) cull_around(c, dart);
+    if (D == 2 && aniso_ && !P_.adaptive)
+      cover_around_ellipse(c, dart);
+    else if (P_.adaptive)
+      cull_around(c, dart);
     cols_.link(c, idx, dart);
   }
 
