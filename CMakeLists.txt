@@ -50,20 +50,22 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # Canny edges and distance transforms for the stippling measures (src/apps/stipple_metrics.cpp),
 # video decode / encode (videoio: src/io/video.cpp only) and optical flow (video:
-# src/apps/optical_flow.cpp only). Debian's libopencv-{core,imgproc,videoio,video}-dev ship no
-# OpenCVConfig.cmake (only the libopencv-dev meta-package does), so fall back to finding the
+# src/apps/optical_flow.cpp only) and float PFM / TIFF tensor fields (imgcodecs:
+# src/io/tensor_field.cpp only). Debian's libopencv-{core,imgproc,imgcodecs,videoio,video}-dev ship
+# no OpenCVConfig.cmake (only the libopencv-dev meta-package does), so fall back to finding the
 # libraries directly.
-find_package(OpenCV QUIET COMPONENTS core imgproc videoio video)
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs videoio video)
 if(NOT OpenCV_FOUND)
   find_path(OpenCV_INCLUDE_DIRS opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
   find_path(OPENCV_VIDEOIO_INCLUDE_DIR opencv2/videoio.hpp PATH_SUFFIXES opencv4 REQUIRED)
   find_path(OPENCV_VIDEO_INCLUDE_DIR opencv2/video.hpp PATH_SUFFIXES opencv4 REQUIRED)
   find_library(OPENCV_CORE_LIB opencv_core REQUIRED)
   find_library(OPENCV_IMGPROC_LIB opencv_imgproc REQUIRED)
+  find_library(OPENCV_IMGCODECS_LIB opencv_imgcodecs REQUIRED)
   find_library(OPENCV_VIDEOIO_LIB opencv_videoio REQUIRED)
   find_library(OPENCV_VIDEO_LIB opencv_video REQUIRED)
-  set(OpenCV_LIBS ${OPENCV_VIDEO_LIB} ${OPENCV_VIDEOIO_LIB} ${OPENCV_IMGPROC_LIB}
-                  ${OPENCV_CORE_LIB})
+  set(OpenCV_LIBS ${OPENCV_VIDEO_LIB} ${OPENCV_VIDEOIO_LIB} ${OPENCV_IMGCODECS_LIB}
+                  ${OPENCV_IMGPROC_LIB} ${OPENCV_CORE_LIB})
 endif()
 
 # Geometry: CGAL (header-only in Debian 12: normal estimation, reconstruction, Hausdorff, AABB

@@ -365,6 +365,7 @@ DartThrowingOptions stipple_darts(const StipplePlan& p, const StippleOptions& o)
   d.conflict = stipple_conflict(o);
   d.seed = o.seed;
   d.progress = o.progress;
+  d.anisotropy = o.anisotropy;
   return d;
 }
 

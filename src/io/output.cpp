@@ -42,6 +42,10 @@ std::string to_string(Format f) {
       return "AVI";
     case Format::Mp4:
       return "MP4";
+    case Format::Pfm:
+      return "PFM";
+    case Format::Tiff:
+      return "TIFF";
   }
   return "?";
 }
@@ -237,8 +241,12 @@ bool write_all(int fd, const std::string& bytes) {
 
 bool format_of_extension(const std::string& path, Format& out) {
   const std::string e = lower_extension(path);
+  if (e == ".tif") {
+    out = Format::Tiff;
+    return true;
+  }
   for (Format f : {Format::Csv, Format::Svg, Format::Png, Format::Json, Format::Ply, Format::Off,
-                   Format::Avi, Format::Mp4})
+                   Format::Avi, Format::Mp4, Format::Pfm, Format::Tiff})
     if (e == extension(f)) {
       out = f;
       return true;
@@ -309,7 +317,9 @@ OutputSet::Target& OutputSet::plan_new(const std::string& path, Format format,
     if (stdout_planned_)
       throw InputError(
           fmt::format("{} -: only one output can go to standard output ('-') in one run", option));
-    if ((format == Format::Png || format == Format::Ply) && ::isatty(STDOUT_FILENO))
+    if ((format == Format::Png || format == Format::Ply || format == Format::Pfm ||
+         format == Format::Tiff) &&
+        ::isatty(STDOUT_FILENO))
       throw InputError(
           fmt::format("{} -: refusing to write a binary {} to a terminal; redirect "
                       "standard output or name a file",

@@ -19,6 +19,8 @@ namespace bbn::cli {
 struct AnisotropyArgs {
   std::string spec;  // empty: isotropic
   double max_ratio = 4.0;
+  /// rotating's grid on a domain without pixels: the command's --resolution (set it before load).
+  int resolution = 1024;
   void add_to(CLI::App& app);
   bool given() const { return !spec.empty(); }
   /// Checks the spec's form without reading a file (InputError with the option's name).

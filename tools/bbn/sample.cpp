@@ -2,7 +2,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
 
+#include "anisotropy_args.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/image.hpp"
 #include "bbn/io/points_csv.hpp"
@@ -26,6 +28,7 @@ struct SampleArgs {
   double relocate_first = RelaxationOptions{}.relocate_first;  // --relocate-first
   int iterations = 10;
   SampleLimitArgs limits;
+  AnisotropyArgs anisotropy;  // --anisotropy, --anisotropy-ratio
 };
 
 // Everything that can be said about the command line before reading a file.
@@ -69,6 +72,8 @@ void check(const SampleArgs& a, const CLI::App& c, io::OutputSet& out) {
   out.add_input(a.domain.image_path());
   if (adaptive && a.importance != "darkness" && a.importance != "brightness")
     out.add_input(a.importance);
+  a.anisotropy.check(c);
+  out.add_input(a.anisotropy.input_path());
   out.add_input(a.init);
   out.plan(a.output, io::Format::Csv, "-o");
   if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
@@ -80,6 +85,9 @@ void run(const SampleArgs& a, const CLI::App& c) {
   if (validate_only()) return;
   const auto limit = limit_threads(a.threads);
   const LoadedDomain d = load_domain(a.domain);
+  AnisotropyArgs aniso = a.anisotropy;
+  aniso.resolution = a.domain.resolution;
+  const std::optional<AnisotropyField> field = aniso.load(d);
   DartThrowingOptions o;
   o.target_count = std::size_t(std::max(0LL, a.n));
   o.metric = BilateralMetric{1.0, parse_sigma_v(a.sigma_v)};
@@ -88,6 +96,7 @@ void run(const SampleArgs& a, const CLI::App& c) {
   o.rho_target = a.rho_target;
   o.conflict = parse_conflict_rule(a.conflict.c_str());
   o.max_radius_ratio = a.max_ratio;
+  if (field) o.anisotropy = &*field;
   Raster importance;
   if (!a.importance.empty()) {
     if (!d.domain.has_raster())
@@ -127,8 +136,10 @@ void run(const SampleArgs& a, const CLI::App& c) {
     ro.iterations = a.iterations;
     ro.relocate_below = a.relocate_below;
     ro.relocate_first = a.relocate_first;
-    DiscreteDomainOptions dd{
-        .metric = o.metric, .importance = o.importance, .max_radius_ratio = a.max_ratio};
+    DiscreteDomainOptions dd{.metric = o.metric,
+                             .importance = o.importance,
+                             .max_radius_ratio = a.max_ratio,
+                             .anisotropy = o.anisotropy};
     const DiscreteDomain dense =
         d.domain.has_raster() ? DiscreteDomain::from_planar(d.domain, dd)
                               : DiscreteDomain::grid(a.domain.resolution, a.domain.resolution,
@@ -153,6 +164,7 @@ void run(const SampleArgs& a, const CLI::App& c) {
     j["domain"] = d.kind;
     if (!d.path.empty()) j["image"] = d.path;
     j["feature"] = d.feature;
+    if (field) j["anisotropy"] = anisotropy_json(a.anisotropy, *field);
     if (a.init.empty()) {
       j["n_requested"] = a.n;
       j["radius"] = r.radius;
@@ -186,6 +198,9 @@ void register_sample(CLI::App& app) {
       "r.json\n"
       "  bbn sample --domain image:data/camera.png -n 50000 -o camera.csv\n"
       "  bbn sample --domain image:data/camera.png -n 4000 --relax ccvt --iterations 10 -o c.csv\n"
+      "  bbn sample --domain torus -n 20000 --anisotropy constant:3:30 -o stretched.csv\n"
+      "  bbn sample --domain image:data/camera.png -n 20000 --anisotropy structure:3 "
+      "--anisotropy-ratio 3 -o edges.csv\n"
       "Output: points.csv with columns x,y,v0[,v1,v2][,radius] in normalised coordinates\n"
       "(unit area, origin top-left, y down).");
   a->domain.add_to(*c, true);
@@ -229,6 +244,7 @@ void register_sample(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.95));
   c->add_option("--init", a->init,
                 "relax these points.csv instead of dart throwing (needs --relax)");
+  a->anisotropy.add_to(*c);
   a->limits.add_to(*c);
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
   c->callback([a, c] { run(*a, *c); });

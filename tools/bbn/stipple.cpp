@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "anisotropy_args.hpp"
 #include "bbn/apps/stipple.hpp"
 #include "bbn/apps/stipple_page.hpp"
 #include "bbn/apps/stipple_pen.hpp"
@@ -37,6 +38,7 @@ struct StippleArgs {
   StippleLook look;
   std::string relax;  // --relax lloyd|ccvt
   int iterations = 10;
+  AnisotropyArgs anisotropy;  // --anisotropy, --anisotropy-ratio
   // Physical output (stipple_page.hpp): --size, --dot-min / --dot-max (diameters), --pen.
   std::string size, dot_min, dot_max, pen;
   std::optional<Length> size_l, dot_min_l, dot_max_l, pen_l;
@@ -159,7 +161,9 @@ void check(StippleArgs& a, const CLI::App& c, io::OutputSet& out) {
   no_effect_unless(c, "--scale", !a.png.empty(), "when no PNG is written (-o - without --png)");
   if (!(a.scale > 0 && a.scale <= 16))
     throw InputError(fmt::format("--scale must be in (0, 16], got {}", a.scale));
+  a.anisotropy.check(c);
   out.add_input(a.image);
+  out.add_input(a.anisotropy.input_path());
   auto label = [&](const std::string& path, bool implied, const char* flag) {
     return a.output == path ? std::string("-o")
            : implied        ? fmt::format("the {} named after -o (set it with {})",
@@ -187,6 +191,14 @@ void run(StippleArgs a, const CLI::App& c) {
           "the PNG at --scale {} would have {:.0f} megapixels, over --max-pixels ({:.0f})", a.scale,
           px / 1e6, a.look.image.max_pixels / 1e6));
   }
+  // --anisotropy: the field on the domain stipple() builds (the tone-adjusted image's grid and
+  // features, so that structure follows the edges as stippled).
+  std::optional<AnisotropyField> field;
+  if (a.anisotropy.given()) {
+    const StipplePlan plan = plan_stipple(image, o);
+    field = a.anisotropy.load({plan.domain, "image", to_string(o.feature), a.image});
+    o.anisotropy = &*field;
+  }
   o.progress = progress_bar("stippling");
   PenStipple pen;  // --pen without -n: N chosen for the tone
   const bool pen_search = o.pen_radius_px > 0 && !a.n_given;
@@ -204,9 +216,11 @@ void run(StippleArgs a, const CLI::App& c) {
   RelaxationResult relaxed;
   if (!a.relax.empty()) {  // Section 4.2: relax the dots with r(s) from the same tone
     const Raster importance = stipple_importance(luma(toned.image), 1.0);
-    const DiscreteDomain dense = DiscreteDomain::from_planar(
-        r.domain,
-        {.metric = r.bilateral, .importance = &importance, .max_radius_ratio = o.max_radius_ratio});
+    const DiscreteDomain dense =
+        DiscreteDomain::from_planar(r.domain, {.metric = r.bilateral,
+                                               .importance = &importance,
+                                               .max_radius_ratio = o.max_radius_ratio,
+                                               .anisotropy = o.anisotropy});
     RelaxationOptions ro;
     ro.method = parse_relaxation_method(a.relax);
     ro.iterations = a.iterations;
@@ -267,6 +281,7 @@ void run(StippleArgs a, const CLI::App& c) {
     j["conflict"] = to_string(stipple_conflict(o));
     j["feature"] = to_string(o.feature);
     j["color"] = o.color;
+    if (field) j["anisotropy"] = anisotropy_json(a.anisotropy, *field);
     j["dots"] = to_string(o.dot_mode);
     j["max_size_ratio"] = o.max_size_ratio;
     j["rho_target"] = o.rho_target;
@@ -343,6 +358,8 @@ void register_stipple(CLI::App& app) {
       "pen width,\n"
       "      the dot count chosen for the tone; --dot-min/--dot-max bound variable dots instead)\n"
       "  cat data/camera.png | bbn stipple - -n 5000 -o -   (a pipe: the SVG on standard output)\n"
+      "  bbn stipple data/camera.png -n 20000 --anisotropy structure -o flow.svg   (dots lined "
+      "up along edges)\n"
       "Tone: the image is adjusted first, in this order: --levels B:W (or --auto-levels[=P]), "
       "--invert,\n"
       "--gamma (darkness → darkness^gamma: < 1 more ink, > 1 less), --white-cutoff T (paper where\n"
@@ -394,6 +411,7 @@ void register_stipple(CLI::App& app) {
   c->add_option("--iterations", a->iterations, "relaxation iterations")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  a->anisotropy.add_to(*c);
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
   c->callback([a, c] { run(*a, *c); });
 }

@@ -116,6 +116,11 @@ struct StippleOptions {
   double pen_radius_px = 0;
   std::uint64_t seed = 1;
   ProgressCallback progress{};
+  /// Anisotropic stippling (domain/anisotropy_field.hpp): the J̇ field the darts are thrown with
+  /// (DartThrowingOptions::anisotropy; the CLI passes it to the relaxation too). It must fit the
+  /// plan's domain (the image's pixel grid, or 1 pixel); the caller keeps it alive. nullptr =
+  /// isotropic.
+  const AnisotropyField* anisotropy = nullptr;
 };
 
 /// σv and the conflict rule a metric stands for.

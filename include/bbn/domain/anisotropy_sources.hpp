@@ -10,10 +10,11 @@ class PlanarDomain;
 
 struct StructureTensorOptions {
   /// Standard deviation, in pixels, of the Gaussian that smooths the tensor ∇v∇vᵀ (the
-  /// integration scale; the gradient itself is the domain's fitted one).
+  /// integration scale; the gradient itself is the domain's fitted one). In (0, 100].
   double sigma = 2.0;
-  /// Cap on the eigenvalue ratio of M = J̇ᵀJ̇ (the stretch² of the spacing) where the structure is
-  /// fully coherent; ≥ 1.
+  /// The stretch where the structure is fully coherent: the cap on `ratio` below, the ratio of
+  /// J̇'s eigenvalues (the spacing across an edge over the spacing along it, as k of
+  /// AnisotropyField::constant); M = J̇ᵀJ̇'s eigenvalue ratio is its square. In [1, 1000].
   double max_ratio = 4.0;
 };
 
@@ -23,8 +24,9 @@ struct StructureTensorOptions {
 /// negligible). J̇ has det 1, eigenvalue √ratio along the structure (e2, the edge's direction) and
 /// 1/√ratio across it, ratio = 1 + (max_ratio − 1)·c: the spacing along an edge is `ratio` times
 /// smaller than across, so samples line up along edges; flat and isotropic regions get J̇ = I.
-/// On the domain's pixel grid. InputError for a domain without a feature raster, sigma ≤ 0 or
-/// max_ratio < 1.
+/// Flat regions: a trace of S (per-pixel gradients) below 1e-10 counts as negligible. On the
+/// domain's pixel grid, periodic smoothing on the torus. InputError for a domain without a
+/// feature raster, or sigma / max_ratio out of range.
 AnisotropyField structure_tensor_field(const PlanarDomain& domain,
                                        const StructureTensorOptions& o = {});
 

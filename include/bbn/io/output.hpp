@@ -18,13 +18,14 @@
 
 namespace bbn::io {
 
-enum class Format { Csv, Svg, Png, Json, Ply, Off, Avi, Mp4 };
+enum class Format { Csv, Svg, Png, Json, Ply, Off, Avi, Mp4, Pfm, Tiff };
 
 /// "CSV", "SVG", … and the extension that goes with each (".csv", …).
 std::string to_string(Format f);
 std::string extension(Format f);
 
-/// The format a path's extension names, if it names one bbn writes (case-insensitive).
+/// The format a path's extension names, if it names one bbn writes (case-insensitive; ".tif" is
+/// TIFF too).
 bool format_of_extension(const std::string& path, Format& out);
 
 class OutputSet {
