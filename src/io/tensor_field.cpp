@@ -10,8 +10,11 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <vector>
 
 #include "bbn/core/error.hpp"
@@ -122,6 +125,27 @@ Header tiff_header(std::string_view b, const std::string& name) {
   return h;
 }
 
+// OpenCV reports a corrupt TIFF on stderr itself (a log warning and an std::cerr line from
+// imdecode) before returning an empty image; bbn's own message says it in one line. Both are
+// silenced while one file is decoded (the CLI decodes on one thread).
+class QuietOpenCv {
+ public:
+  QuietOpenCv()
+      : level_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT)),
+        cerr_(std::cerr.rdbuf(sink_.rdbuf())) {}
+  ~QuietOpenCv() {
+    std::cerr.rdbuf(cerr_);
+    cv::utils::logging::setLogLevel(level_);
+  }
+  QuietOpenCv(const QuietOpenCv&) = delete;
+  QuietOpenCv& operator=(const QuietOpenCv&) = delete;
+
+ private:
+  std::ostringstream sink_;
+  cv::utils::logging::LogLevel level_;
+  std::streambuf* cerr_;
+};
+
 const char* depth_name(int depth) {
   switch (depth) {
     case CV_8U:
@@ -177,6 +201,7 @@ Raster decode_tensor_field(std::string_view bytes, const std::string& name,
   } else {
     cv::Mat m;
     try {
+      const QuietOpenCv quiet;
       const cv::Mat buf(1, int(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
       m = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
     } catch (const cv::Exception&) {
