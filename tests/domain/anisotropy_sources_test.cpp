@@ -71,11 +71,11 @@ TEST(StructureTensorField, StripesGiveTheirDirectionAndTheCappedStretch) {
         worst_ratio = std::max(worst_ratio, std::abs(e.major / e.minor / 4 - 1));
         worst_det = std::max(worst_det, std::abs(det_of(f, i, j) - 1));
       }
-    EXPECT_LT(worst_angle, 2.0) << degrees << "°";
-    EXPECT_LT(worst_ratio, 0.03) << degrees << "°";
+    EXPECT_LT(worst_angle, 1.0) << degrees << "°";
+    EXPECT_LT(worst_ratio, 1e-3) << degrees << "°";
     EXPECT_LT(worst_det, 1e-6) << degrees << "°";
     // The field's own bounds: M = J̇² has eigenvalues ratio and 1/ratio.
-    EXPECT_NEAR(f.max_ratio(), 16, 16 * 0.07) << degrees << "°";
+    EXPECT_NEAR(f.max_ratio(), 16, 16 * 1e-3) << degrees << "°";
   }
 }
 
@@ -87,8 +87,8 @@ TEST(StructureTensorField, PeriodicStripesOnTheTorusAreCoherentUpToTheBorder) {
   for (int j = 0; j < 48; ++j)
     for (int i = 0; i < 96; ++i) {
       const Eigen2 e = eigen_of(f, i, j);
-      ASSERT_GT(std::abs(e.e_major.y()), std::cos(2 * kPi / 180)) << i << "," << j;
-      ASSERT_NEAR(e.major / e.minor, 2.5, 2.5 * 0.03) << i << "," << j;
+      ASSERT_GT(std::abs(e.e_major.y()), std::cos(1 * kPi / 180)) << i << "," << j;
+      ASSERT_NEAR(e.major / e.minor, 2.5, 2.5 * 1e-3) << i << "," << j;
       ASSERT_NEAR(det_of(f, i, j), 1, 1e-6);
     }
 }
