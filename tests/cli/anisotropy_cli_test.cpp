@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include <nlohmann/json.hpp>
 
+#include "bbn/io/points_csv.hpp"
 #include "bbn/io/tensor_field.hpp"
 #include "support/helpers.hpp"
 
@@ -27,7 +29,52 @@ void expect_refused(const std::string& args, const std::string& needle) {
   EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
   EXPECT_FALSE(test::file_exists(dir + "/p.csv")) << args;
 }
+// Mean |Δy| / mean |Δx| of every sample's nearest neighbour on the unit torus under the metric
+// mxx Δx² + myy Δy² (brute force).
+double neighbour_aspect(const SampleSet& s, double mxx, double myy) {
+  double sx = 0, sy = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    double best = 1e9, bx = 0, by = 0;
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      if (j == i) continue;
+      double dx = s.positions[2 * j] - s.positions[2 * i];
+      double dy = s.positions[2 * j + 1] - s.positions[2 * i + 1];
+      dx -= std::round(dx), dy -= std::round(dy);
+      const double d2 = mxx * dx * dx + myy * dy * dy;
+      if (d2 < best) best = d2, bx = dx, by = dy;
+    }
+    sx += std::abs(bx), sy += std::abs(by);
+  }
+  return sy / sx;
+}
 }  // namespace
+
+TEST(AnisotropyCli, ConstantStretchShapesTheSpacing) {
+  // J̇ = R diag(√k, 1/√k) Rᵀ should map the samples to an isotropic blue-noise set: the nearest
+  // neighbour under M = J̇² is then J̇⁻¹u with u isotropic, so mean |Δy| / mean |Δx| = k for θ = 0
+  // (k times closer along x) and 1/k for θ = 90° (measured: 3.19, 0.335, and 1.007 for k = 1).
+  // The control: isotropic samples measured under the same M give 5.1, not 3 (M's nearest
+  // neighbour of an unstretched set is biased towards large Δy), so the test tells them apart.
+  const std::string dir = test::temp_dir("aniso-shape");
+  struct Case {
+    std::string spec;
+    double mxx, myy, want;
+  };
+  const Case cases[] = {{"constant:3", 3, 1.0 / 3, 3.0},
+                        {"constant:3:90", 1.0 / 3, 3, 1.0 / 3},
+                        {"constant:1", 1, 1, 1.0}};
+  for (const auto& [spec, mxx, myy, want] : cases) {
+    const auto r = test::run_cli("sample --domain torus -n 2000 --sigma-v inf --anisotropy " +
+                                 spec + " -o " + dir + "/p.csv");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const double aspect = neighbour_aspect(io::read_points(dir + "/p.csv"), mxx, myy);
+    EXPECT_NEAR(std::log(aspect), std::log(want), 0.2) << spec << ": " << aspect;
+  }
+  const auto r = test::run_cli("sample --domain torus -n 2000 --sigma-v inf -o " + dir + "/i.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const double iso = neighbour_aspect(io::read_points(dir + "/i.csv"), 3, 1.0 / 3);
+  EXPECT_GT(std::abs(std::log(iso) - std::log(3.0)), 0.4) << iso;
+}
 
 TEST(AnisotropyCli, SampleReportsTheConstantField) {
   const std::string dir = test::temp_dir("aniso-constant");
