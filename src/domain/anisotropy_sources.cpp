@@ -66,6 +66,9 @@ AnisotropyField structure_tensor_field(const PlanarDomain& domain,
   if (!(o.max_ratio >= 1) || !std::isfinite(o.max_ratio) || o.max_ratio > 1000)
     throw InputError(
         fmt::format("anisotropy structure: the ratio must be in [1, 1000], got {}", o.max_ratio));
+  if (!(o.coherence_floor >= 0) || !std::isfinite(o.coherence_floor))
+    throw InputError(fmt::format("anisotropy structure: the coherence floor must be >= 0, got {}",
+                                 o.coherence_floor));
   const int w = domain.raster_width(), h = domain.raster_height(), nv = domain.feature_dim();
   const double px = domain.pixel_size();
   // ∇v∇vᵀ summed over the feature channels, gradients per pixel (so the threshold is unitless).
@@ -90,7 +93,8 @@ AnisotropyField structure_tensor_field(const PlanarDomain& domain,
       const double d = std::sqrt(half * half + q * q);  // (μ1 − μ2) / 2
       double a = 1, b = 0, c = 1;
       if (tr > kNegligibleTrace && d > 0) {
-        const double coherence = (2 * d / tr) * (2 * d / tr);
+        const double coherence =
+            (2 * d / (tr + o.coherence_floor)) * (2 * d / (tr + o.coherence_floor));
         const double ratio = 1 + (o.max_ratio - 1) * std::min(1.0, coherence);
         // e1 = (cos φ, sin φ) across the structure (along the gradient), φ = ½ atan2(2q, p − r);
         // J̇ = (1/√ratio) e1e1ᵀ + √ratio e2e2ᵀ, e2 = (−sin φ, cos φ) along it.

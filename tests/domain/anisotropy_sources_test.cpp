@@ -56,7 +56,7 @@ TEST(StructureTensorField, StripesGiveTheirDirectionAndTheCappedStretch) {
   for (double degrees : {0.0, 30.0, 75.0, 135.0}) {
     const double theta = degrees * kPi / 180;
     const PlanarDomain d = PlanarDomain::from_raster(stripes(W, W, theta, 16), false);
-    const AnisotropyField f = structure_tensor_field(d, {.sigma = 2, .max_ratio = 4});
+    const AnisotropyField f = structure_tensor_field(d, {.sigma = 2, .max_ratio = 4, .coherence_floor = 0});
     ASSERT_EQ(f.grid_width(), W);
     ASSERT_EQ(f.grid_height(), W);
     EXPECT_NEAR(f.width(), d.width(), 1e-12);
@@ -82,7 +82,7 @@ TEST(StructureTensorField, StripesGiveTheirDirectionAndTheCappedStretch) {
 TEST(StructureTensorField, PeriodicStripesOnTheTorusAreCoherentUpToTheBorder) {
   // λ = 12 divides 96: the stripes wrap seamlessly, so even the border pixels see straight edges.
   const PlanarDomain d = PlanarDomain::from_raster(stripes(96, 48, 0, 12), true);
-  const AnisotropyField f = structure_tensor_field(d, {.sigma = 3, .max_ratio = 2.5});
+  const AnisotropyField f = structure_tensor_field(d, {.sigma = 3, .max_ratio = 2.5, .coherence_floor = 0});
   EXPECT_TRUE(f.toroidal());
   for (int j = 0; j < 48; ++j)
     for (int i = 0; i < 96; ++i) {
@@ -110,6 +110,35 @@ TEST(StructureTensorField, IsotropicTextureStaysNearlyIsotropic) {
       const Eigen2 e = eigen_of(f, i, j);
       EXPECT_LT(e.major / e.minor, 1.1) << i << "," << j;
     }
+}
+
+// The coherence floor: faint noise of ±1 grey level (8 bits) is coherent by chance at the
+// smoothing scale and the plain formula stretches it; the default floor keeps it nearly isotropic
+// while a real edge of the same image keeps most of the cap.
+TEST(StructureTensorField, TheCoherenceFloorKeepsFaintNoiseIsotropic) {
+  const int W = 96;
+  Raster r(W, W, 1);
+  std::uint64_t z = 12345;
+  for (int y = 0; y < W; ++y)
+    for (int x = 0; x < W; ++x) {
+      z = z * 6364136223846793005ULL + 1442695040888963407ULL;
+      const float noise = float(int(z >> 62) - 1) / 255.f;  // -1, 0, +1 or +2 levels
+      r.at(x, y) = (x < W / 2 ? 0.3f : 0.7f) + noise;
+    }
+  const PlanarDomain d = PlanarDomain::from_raster(r, false);
+  const AnisotropyField plain = structure_tensor_field(d, {.sigma = 2, .coherence_floor = 0});
+  const AnisotropyField floored = structure_tensor_field(d, {.sigma = 2});
+  double plain_max = 0, floored_max = 0;
+  for (int j = 8; j < W - 8; ++j)
+    for (int i = 8; i < W / 2 - 10; ++i) {  // the noisy flat half, away from the edge
+      plain_max = std::max(plain_max, eigen_of(plain, i, j).major / eigen_of(plain, i, j).minor);
+      floored_max =
+          std::max(floored_max, eigen_of(floored, i, j).major / eigen_of(floored, i, j).minor);
+    }
+  EXPECT_GT(plain_max, 2.0);
+  EXPECT_LT(floored_max, 1.3);
+  const Eigen2 edge = eigen_of(floored, W / 2, W / 2);
+  EXPECT_GT(edge.major / edge.minor, 3.5);
 }
 
 TEST(StructureTensorField, FlatImagesGiveTheIdentityExactly) {
