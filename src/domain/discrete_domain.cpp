@@ -79,10 +79,18 @@ DiscreteDomain DiscreteDomain::from_planar(const PlanarDomain& domain,
   const double h = domain.pixel_size();
   const double ip2 = o.metric.inv_sigma_p() * o.metric.inv_sigma_p();
   const double iv2 = o.metric.inv_sigma_v() * o.metric.inv_sigma_v();
-  // Eq. 4 at p: JᵀJ = I/σp² + ∇vᵀ∇v/σv², written as (xx, xy, yy); G receives ∇v.
-  auto jtj_at = [&](double x, double y, double* G, double* J) {
+  if (o.anisotropy) {
+    o.anisotropy->check_fits(domain);
+    d.anisotropy_ = std::make_shared<const AnisotropyField>(*o.anisotropy);
+  }
+  const AnisotropyField* field = d.anisotropy_.get();
+  // Eq. 4 at p: JᵀJ = I/σp² + ∇vᵀ∇v/σv² (with J̇: M(p)/σp² + ∇vᵀ∇v/σv²), written as (xx, xy,
+  // yy); G receives ∇v, M (when anisotropic) M(p).
+  auto jtj_at = [&](double x, double y, double* G, double* J, double* M) {
     domain.gradient(x, y, G);
-    o.metric.jtj(G, nv, J);
+    if (!field) return o.metric.jtj(G, nv, J);
+    field->metric(x, y, M);
+    anisotropic_jtj(o.metric, M, G, nv, J);
   };
   // Subdivision per pixel: the lifted extent of the pixel along each axis (largest over its centre
   // and corners, in pixels of flat spacing σp), over the wanted spacing.
@@ -90,13 +98,13 @@ DiscreteDomain DiscreteDomain::from_planar(const PlanarDomain& domain,
   if (o.max_subdivision > 1 && iv2 > 0) {
     tbb::parallel_for(0, H, [&](int j) {
       std::vector<double> G(2 * std::size_t(nv)), v0(nv), v1(nv);
-      double J[3];
+      double J[3], M[3];
       for (int i = 0; i < W; ++i) {
         double ex = 0, ey = 0;
         for (int c = 0; c < 5; ++c) {
           const double x = (i + (c == 0 ? 0.5 : double(c & 1))) * h;
           const double y = (j + (c == 0 ? 0.5 : double((c - 1) >> 1))) * h;
-          jtj_at(std::clamp(x, 0.0, d.width_), std::clamp(y, 0.0, d.height_), G.data(), J);
+          jtj_at(std::clamp(x, 0.0, d.width_), std::clamp(y, 0.0, d.height_), G.data(), J, M);
           ex = std::max(ex, std::sqrt(J[0] / ip2)), ey = std::max(ey, std::sqrt(J[2] / ip2));
         }
         // The features between pixel centres are bilinear: their slope towards each neighbour.
@@ -140,6 +148,7 @@ DiscreteDomain DiscreteDomain::from_planar(const PlanarDomain& domain,
   d.gradient_.resize(n * 2 * nv);
   d.weight_.resize(n);
   d.jtj_.resize(3 * n);
+  if (field) d.metric_M_.resize(3 * n);
   if (split) {
     d.first_ = first;
     d.pixel_.resize(n);
@@ -157,7 +166,8 @@ DiscreteDomain DiscreteDomain::from_planar(const PlanarDomain& domain,
           d.extent_[2 * k] = ex, d.extent_[2 * k + 1] = ey;
           d.weight_[k] = ex * ey;
           domain.feature(x, y, &d.feature_[k * nv]);
-          jtj_at(x, y, &d.gradient_[k * 2 * nv], &d.jtj_[3 * k]);
+          jtj_at(x, y, &d.gradient_[k * 2 * nv], &d.jtj_[3 * k],
+                 field ? &d.metric_M_[3 * k] : nullptr);
           if (split) d.pixel_[k] = std::uint32_t(p);
         }
     }
@@ -186,13 +196,32 @@ DiscreteDomain DiscreteDomain::grid(int width, int height, bool toroidal,
   d.extent_.assign(2 * n, h);
   d.weight_.assign(n, h * h);
   d.jtj_.resize(3 * n);
+  if (o.anisotropy) {
+    const AnisotropyField& f = *o.anisotropy;
+    auto close = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(a, b); };
+    if (f.empty() || !close(f.width(), d.width_) || !close(f.height(), d.height_) ||
+        f.toroidal() != toroidal)
+      throw InputError(fmt::format(
+          "anisotropy field: a {}×{} {}grid domain needs a field over {} × {} that is {}toroidal, "
+          "got {} × {} ({}toroidal)",
+          width, height, toroidal ? "toroidal " : "", d.width_, d.height_, toroidal ? "" : "not ",
+          f.width(), f.height(), f.toroidal() ? "" : "not "));
+    d.anisotropy_ = std::make_shared<const AnisotropyField>(f);
+    d.metric_M_.resize(3 * n);
+  }
   const double ip2 = o.metric.inv_sigma_p() * o.metric.inv_sigma_p();
   for (int j = 0; j < height; ++j)
     for (int i = 0; i < width; ++i) {
       const std::size_t k = std::size_t(j) * width + i;
       d.position_[2 * k] = (i + 0.5) * h;
       d.position_[2 * k + 1] = (j + 0.5) * h;
-      d.jtj_[3 * k] = ip2, d.jtj_[3 * k + 1] = 0, d.jtj_[3 * k + 2] = ip2;
+      if (d.anisotropy_) {
+        double* M = &d.metric_M_[3 * k];
+        d.anisotropy_->metric(d.position_[2 * k], d.position_[2 * k + 1], M);
+        anisotropic_jtj(o.metric, M, nullptr, 0, &d.jtj_[3 * k]);
+      } else {
+        d.jtj_[3 * k] = ip2, d.jtj_[3 * k + 1] = 0, d.jtj_[3 * k + 2] = ip2;
+      }
     }
   d.build_adjacency(std::vector<int>(n, 1), std::vector<int>(n, 1));
   d.finish(o.importance, o.max_radius_ratio);
@@ -221,6 +250,10 @@ DiscreteDomain DiscreteDomain::from_surface(const SurfacePoints& pts,
     throw InputError(fmt::format(
         "max_subdivision {} has no meaning on a surface (its dense points are given): use 1",
         o.max_subdivision));
+  if (o.anisotropy)
+    throw InputError(
+        "anisotropic relaxation (an anisotropy field) is for planar domains only: leave "
+        "DiscreteDomainOptions::anisotropy null on a surface");
   for (std::size_t i = 0; i < n; ++i) {
     const double* p = &pts.positions[3 * i];
     const double* v = &pts.normals[3 * i];

@@ -24,12 +24,12 @@
 
 #include "bbn/core/metric.hpp"
 #include "bbn/core/raster.hpp"
+#include "bbn/domain/anisotropy_field.hpp"
 #include "bbn/domain/planar_domain.hpp"
 
 namespace bbn {
 
 class SurfaceIndex;       // the k-d tree over a surface's dense points (discrete_domain.cpp)
-class AnisotropyField;    // J̇ (domain/anisotropy_field.hpp)
 class SurfaceProjection;  // the closest point of a surface (domain/surface_projection.hpp)
 
 /// Dense points of a surface for DiscreteDomain::from_surface: positions, unit normals (the
@@ -76,7 +76,8 @@ struct DiscreteDomainOptions {
   /// Anisotropic relaxation (domain/anisotropy_field.hpp, planar domains only): J̇(x) multiplies
   /// the distance and the Jacobian, so d²(x, s) = Δpᵀ (M(x) + M(s))/2 Δp/σp² + |Δv|²/σv² and JᵀJ
   /// becomes M/σp² + GᵀG/σv² (masses and Eq. 8's centroid). nullptr = isotropic. Must fit the
-  /// planar domain (AnisotropyField::check_fits); the caller keeps it alive.
+  /// planar domain (AnisotropyField::check_fits; for grid(): its extent width × height of unit
+  /// area and its periodicity); InputError otherwise and on a surface. The domain keeps a copy.
   const AnisotropyField* anisotropy = nullptr;
 };
 
@@ -145,8 +146,23 @@ class DiscreteDomain {
   /// Spatial area w(x) of the dense point.
   double weight(std::size_t i) const { return weight_[i]; }
   /// JᵀJ(x) (Eq. 4) as its three distinct entries (xx, xy, yy), not scaled by 1/r²; on a surface
-  /// in the tangent basis (t1, t2) of frame(i).
+  /// in the tangent basis (t1, t2) of frame(i). With an anisotropy field: M(x)/σp² + GᵀG/σv²
+  /// (anisotropic_jtj), so the masses, the lifted area and Eq. 8 all use J̇.
   const double* jtj(std::size_t i) const { return &jtj_[3 * i]; }
+  /// True when the domain was built with an anisotropy field (DiscreteDomainOptions::anisotropy).
+  bool anisotropic() const { return anisotropy_ != nullptr; }
+  /// The domain's copy of the anisotropy field, or nullptr when isotropic.
+  const AnisotropyField* anisotropy() const { return anisotropy_.get(); }
+  /// M(x) = J̇ᵀJ̇ at dense point i (xx, xy, yy; dimensionless), or nullptr when isotropic.
+  const double* anisotropy_metric(std::size_t i) const {
+    return metric_M_.empty() ? nullptr : &metric_M_[3 * i];
+  }
+  /// M at any position p of the rectangle (a site's M(s)): 3 values written to M, the field's
+  /// bilinear metric(); the identity (1, 0, 1) when isotropic.
+  void site_metric(const double* p, double* M) const {
+    if (anisotropy_) return anisotropy_->metric(p[0], p[1], M);
+    M[0] = 1, M[1] = 0, M[2] = 1;
+  }
   /// 1/r(x)² relative to the smallest radius (1 without adaptivity).
   double density(std::size_t i) const { return density_.empty() ? 1.0 : density_[i]; }
   /// μ(x): the dense point's lifted area, scaled by 1/r² — what a CCVT capacity counts.
@@ -199,13 +215,25 @@ class DiscreteDomain {
   std::size_t nearest(const double* p) const;
 
   /// d²(x, s) between dense point i and a site (Eq. 1, toroidal where the domain is); the 1/r²
-  /// factor is in energy_weight().
+  /// factor is in energy_weight(). With an anisotropy field the spatial part follows the pair rule,
+  /// Δpᵀ (M(x) + M(s))/2 Δp / σp² (anisotropic_distance2), M(s) evaluated here at site_p: in loops
+  /// over dense points pass it once instead (the four-argument form).
   double distance2(std::size_t i, const double* site_p, const double* site_v) const {
+    double Ms[3] = {1, 0, 1};
+    if (anisotropy_) site_metric(site_p, Ms);
+    return distance2(i, site_p, site_v, Ms);
+  }
+  /// d²(x, s) as above with the site's M(s) given (3 values, site_metric(site_p)); site_M is
+  /// ignored (and may be nullptr) when the domain is isotropic.
+  double distance2(std::size_t i, const double* site_p, const double* site_v,
+                   const double* site_M) const {
     if (position_dim_ == 3) return surface_distance2(i, site_p, site_v);
     const double dx = delta_x(position_[2 * i], site_p[0]);
     const double dy = delta_y(position_[2 * i + 1], site_p[1]);
     const double ip = metric_.inv_sigma_p(), iv = metric_.inv_sigma_v();
-    double d2 = (dx * dx + dy * dy) * ip * ip;
+    const double s2 = metric_M_.empty() ? dx * dx + dy * dy
+                                        : anisotropic_distance2(&metric_M_[3 * i], site_M, dx, dy);
+    double d2 = s2 * ip * ip;
     if (iv > 0) {
       const double* v = feature(i);
       double sv = 0;
@@ -237,6 +265,8 @@ class DiscreteDomain {
   std::vector<std::size_t> adjacency_start_;
   std::vector<std::uint32_t> adjacency_;
   std::vector<std::uint32_t> pixel_;  // per dense point, its pixel (empty: the identity)
+  std::shared_ptr<const AnisotropyField> anisotropy_;  // J̇ (null: isotropic)
+  std::vector<double> metric_M_;                       // per dense point M(x), 3 values (or empty)
   double total_mass_ = 0, lifted_area_ = 0;
 };
 

@@ -25,9 +25,12 @@ struct Ccvt {
   std::vector<double> cap{};                  // per site
   std::vector<std::vector<Index>> members{};  // per site
   std::size_t swaps = 0;
+  std::vector<double> site_M{};  // per site M(s) (empty: isotropic); refresh() after a move
 
+  void refresh() { site_M = site_metrics(d, sites); }
   double d2(Index k, std::size_t site) const {
-    return d.distance2(k, site_position(sites, site), site_feature(sites, site));
+    return d.distance2(k, site_position(sites, site), site_feature(sites, site),
+                       site_metric_of(site_M, site));
   }
 
   std::vector<std::pair<Index, Index>> neighbour_pairs() const {
@@ -55,6 +58,7 @@ struct Ccvt {
     const std::size_t n = sites.size(), M = d.size();
     C = d.total_mass() / double(n);
     owner = voronoi;
+    refresh();
     std::vector<double> w(n, 0), area(n);
     const double global_ratio = d.lifted_area() / d.total_mass();  // unscaled area per mass
     std::vector<Index> best = owner;
@@ -463,6 +467,7 @@ void run_ccvt(const DiscreteDomain& d, SampleSet& s, std::vector<Index>& owner,
   for (int it = 0; it < o.iterations; ++it) {
     ccvt.swap_phase(o.max_swap_passes);
     centroid_step(d, s, make_cells(cc, s.size()), o.backtracks, 1.0, sep);
+    ccvt.refresh();
     r.energy_history.push_back(bilateral_energy(d, s, cc));
     ++r.iterations;
     report(o.progress, double(it + 1) / o.iterations);

@@ -26,8 +26,9 @@ Cells make_cells(std::span<const Index> owner, std::size_t sites) {
 
 double cell_energy(const DiscreteDomain& d, std::span<const Index> pts, const double* p,
                    const double* v) {
-  double e = 0;
-  for (Index k : pts) e += d.energy_weight(k) * d.distance2(k, p, v);
+  double e = 0, M[3] = {1, 0, 1};
+  if (d.anisotropic()) d.site_metric(p, M);  // M(s) once per cell, not per dense point
+  for (Index k : pts) e += d.energy_weight(k) * d.distance2(k, p, v, M);
   return e;
 }
 

@@ -53,6 +53,33 @@ inline double* site_position(SampleSet& s, std::size_t i) {
   return s.positions.data() + i * std::size_t(s.position_dim);
 }
 
+// M(s) of every site (3 values each, DiscreteDomain::site_metric), empty on an isotropic domain:
+// evaluated once per site and step, not once per dense point and site.
+inline std::vector<double> site_metrics(const DiscreteDomain& d, const SampleSet& s) {
+  std::vector<double> M;
+  if (!d.anisotropic()) return M;
+  M.resize(3 * s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) d.site_metric(site_position(s, i), &M[3 * i]);
+  return M;
+}
+// Site i's row of site_metrics() (nullptr when it is empty: isotropic).
+inline const double* site_metric_of(const std::vector<double>& M, std::size_t i) {
+  return M.empty() ? nullptr : &M[3 * i];
+}
+
+// The spatial scale of the k-d trees over lifted sites on an anisotropic domain: the squared
+// distance of the tree, c·|Δp|²/σp² + |Δv|²/σv², is a lower bound of d² for any pair, because
+// M̄ = (M(a) + M(b))/2 ⪰ λmin(M̄) I and λmin(M̄) ≥ (λmin(M(a)) + λmin(M(b)))/2 (Weyl) ≥ L, the
+// field's min_eigenvalue() bounding every bilinearly interpolated M. c = L/(1 + 1e-5·λmax/L), L
+// less a margin of about 1e-5·λmax for the float rounding of the interpolation (a convex
+// combination computed in floats can fall below L by a few float ulps of λmax) and of d²'s own
+// arithmetic. 1 when isotropic.
+inline double anisotropic_tree_scale(const DiscreteDomain& d) {
+  if (!d.anisotropic()) return 1.0;
+  const double L = d.anisotropy()->min_eigenvalue(), U = d.anisotropy()->max_eigenvalue();
+  return L / (1 + 1e-5 * U / L);
+}
+
 // relax.cpp: throws InputError (naming `what`, the function called) unless the sites have the
 // domain's position_dim() and, where the metric reads features, its feature_dim().
 void require_sites_fit(const DiscreteDomain& d, const SampleSet& sites, const char* what);

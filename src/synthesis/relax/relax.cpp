@@ -114,7 +114,9 @@ RelaxationResult relax(const DiscreteDomain& d, const SampleSet& initial,
   if (o.method == RelaxationMethod::Lloyd && d.position_dim() == 3) {
     surface_lloyd(d, s, owner, o, sep, r);
   } else if (o.method == RelaxationMethod::Lloyd && d.metric().spatial_only() &&
-             o.lbfgs_memory > 0) {
+             o.lbfgs_memory > 0 && !d.anisotropic()) {
+    // (With J̇ the smooth energy of lbfgs_lloyd, exact sub-pixel Voronoi polygons of the
+    // isotropic distance, is not the energy; σv = ∞ Lloyd is then the Anderson map below.)
     lbfgs_lloyd(d, s, owner, o, r);
   } else if (o.method == RelaxationMethod::Lloyd) {
     anderson_lloyd(d, s, owner, o, sep, r);

@@ -52,20 +52,43 @@ void keep_separation(const DiscreteDomain& d, SampleSet& s, const std::vector<do
   std::vector<char> moved(n);
   for (std::size_t i = 0; i < n; ++i)
     moved[i] = !std::equal(&s.positions[P * i], &s.positions[P * (i + 1)], &old_p[P * i]);
-  const double ip = d.metric().inv_sigma_p();
+  // With J̇ the tree's positions are scaled by √c (anisotropic_tree_scale), so that its distance
+  // is a lower bound of the sites' anisotropic lifted distance (the pair rule, M̄ = (M(sᵢ) +
+  // M(sⱼ))/2, each site's M at the row's position): every pair within `sep` is still found, and
+  // pair_d2 decides with the true distance.
+  const bool aniso = d.anisotropic();
+  const double ip = d.metric().inv_sigma_p() * std::sqrt(anisotropic_tree_scale(d));
   const double LW = d.toroidal() ? d.width() * ip : 0, LH = d.toroidal() ? d.height() * ip : 0;
   std::vector<double> q(2 * n * D);  // rows 0..n−1 new, n..2n−1 old
+  std::vector<double> Mrow(aniso ? 6 * n : 0);
   for (std::size_t i = 0; i < n; ++i) {
     lift_point(d, &s.positions[P * i], site_feature(s, i), &q[i * D]);
     lift_point(d, &old_p[P * i], old_v.data() + i * nv, &q[(n + i) * D]);
+    if (!aniso) continue;
+    for (std::size_t r : {i, n + i}) {
+      const double* p = r < n ? &s.positions[2 * i] : &old_p[2 * i];
+      d.site_metric(p, &Mrow[3 * r]);
+      q[r * D] = p[0] * ip, q[r * D + 1] = p[1] * ip;
+    }
   }
+  const double ip0 = d.metric().inv_sigma_p();
+  // The lifted squared distance of rows a and b: Eq. 1 (lifted_d2), or with J̇ the pair rule.
+  auto pair_d2 = [&](std::size_t a, std::size_t b) {
+    if (!aniso) return lifted_d2(&q[a * D], &q[b * D], D, LW, LH);
+    const double* pa = a < n ? &s.positions[2 * a] : &old_p[2 * (a - n)];
+    const double* pb = b < n ? &s.positions[2 * b] : &old_p[2 * (b - n)];
+    const double dx = d.delta_x(pa[0], pb[0]), dy = d.delta_y(pa[1], pb[1]);
+    double e = anisotropic_distance2(&Mrow[3 * a], &Mrow[3 * b], dx, dy) * ip0 * ip0;
+    for (int c = 2; c < D; ++c) e += (q[a * D + c] - q[b * D + c]) * (q[a * D + c] - q[b * D + c]);
+    return e;
+  };
   with_site_tree_dim(D, [&](auto dim) {
     constexpr int DIM = decltype(dim)::value;
     const SiteCloudT<DIM> cloud{q.data(), 2 * n, D};
     SiteTreeT<DIM> tree(D, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
     tree.buildIndex();
-    auto cur = [&](std::size_t i) { return &q[(moved[i] ? i : n + i) * D]; };
-    auto old = [&](std::size_t i) { return &q[(n + i) * D]; };
+    auto cur_row = [&](std::size_t i) { return moved[i] ? i : n + i; };
+    auto cur = [&](std::size_t i) { return &q[cur_row(i) * D]; };
     const double r2 = sep * sep;
     // Sites whose pair with site i (at its current position) breaks the rule; `self`: i itself
     // if any does, else the moved partners.
@@ -85,8 +108,8 @@ void keep_separation(const DiscreteDomain& d, SampleSet& s, const std::vector<do
       for (Index row : found) {
         const std::size_t j = row < n ? row : row - n;
         if (j == i || (row < n) != bool(moved[j]) || (!self && !moved[j])) continue;
-        const double now = lifted_d2(cur(i), cur(j), D, LW, LH);
-        if (now < r2 && now < lifted_d2(old(i), old(j), D, LW, LH)) {
+        const double now = pair_d2(cur_row(i), cur_row(j));
+        if (now < r2 && now < pair_d2(n + i, n + j)) {
           hits.push_back(self ? Index(i) : Index(j));
           if (self) return;
         }

@@ -35,6 +35,7 @@ Pieces make_pieces(const DiscreteDomain& d, const SampleSet& sites, std::span<co
   const double iv2 =
       d.metric().spatial_only() ? 0.0 : d.metric().inv_sigma_v() * d.metric().inv_sigma_v();
   constexpr int kMaxSites = 8, kMaxVerts = 4 + kMaxSites + 2;
+  const std::vector<double> Ms = site_metrics(d, sites);
   Pieces P;
   P.cut.assign(M, 0);
   const std::size_t blocks = (M + kBlock - 1) / kBlock;
@@ -60,8 +61,19 @@ Pieces make_pieces(const DiscreteDomain& d, const SampleSet& sites, std::span<co
       for (int t = 0; t < m; ++t) {
         const double* s = &sites.positions[2 * S[t]];
         const double* sv = site_feature(sites, S[t]);
-        f0[t] = d.distance2(k, s, sv);
-        gx[t] = 2 * ip2 * d.delta_x(x[0], s[0]), gy[t] = 2 * ip2 * d.delta_y(x[1], s[1]);
+        f0[t] = d.distance2(k, s, sv, site_metric_of(Ms, S[t]));
+        const double dx = d.delta_x(x[0], s[0]), dy = d.delta_y(x[1], s[1]);
+        if (Ms.empty()) {
+          gx[t] = 2 * ip2 * dx, gy[t] = 2 * ip2 * dy;
+        } else {
+          // ∇ of Δpᵀ M̄ Δp/σp² with M̄ = (M(x) + M(s))/2 held at the point's value (a constant
+          // field: exact; the cut lines then stay straight).
+          const double* Mx = d.anisotropy_metric(k);
+          const double* Mt = &Ms[3 * S[t]];
+          const double a = 0.5 * (Mx[0] + Mt[0]), b = 0.5 * (Mx[1] + Mt[1]);
+          const double c = 0.5 * (Mx[2] + Mt[2]);
+          gx[t] = 2 * ip2 * (a * dx + b * dy), gy[t] = 2 * ip2 * (b * dx + c * dy);
+        }
         for (int c = 0; c < nv && iv2 > 0; ++c) {
           const double dv = v[c] - sv[c];
           gx[t] += 2 * iv2 * dv * G[2 * c], gy[t] += 2 * iv2 * dv * G[2 * c + 1];

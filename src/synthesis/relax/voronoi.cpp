@@ -31,6 +31,108 @@ struct BoundedNearest {
   }
 };
 
+// The anisotropic 1-NN result set. The tree is Euclidean in the lifted space with the positions
+// scaled by √c (anisotropic_tree_scale): its distance t(x, s) = c|Δp|²/σp² + |Δv|²/σv² (+ the
+// power offset, one more coordinate) is a lower bound of the true d²(x, s) (+ offset) of every
+// site. The set reports the best true value found so far as worstDist(), so the tree visits every
+// site with t < best, and evaluates the true d² (DiscreteDomain::distance2 with the site's M(s))
+// of each site it is handed. Exact: a site s with true d² < best has t ≤ d² < best, so neither its
+// subtree (whose box bound is ≤ t) nor the site itself is pruned, and it is evaluated; the true
+// minimum is therefore found (ties: the first evaluated, as in the isotropic search).
+struct AnisotropicNearest {
+  const DiscreteDomain& d;
+  const SampleSet& sites;
+  const double* M;       // per site M(s), 3 values each
+  const double* offset;  // per site power offset (zeros for Eq. 6)
+  std::size_t k;         // the dense point
+  double best;           // best d² + offset
+  double best_d2;        // its d²
+  Index index;
+  std::size_t size() const { return 1; }
+  bool full() const { return true; }
+  double worstDist() const { return best; }
+  bool addPoint(double, Index i) {
+    const double e = d.distance2(k, site_position(sites, i), site_feature(sites, i), &M[3 * i]);
+    if (e + offset[i] < best) best = e + offset[i], best_d2 = e, index = i;
+    return true;
+  }
+};
+
+// assign() on an anisotropic domain: the same k-d tree query (periodic images included) with the
+// lower-bounding tree of AnisotropicNearest and the true d² per candidate.
+std::vector<Index> assign_anisotropic(const DiscreteDomain& d, const SampleSet& sites,
+                                      std::span<const double> weights, std::span<const Index> hint,
+                                      double* energy) {
+  const std::size_t n = sites.size(), M = d.size();
+  const bool power = !weights.empty();
+  const int L = lifted_dim(d), D = L + (power ? 1 : 0);
+  const std::vector<double> Ms = site_metrics(d, sites);
+  const double ipc = d.metric().inv_sigma_p() * std::sqrt(anisotropic_tree_scale(d));
+  auto lift = [&](const double* p, const double* v, double* q) {
+    lift_point(d, p, v, q);  // the features as in Eq. 2, the positions scaled by √c
+    q[0] = p[0] * ipc, q[1] = p[1] * ipc;
+  };
+  std::vector<double> q(n * D), offset(n, 0.0);
+  const double W = power ? *std::max_element(weights.begin(), weights.end()) : 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    lift(site_position(sites, i), site_feature(sites, i), &q[i * D]);
+    if (power) offset[i] = W - weights[i], q[i * D + L] = std::sqrt(offset[i]);
+  }
+  const bool use_hint = hint.size() == M;
+  const double LW = d.width() * ipc, LH = d.height() * ipc;  // the torus in tree units
+  std::vector<Index> owner(M);
+  const std::size_t blocks = (M + kBlock - 1) / kBlock;
+  std::vector<double> partial(blocks, 0);
+  with_site_tree_dim(D, [&](auto dim) {
+    constexpr int DIM = decltype(dim)::value;
+    const SiteCloudT<DIM> cloud{q.data(), n, D};
+    SiteTreeT<DIM> tree(D, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    tree.buildIndex();
+    tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
+      std::vector<double> x(D, 0.0);
+      const nanoflann::SearchParams params;
+      double e = 0;
+      for (std::size_t k = b * kBlock; k < std::min(M, (b + 1) * kBlock); ++k) {
+        lift(d.position(k), d.feature(k), x.data());
+        AnisotropicNearest r{
+            d, sites, Ms.data(), offset.data(), k, std::numeric_limits<double>::infinity(), 0, 0};
+        if (use_hint) {
+          const Index h = hint[k] < n ? hint[k] : 0;
+          r.index = h;
+          r.best_d2 = d.distance2(k, site_position(sites, h), site_feature(sites, h), &Ms[3 * h]);
+          r.best = r.best_d2 + offset[h];
+        }
+        tree.findNeighbors(r, x.data(), params);  // Eq. 6
+        if (d.toroidal()) {
+          // A site reached across the border x = 0 (or its opposite) has a wrapped |Δx| of at
+          // least the query's distance to that border, so its t, and hence its d², is at least
+          // bx²: the image is needed only when bx² < best (likewise along y and at the corner).
+          const double bx = std::min(x[0], LW - x[0]), by = std::min(x[1], LH - x[1]);
+          const double sx = x[0] < 0.5 * LW ? LW : -LW, sy = x[1] < 0.5 * LH ? LH : -LH;
+          const double x0 = x[0], y0 = x[1];
+          if (bx * bx < r.best) {
+            x[0] = x0 + sx, x[1] = y0;
+            tree.findNeighbors(r, x.data(), params);
+          }
+          if (by * by < r.best) {
+            x[0] = x0, x[1] = y0 + sy;
+            tree.findNeighbors(r, x.data(), params);
+          }
+          if (bx * bx + by * by < r.best) {
+            x[0] = x0 + sx, x[1] = y0 + sy;
+            tree.findNeighbors(r, x.data(), params);
+          }
+        }
+        owner[k] = r.index;
+        if (energy) e += d.energy_weight(k) * r.best_d2;
+      }
+      partial[b] = e;
+    });
+  });
+  if (energy) *energy = std::accumulate(partial.begin(), partial.end(), 0.0);
+  return owner;
+}
+
 }  // namespace
 
 std::vector<Index> assign(const DiscreteDomain& d, const SampleSet& sites,
@@ -38,6 +140,7 @@ std::vector<Index> assign(const DiscreteDomain& d, const SampleSet& sites,
                           double* energy) {
   const std::size_t n = sites.size(), M = d.size();
   if (n == 0) throw InputError("the Voronoi step needs at least one site");
+  if (d.anisotropic()) return assign_anisotropic(d, sites, weights, hint, energy);
   const bool power = !weights.empty();
   const int L = lifted_dim(d), D = L + (power ? 1 : 0);
   std::vector<double> q(n * D), offset(n, 0.0);
@@ -166,11 +269,13 @@ double bilateral_energy(const DiscreteDomain& d, const SampleSet& sites,
     throw InputError("bilateral_energy: one owner per dense point expected");
   const std::size_t M = d.size(), blocks = (M + kBlock - 1) / kBlock;
   std::vector<double> partial(blocks, 0);
+  const std::vector<double> Ms = site_metrics(d, sites);
   tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
     double e = 0;
     for (std::size_t k = b * kBlock; k < std::min(M, (b + 1) * kBlock); ++k)
-      e += d.energy_weight(k) *
-           d.distance2(k, site_position(sites, owner[k]), site_feature(sites, owner[k]));
+      e += d.energy_weight(k) * d.distance2(k, site_position(sites, owner[k]),
+                                            site_feature(sites, owner[k]),
+                                            site_metric_of(Ms, owner[k]));
     partial[b] = e;  // Eq. 5
   });
   return std::accumulate(partial.begin(), partial.end(), 0.0);
