@@ -15,12 +15,15 @@ using namespace bbn;
 // field: 0 none, 1 constant k = 3, 2 rotating k = 3; lbfgs: Lloyd's lbfgs_memory.
 void run(benchmark::State& state, RelaxationMethod method, int field, int lbfgs) {
   const int R = 512;
-  const DiscreteDomain iso = DiscreteDomain::grid(R, R, true);
+  const DiscreteDomain iso =
+      DiscreteDomain::grid(R, R, true, {.metric = BilateralMetric::spatial()});
   const AnisotropyField f = field == 1
                                 ? AnisotropyField::constant(3, 0.5, iso.width(), iso.height(), true)
                                 : AnisotropyField::rotating(3, R, iso.width(), iso.height(), true);
-  const DiscreteDomain d = field ? DiscreteDomain::grid(R, R, true, {.anisotropy = &f})
-                                 : DiscreteDomain::grid(R, R, true);
+  const DiscreteDomain d =
+      field ? DiscreteDomain::grid(R, R, true,
+                                   {.metric = BilateralMetric::spatial(), .anisotropy = &f})
+            : DiscreteDomain::grid(R, R, true, {.metric = BilateralMetric::spatial()});
   Rng rng(7);
   SampleSet init(2, 0);
   for (int i = 0; i < 10000; ++i) {

@@ -17,6 +17,8 @@
 namespace bbn {
 namespace {
 
+const BilateralMetric kSpatial = BilateralMetric::spatial();  // σv = ∞ (the grids have no features)
+
 SampleSet random_sites(const DiscreteDomain& d, std::size_t n, std::uint64_t seed) {
   Rng rng(seed);
   SampleSet s(2, d.feature_dim());
@@ -87,9 +89,10 @@ void check_voronoi_brute_force(const DiscreteDomain& d, const AnisotropyField& f
 }
 
 TEST(AnisotropicDomain, StoresMetricAndAnisotropicJacobian) {
-  const DiscreteDomain iso = DiscreteDomain::grid(32, 24, true);
+  const DiscreteDomain iso = DiscreteDomain::grid(32, 24, true, {.metric = kSpatial});
   const AnisotropyField f = AnisotropyField::constant(3, 0.4, iso.width(), iso.height(), true);
-  const DiscreteDomain d = DiscreteDomain::grid(32, 24, true, {.anisotropy = &f});
+  const DiscreteDomain d =
+      DiscreteDomain::grid(32, 24, true, {.metric = kSpatial, .anisotropy = &f});
   ASSERT_TRUE(d.anisotropic());
   EXPECT_EQ(iso.anisotropy_metric(0), nullptr);
   double M[3];
@@ -110,24 +113,29 @@ TEST(AnisotropicDomain, StoresMetricAndAnisotropicJacobian) {
 }
 
 TEST(AnisotropicDomain, RejectsAFieldThatDoesNotFit) {
-  const DiscreteDomain g = DiscreteDomain::grid(16, 8, false);
+  const DiscreteDomain g = DiscreteDomain::grid(16, 8, false, {.metric = kSpatial});
   const AnisotropyField wrong_extent = AnisotropyField::constant(2, 0, 1, 1, false);
-  EXPECT_THROW(DiscreteDomain::grid(16, 8, false, {.anisotropy = &wrong_extent}), InputError);
+  EXPECT_THROW(
+      DiscreteDomain::grid(16, 8, false, {.metric = kSpatial, .anisotropy = &wrong_extent}),
+      InputError);
   const AnisotropyField wrong_torus = AnisotropyField::constant(2, 0, g.width(), g.height(), true);
-  EXPECT_THROW(DiscreteDomain::grid(16, 8, false, {.anisotropy = &wrong_torus}), InputError);
+  EXPECT_THROW(DiscreteDomain::grid(16, 8, false, {.metric = kSpatial, .anisotropy = &wrong_torus}),
+               InputError);
   const PlanarDomain p = PlanarDomain::analytic(AnalyticFeature::Circle, false, 32);
   const AnisotropyField coarse = AnisotropyField::rotating(2, 16, p.width(), p.height(), false);
-  EXPECT_THROW(DiscreteDomain::from_planar(p, {.anisotropy = &coarse}), InputError);
+  EXPECT_THROW(DiscreteDomain::from_planar(p, {.metric = kSpatial, .anisotropy = &coarse}),
+               InputError);
 }
 
 TEST(AnisotropicVoronoi, MatchesBruteForceOnTorusAndSquare) {
   for (bool torus : {true, false}) {
-    const DiscreteDomain iso = DiscreteDomain::grid(64, 48, torus);
+    const DiscreteDomain iso = DiscreteDomain::grid(64, 48, torus, {.metric = kSpatial});
     const AnisotropyField c = AnisotropyField::constant(3, 0.5, iso.width(), iso.height(), torus);
     const AnisotropyField r = AnisotropyField::rotating(4, 32, iso.width(), iso.height(), torus);
     for (const AnisotropyField* f : {&c, &r}) {
       SCOPED_TRACE(f->description + (torus ? " torus" : " square"));
-      const DiscreteDomain d = DiscreteDomain::grid(64, 48, torus, {.anisotropy = f});
+      const DiscreteDomain d =
+          DiscreteDomain::grid(64, 48, torus, {.metric = kSpatial, .anisotropy = f});
       check_voronoi_brute_force(d, *f, random_sites(d, 150, 3));
     }
   }
@@ -173,9 +181,10 @@ TEST(AnisotropicRelaxation, IdentityFieldGivesTheIsotropicResult) {
   }
   // σv = ∞: with a field, Lloyd is the Anderson-accelerated sub-pixel map (not L-BFGS, whose
   // smooth energy is the isotropic one), i.e. the isotropic run with lbfgs_memory = 0.
-  const DiscreteDomain giso = DiscreteDomain::grid(48, 48, true);
+  const DiscreteDomain giso = DiscreteDomain::grid(48, 48, true, {.metric = kSpatial});
   const AnisotropyField gid = AnisotropyField::constant(1, 0, giso.width(), giso.height(), true);
-  const DiscreteDomain gani = DiscreteDomain::grid(48, 48, true, {.anisotropy = &gid});
+  const DiscreteDomain gani =
+      DiscreteDomain::grid(48, 48, true, {.metric = kSpatial, .anisotropy = &gid});
   const SampleSet ginit = random_sites(giso, 90, 5);
   RelaxationOptions o;
   o.method = RelaxationMethod::Lloyd;
@@ -183,17 +192,21 @@ TEST(AnisotropicRelaxation, IdentityFieldGivesTheIsotropicResult) {
   RelaxationOptions no_lbfgs = o;
   no_lbfgs.lbfgs_memory = 0;
   expect_same_bytes(relax(giso, ginit, no_lbfgs), relax(gani, ginit, o));
+  // (Not vacuous: the isotropic σv = ∞ default, L-BFGS, ends elsewhere.)
+  EXPECT_NE(relax(giso, ginit, o).samples.positions,
+            relax(giso, ginit, no_lbfgs).samples.positions);
   o.method = RelaxationMethod::Ccvt;
   expect_same_bytes(relax(giso, ginit, o), relax(gani, ginit, o));
 }
 
 TEST(AnisotropicRelaxation, EnergyNeverIncreases) {
   for (bool torus : {true, false}) {
-    const DiscreteDomain iso = DiscreteDomain::grid(80, 80, torus);
+    const DiscreteDomain iso = DiscreteDomain::grid(80, 80, torus, {.metric = kSpatial});
     const AnisotropyField c = AnisotropyField::constant(3, 0.3, iso.width(), iso.height(), torus);
     const AnisotropyField r = AnisotropyField::rotating(3, 40, iso.width(), iso.height(), torus);
     for (const AnisotropyField* f : {&c, &r}) {
-      const DiscreteDomain d = DiscreteDomain::grid(80, 80, torus, {.anisotropy = f});
+      const DiscreteDomain d =
+          DiscreteDomain::grid(80, 80, torus, {.metric = kSpatial, .anisotropy = f});
       const SampleSet init = random_sites(d, 160, 6);
       for (RelaxationMethod method : {RelaxationMethod::Lloyd, RelaxationMethod::Ccvt}) {
         SCOPED_TRACE(f->description + (torus ? " torus " : " square ") + to_string(method));
@@ -255,9 +268,10 @@ double best_stretch(const DiscreteDomain& d, const SampleSet& s) {
 
 TEST(AnisotropicRelaxation, ConstantStretchSetsTheSpacingRatio) {
   const double k = 3;
-  const DiscreteDomain iso = DiscreteDomain::grid(128, 128, true);
+  const DiscreteDomain iso = DiscreteDomain::grid(128, 128, true, {.metric = kSpatial});
   const AnisotropyField f = AnisotropyField::constant(k, 0, iso.width(), iso.height(), true);
-  const DiscreteDomain d = DiscreteDomain::grid(128, 128, true, {.anisotropy = &f});
+  const DiscreteDomain d =
+      DiscreteDomain::grid(128, 128, true, {.metric = kSpatial, .anisotropy = &f});
   const SampleSet init = random_sites(d, 256, 11);
   for (RelaxationMethod method : {RelaxationMethod::Ccvt, RelaxationMethod::Lloyd}) {
     SCOPED_TRACE(to_string(method));

@@ -56,6 +56,15 @@
 // relocate_* are ignored there; σv = ∞ Lloyd is the hard-cell Lloyd too). CCVT is the same
 // algorithm, its site pairs from the dense points' k-nearest-neighbour graph (neighbours()). The
 // separation safeguard uses the lifted distance in R³ (+3), without wrap.
+//
+// Anisotropy (DiscreteDomainOptions::anisotropy, issue #18; domain/anisotropy_field.hpp): d² takes
+// the pair rule Δpᵀ (M(x) + M(s))/2 Δp/σp² and JᵀJ becomes M/σp² + GᵀG/σv² (masses, Eq. 8). The
+// Voronoi step stays exact: its k-d tree, with positions scaled by √L (L ≤ every eigenvalue of M),
+// gives a lower bound of d², and every site the search reaches is judged by its true d². Lloyd with
+// a field is always the Anderson-accelerated sub-pixel map (pieces cut along the linearised
+// anisotropic bisectors; never L-BFGS nor the relocation rounds, whose smooth energy is the
+// isotropic one), CCVT is unchanged but for d², and the separation safeguard measures the pair
+// rule's lifted distance. E stays non-increasing; the identity field gives the isotropic bytes.
 #include <cstddef>
 #include <cstdint>
 #include <span>
