@@ -71,7 +71,9 @@ std::vector<double> estimate_radius(const SampleSet& s, int k) {
   return r;
 }
 
-Prepared prepare(const SampleSet& s, const PlanarDomain& dom, const DdaOptions& o, double E) {
+// E is E(λ) (bilateral, anisotropic) and `lifted` the anisotropic lifted area (anisotropic only).
+Prepared prepare(const SampleSet& s, const PlanarDomain& dom, const DdaOptions& o, double E,
+                 double lifted) {
   if (s.position_dim != 2)
     throw InputError(fmt::format("dda: points must be 2-D (got {}-D)", s.position_dim));
   if (s.size() < 2) throw InputError("dda: a point set needs at least 2 points");
@@ -98,14 +100,18 @@ Prepared prepare(const SampleSet& s, const PlanarDomain& dom, const DdaOptions& 
       factor = rmax / m;                     // 2r̄/(r+r') ≥ r̄/r_max
       break;
     }
-    case DdaVariant::Bilateral: {
+    case DdaVariant::Bilateral:
+    case DdaVariant::Anisotropic: {
+      const bool aniso = o.variant == DdaVariant::Anisotropic;
       p.mean_eigenvalue = E;
-      p.spacing = std::sqrt(dom.lifted_area(o.metric) / double(p.n)) / E;
+      p.spacing = std::sqrt((aniso ? lifted : dom.lifted_area(o.metric)) / double(p.n)) / E;
       p.jinv.resize(3 * p.n);
       double lmin = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < p.n; ++i) {
+        const double x = s.positions[2 * i], y = s.positions[2 * i + 1];
         const Eigen::Matrix2d jp =
-            square_jacobian(dom.jtj(s.positions[2 * i], s.positions[2 * i + 1], o.metric));
+            square_jacobian(aniso ? anisotropic_jtj_at(dom, o.metric, *o.anisotropy, x, y)
+                                  : dom.jtj(x, y, o.metric));
         const Eigen::Matrix2d inv = jp.inverse();
         p.jinv[3 * i] = inv(0, 0), p.jinv[3 * i + 1] = inv(0, 1), p.jinv[3 * i + 2] = inv(1, 1);
         const double tr = jp.trace(), det = jp.determinant();
@@ -185,7 +191,8 @@ class DifferenceGrid {
             if (o_.variant == DdaVariant::Adaptive) {
               const double f = 2.0 * p.mean_radius / (p.radius[i] + p.radius[j]);
               chx *= f, chy *= f;
-            } else if (o_.variant == DdaVariant::Bilateral) {
+            } else if (o_.variant == DdaVariant::Bilateral ||
+                       o_.variant == DdaVariant::Anisotropic) {
               // Eq. 13: χ = (1/E(λ)) · ((J'⁻¹(s) + J'⁻¹(s'))/2)⁻¹ · d
               const double a = 0.5 * (p.jinv[3 * i] + p.jinv[3 * j]);
               const double b = 0.5 * (p.jinv[3 * i + 1] + p.jinv[3 * j + 1]);
@@ -223,6 +230,15 @@ class DifferenceGrid {
   std::vector<std::size_t> start_, order_;
 };
 
+// E(λ) and the anisotropic lifted area for the variant (1 and unused for uniform and adaptive).
+AnisotropicMeasures variant_measures(const PlanarDomain& dom, const DdaOptions& o) {
+  if (o.variant == DdaVariant::Bilateral)
+    return {mean_square_jacobian_eigenvalue(dom, o.metric), 1.0};
+  if (o.variant == DdaVariant::Anisotropic)
+    return anisotropic_measures(dom, o.metric, *o.anisotropy);
+  return {1.0, 1.0};
+}
+
 }  // namespace
 
 Eigen::Matrix2d square_jacobian(const Eigen::Matrix2d& jtj) {
@@ -255,14 +271,51 @@ double mean_square_jacobian_eigenvalue(const PlanarDomain& dom, const BilateralM
   return s / (double(w) * h);
 }
 
+Eigen::Matrix2d anisotropic_jtj_at(const PlanarDomain& dom, const BilateralMetric& m,
+                                   const AnisotropyField& field, double x, double y) {
+  double M[3], J[3];
+  field.metric(x, y, M);
+  const int nv = m.spatial_only() ? 0 : dom.feature_dim();
+  std::vector<double> G(std::size_t(2) * nv);
+  if (nv > 0) dom.gradient(x, y, G.data());
+  anisotropic_jtj(m, M, G.data(), nv, J);
+  Eigen::Matrix2d out;
+  out << J[0], J[1], J[1], J[2];
+  return out;
+}
+
+AnisotropicMeasures anisotropic_measures(const PlanarDomain& dom, const BilateralMetric& m,
+                                         const AnisotropyField& field) {
+  field.check_fits(dom);
+  const int w = dom.has_raster() ? dom.raster_width() : 256;
+  const int h = dom.has_raster() ? dom.raster_height() : 256;
+  const double px = dom.width() / w, py = dom.height() / h;
+  std::vector<double> eig(h, 0.0), area(h, 0.0);
+  tbb::parallel_for(0, h, [&](int j) {
+    double e = 0, a = 0;
+    for (int i = 0; i < w; ++i) {
+      const Eigen::Matrix2d M = anisotropic_jtj_at(dom, m, field, (i + 0.5) * px, (j + 0.5) * py);
+      const double tr = M.trace(), det = M.determinant();
+      const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+      e += 0.5 *
+           (std::sqrt(std::max(0.0, 0.5 * tr + disc)) + std::sqrt(std::max(0.0, 0.5 * tr - disc)));
+      a += std::sqrt(std::max(0.0, det));
+    }
+    eig[j] = e, area[j] = a;
+  });
+  double se = 0, sa = 0;
+  for (int j = 0; j < h; ++j) se += eig[j], sa += area[j];  // fixed order
+  const double cells = double(w) * h;
+  return {se / cells, sa / cells * dom.area()};
+}
+
 DdaResult dda(const std::vector<SampleSet>& sets, const PlanarDomain& dom, const DdaOptions& o) {
   validate(o);
   if (sets.empty()) throw InputError("dda: no point sets");
-  const double E =
-      o.variant == DdaVariant::Bilateral ? mean_square_jacobian_eigenvalue(dom, o.metric) : 1.0;
+  const auto [E, lifted] = variant_measures(dom, o);
   detail::DdaHistogram hist(o);
   for (const SampleSet& s : sets) {
-    const Prepared p = prepare(s, dom, o, E);
+    const Prepared p = prepare(s, dom, o, E, lifted);
     const DifferenceGrid grid(p, dom, o);
     hist.add_set(p.n, p.spacing,
                  [&](std::size_t i0, std::size_t i1, auto&& fn) { grid.visit(i0, i1, fn); });
@@ -272,9 +325,8 @@ DdaResult dda(const std::vector<SampleSet>& sets, const PlanarDomain& dom, const
 
 Differences gather_differences(const SampleSet& s, const PlanarDomain& dom, const DdaOptions& o) {
   validate(o);
-  const double E =
-      o.variant == DdaVariant::Bilateral ? mean_square_jacobian_eigenvalue(dom, o.metric) : 1.0;
-  const Prepared p = prepare(s, dom, o, E);
+  const auto [E, lifted] = variant_measures(dom, o);
+  const Prepared p = prepare(s, dom, o, E, lifted);
   const DifferenceGrid grid(p, dom, o);
   // Chunks of points in parallel, concatenated in chunk order: the same list on any thread count.
   constexpr std::size_t kChunk = 1024;
@@ -326,6 +378,8 @@ std::string to_string(DdaVariant v) {
       return "adaptive";
     case DdaVariant::Bilateral:
       return "bilateral";
+    case DdaVariant::Anisotropic:
+      return "anisotropic";
   }
   return "uniform";
 }
@@ -334,7 +388,9 @@ DdaVariant parse_dda_variant(const std::string& s) {
   if (s == "uniform") return DdaVariant::Uniform;
   if (s == "adaptive") return DdaVariant::Adaptive;
   if (s == "bilateral") return DdaVariant::Bilateral;
-  throw InputError(fmt::format("unknown DDA variant '{}' (use uniform, adaptive or bilateral)", s));
+  if (s == "anisotropic") return DdaVariant::Anisotropic;
+  throw InputError(
+      fmt::format("unknown DDA variant '{}' (use uniform, adaptive, bilateral or anisotropic)", s));
 }
 
 }  // namespace bbn

@@ -18,7 +18,10 @@ void validate_dda_options(const DdaOptions& o) {
   if (o.radius_neighbours < 1 || o.radius_neighbours > 64)
     throw InputError(
         fmt::format("dda: radius neighbours {} must be in [1, 64]", o.radius_neighbours));
-  if (o.variant == DdaVariant::Bilateral) o.metric.validate();
+  if (o.variant == DdaVariant::Bilateral || o.variant == DdaVariant::Anisotropic)
+    o.metric.validate();
+  if (o.variant == DdaVariant::Anisotropic && (!o.anisotropy || o.anisotropy->empty()))
+    throw InputError("dda: the anisotropic variant needs an anisotropy field");
 }
 
 // About 32 chunks (256–4096 points) for the load balance; a chunk also costs a histogram to clear

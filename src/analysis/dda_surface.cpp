@@ -192,6 +192,10 @@ DdaResult dda_surface(const std::vector<SampleSet>& sets, const DiscreteDomain& 
     throw InputError(
         "the adaptive DDA is not available on surfaces (no local radii there): use the uniform "
         "or the bilateral variant");
+  if (o.variant == DdaVariant::Anisotropic)
+    throw InputError(
+        "the anisotropic DDA is not available on surfaces (an anisotropy field is planar): use "
+        "the uniform or the bilateral variant");
   const bool bilateral = o.variant == DdaVariant::Bilateral;
   if (bilateral && (o.metric.sigma_p != surf.metric().sigma_p ||
                     o.metric.inv_sigma_v() != surf.metric().inv_sigma_v()))

@@ -1,9 +1,12 @@
 #include "bbn/core/local_fit.hpp"
 
+#include <fmt/format.h>
 #include <tbb/parallel_for.h>
 #include <Eigen/Dense>
 #include <Eigen/SVD>
 #include <cmath>
+
+#include "bbn/core/error.hpp"
 
 namespace bbn {
 
@@ -53,6 +56,16 @@ void pass(const float* in, float* out, int w, int h, const Eigen::VectorXd& k, b
 }
 
 }  // namespace
+
+FitOrder parse_fit_order(const std::string& name) {
+  if (name == "linear") return FitOrder::Linear;
+  if (name == "quadratic") return FitOrder::Quadratic;
+  throw InputError(fmt::format("unknown fit order '{}': use linear or quadratic", name));
+}
+
+std::string to_string(FitOrder order) {
+  return order == FitOrder::Linear ? "linear" : "quadratic";
+}
 
 Eigen::VectorXd fit_local_polynomial(const Eigen::Ref<const Eigen::MatrixX2d>& offsets,
                                      const Eigen::Ref<const Eigen::VectorXd>& values,

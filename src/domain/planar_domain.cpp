@@ -59,6 +59,9 @@ PlanarDomain PlanarDomain::from_raster(const Raster& features, bool toroidal,
     throw InputError(fmt::format("features must have 1 to 4 channels, got {}", features.channels));
   for (float v : features.data)
     if (!std::isfinite(v)) throw InputError("the feature raster contains NaN or infinite values");
+  if (fit.fit_radius < 1 || fit.fit_radius > 32)
+    throw InputError(
+        fmt::format("the local fit radius {} must be in [1, 32] pixels", fit.fit_radius));
   PlanarDomain d;
   d.toroidal_ = toroidal;
   d.pixel_ = 1.0 / std::sqrt(double(features.width) * features.height);
@@ -67,6 +70,7 @@ PlanarDomain PlanarDomain::from_raster(const Raster& features, bool toroidal,
   LocalFitResult r = fit_raster(features, fit.fit_radius, fit.fit_order, toroidal);
   d.value_ = std::move(r.value);
   d.gradient_ = std::move(r.gradient);
+  d.nearest_gradient_ = fit.gradient == GradientLookup::Nearest;
   const float per_unit = float(1.0 / d.pixel_);  // per-pixel derivatives → per unit of position
   for (float& g : d.gradient_.data) g *= per_unit;
   return d;
@@ -82,6 +86,11 @@ int PlanarDomain::pixel_y(double y) const {
 }
 
 void PlanarDomain::gradient(double x, double y, double* G) const {
+  if (nearest_gradient_) {
+    const int i = pixel_x(x), j = pixel_y(y);
+    for (int c = 0; c < gradient_.channels; ++c) G[c] = gradient_.at(i, j, c);
+    return;
+  }
   const double px = x / pixel_, py = y / pixel_;
   for (int c = 0; c < gradient_.channels; ++c) G[c] = gradient_.bilinear(px, py, c, toroidal_);
 }
@@ -128,6 +137,16 @@ AnalyticFeature parse_analytic_feature(const std::string& name) {
   if (name == "ramp") return AnalyticFeature::Ramp;
   if (name == "circle") return AnalyticFeature::Circle;
   throw InputError(fmt::format("unknown feature '{}': use step, ramp or circle", name));
+}
+
+GradientLookup parse_gradient_lookup(const std::string& name) {
+  if (name == "bilinear") return GradientLookup::Bilinear;
+  if (name == "nearest") return GradientLookup::Nearest;
+  throw InputError(fmt::format("unknown gradient lookup '{}': use bilinear or nearest", name));
+}
+
+std::string to_string(GradientLookup g) {
+  return g == GradientLookup::Nearest ? "nearest" : "bilinear";
 }
 
 }  // namespace bbn

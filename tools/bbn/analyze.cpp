@@ -410,6 +410,7 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
   } else {
     j["domain"] = d.kind;
     j["feature"] = d.feature;
+    a.domain.add_fit_keys(j, d.feature);
   }
   if (!a.report.empty()) out.put(a.report, io::Format::Json, report_bytes(j));
   out.commit();
@@ -469,8 +470,8 @@ void register_analyze(CLI::App& app) {
   c->add_option("--spectrum-method", a->spectrum_method, "auto|exact|gridded")
       ->capture_default_str();
   c->add_option("--dda-variant", a->dda_variant,
-                "auto|uniform|adaptive|bilateral (auto: bilateral for a finite σv on an image or a "
-                "--surface)")
+                "auto|uniform|adaptive|bilateral|anisotropic (auto: bilateral for a finite σv on an "
+                "image or a --surface)")
       ->capture_default_str();
   c->add_option("--dda-range", a->dda_range, "DDA window half-width, in spacings")
       ->capture_default_str();

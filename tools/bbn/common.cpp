@@ -53,7 +53,33 @@ void DomainArgs::add_to(CLI::App& app, bool domain_required) {
   app.add_option("--resolution", resolution,
                  "raster resolution of an analytic feature field (pixels per side)")
       ->check(CLI::Range(8, 16384));
+  app.add_option("--fit", fit,
+                 "order of the local least-squares fit the feature field is differentiated with "
+                 "(Appendix B): quadratic (default) or linear");
+  app.add_option("--fit-radius", fit_radius,
+                 "ring neighbourhood of that fit, in pixels (default 3)")
+      ->check(CLI::Range(1, 32));
+  app.add_option("--gradient", gradient,
+                 "fitted gradients between pixel centres: bilinear (default, smooth) or nearest "
+                 "(constant over each pixel, discontinuous: the paper's Figure 12 'wrong' "
+                 "derivatives)");
   image.add_to(app);
+}
+
+FeatureFieldOptions DomainArgs::fit_options() const {
+  FeatureFieldOptions o;
+  o.fit_order = parse_fit_order(fit);
+  o.fit_radius = fit_radius;
+  o.gradient = parse_gradient_lookup(gradient);
+  return o;
+}
+
+void DomainArgs::add_fit_keys(nlohmann::json& report, const std::string& loaded_feature) const {
+  if (loaded_feature.empty() || loaded_feature == "none") return;
+  const FeatureFieldOptions o = fit_options();
+  report["fit"] = to_string(o.fit_order);
+  report["fit_radius"] = o.fit_radius;
+  report["gradient"] = to_string(o.gradient);
 }
 
 std::string DomainArgs::image_path() const {
@@ -76,6 +102,10 @@ void DomainArgs::check(const CLI::App& app, bool dense_grid, bool reads_image) c
     parse_analytic_feature(feature);  // throws for an unknown name
   }
   const bool analytic = !is_image && !feature.empty() && feature != "none";
+  fit_options();  // throws for a bad --fit or --gradient
+  for (const char* opt : {"--fit", "--fit-radius", "--gradient"})
+    no_effect_unless(app, opt, analytic || is_image,
+                     "without a feature field (--domain image:PATH or --feature step|ramp|circle)");
   no_effect_unless(app, "--resolution", analytic || (dense_grid && !is_image),
                    "here: it sets the raster of an analytic --feature step|ramp|circle (or the "
                    "dense grid of --relax on a plain square or torus)");
@@ -97,7 +127,8 @@ LoadedDomain load_domain(const DomainArgs& a) {
           fmt::format("--feature {} needs an image domain (--domain image:PATH)", a.feature));
     } else {
       d.feature = a.feature;
-      d.domain = PlanarDomain::analytic(parse_analytic_feature(a.feature), torus, a.resolution);
+      d.domain = PlanarDomain::analytic(parse_analytic_feature(a.feature), torus, a.resolution,
+                                        a.fit_options());
     }
   } else if (a.domain.rfind("image:", 0) == 0) {
     d.kind = "image";
@@ -111,7 +142,7 @@ LoadedDomain load_domain(const DomainArgs& a) {
     const Raster img = io::load_image(
         d.path, d.feature == "rgb" ? io::ImageChannels::Rgb : io::ImageChannels::Grey,
         a.image.limits());
-    d.domain = PlanarDomain::from_raster(img, false);
+    d.domain = PlanarDomain::from_raster(img, false, a.fit_options());
   } else {
     throw InputError(fmt::format("unknown domain '{}': use square, torus or image:PATH", a.domain));
   }

@@ -30,12 +30,23 @@ struct ImageLimitArgs {
   io::ImageLimits limits() const;
 };
 
-/// --domain square|torus|image:PATH with --feature step|ramp|circle|grey|rgb.
+/// --domain square|torus|image:PATH with --feature step|ramp|circle|grey|rgb, and how the feature
+/// field is differentiated (paper, Appendix B; Figure 12): --fit linear|quadratic (the order of the
+/// local least-squares fit, FitOrder), --fit-radius R (its ring neighbourhood, pixels, 1–32,
+/// default 3) and --gradient bilinear|nearest (GradientLookup: the fitted gradients interpolated
+/// between pixel centres, or held constant over each pixel, the discontinuous "wrong" derivative).
 struct DomainArgs {
   std::string domain = "square";
   std::string feature;  // empty: none (square/torus) or grey (image)
   int resolution = 1024;
+  std::string fit = "quadratic";
+  int fit_radius = 3;
+  std::string gradient = "bilinear";
   ImageLimitArgs image;
+  /// The fit options the domain is built with (InputError for a bad --fit or --gradient).
+  FeatureFieldOptions fit_options() const;
+  /// Adds fit, fit_radius and gradient to a report when the domain has a feature field.
+  void add_fit_keys(nlohmann::json& report, const std::string& loaded_feature) const;
   void add_to(CLI::App& app, bool domain_required);
   /// Checks the combination without reading anything (an image path is only named).
   /// `dense_grid`: the command relaxes on a --resolution grid when the domain has no raster;

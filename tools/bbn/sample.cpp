@@ -153,6 +153,7 @@ void run(const SampleArgs& a, const CLI::App& c) {
     j["domain"] = d.kind;
     if (!d.path.empty()) j["image"] = d.path;
     j["feature"] = d.feature;
+    a.domain.add_fit_keys(j, d.feature);
     if (a.init.empty()) {
       j["n_requested"] = a.n;
       j["radius"] = r.radius;

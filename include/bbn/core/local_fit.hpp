@@ -4,12 +4,17 @@
 // smooth and a one-pixel edge does not become an infinitely thin wall. A first-order (linear) fit
 // is available for comparison only.
 #include <Eigen/Core>
+#include <string>
 
 #include "bbn/core/raster.hpp"
 
 namespace bbn {
 
 enum class FitOrder { Linear = 1, Quadratic = 2 };
+
+/// "linear" | "quadratic" (InputError otherwise), and back.
+FitOrder parse_fit_order(const std::string& name);
+std::string to_string(FitOrder order);
 
 /// Weighted least-squares fit of v ≈ a + b x + c y [+ d x² + e xy + f y²] over scattered offsets
 /// (n×2, relative to the evaluation point). Returns (a, b, c[, d, e, f]): a is the fitted value,

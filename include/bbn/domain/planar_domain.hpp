@@ -20,10 +20,20 @@ namespace bbn {
 
 enum class AnalyticFeature { Step, Ramp, Circle };
 
+/// How gradient() reads the per-pixel fitted gradients between pixel centres: bilinearly (smooth,
+/// the default) or from the pixel containing p (piecewise constant, discontinuous at pixel edges:
+/// the "wrong derivatives" of the paper's Figure 12, for comparison only).
+enum class GradientLookup { Bilinear, Nearest };
+
 struct FeatureFieldOptions {
   int fit_radius = 3;  ///< ring neighbourhood of the local fit (Appendix B)
   FitOrder fit_order = FitOrder::Quadratic;
+  GradientLookup gradient = GradientLookup::Bilinear;
 };
+
+/// "bilinear" | "nearest" (InputError otherwise), and back.
+GradientLookup parse_gradient_lookup(const std::string& name);
+std::string to_string(GradientLookup g);
 
 class PlanarDomain {
  public:
@@ -59,7 +69,8 @@ class PlanarDomain {
     const double px = x / pixel_, py = y / pixel_;
     for (int c = 0; c < value_.channels; ++c) v[c] = value_.bilinear(px, py, c, toroidal_);
   }
-  /// ∂v/∂p at p, row-major feature_dim()×2, by bilinear interpolation of the fitted gradients.
+  /// ∂v/∂p at p, row-major feature_dim()×2, by bilinear interpolation of the fitted gradients (or
+  /// the containing pixel's, with GradientLookup::Nearest).
   void gradient(double x, double y, double* G) const;
   /// Eq. 4: JᵀJ = I/σp² + ∇vᵀ∇v/σv² at p.
   Eigen::Matrix2d jtj(double x, double y, const BilateralMetric& m) const;
@@ -73,6 +84,9 @@ class PlanarDomain {
 
   /// The fitted feature values per pixel (the raster feature() interpolates).
   const Raster& feature_raster() const { return value_; }
+  /// The fitted gradients per pixel (2 channels per feature channel: ∂/∂x then ∂/∂y, per unit of
+  /// position), the raster gradient() interpolates.
+  const Raster& gradient_raster() const { return gradient_; }
 
   /// Pixel containing p (clamped, or wrapped on the torus).
   int pixel_x(double x) const;
@@ -88,7 +102,7 @@ class PlanarDomain {
 
  private:
   double width_ = 1, height_ = 1, pixel_ = 0;
-  bool toroidal_ = false;
+  bool toroidal_ = false, nearest_gradient_ = false;
   Raster value_, gradient_;  // gradient_ per unit of position (not per pixel)
 };
 
