@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "analysis_surface.hpp"
+#include "anisotropy_args.hpp"
 #include "bbn/analysis/dda.hpp"
 #include "bbn/analysis/dda_surface.hpp"
 #include "bbn/analysis/spacing.hpp"
@@ -34,6 +35,7 @@ namespace {
 struct AnalyzeArgs {
   std::vector<std::string> inputs;
   DomainArgs domain;
+  AnisotropyArgs anisotropy;  // --anisotropy SPEC: the field of --dda-variant anisotropic
   std::string sigma_v = "9", report;
   std::string spectrum_png, dda_png, radial_csv, overview_png;
   int frequencies = 0;  // 0: default_frequencies(N)
@@ -73,6 +75,8 @@ BilateralMetric check_surface(const AnalyzeArgs& a, const CLI::App& c, bool surf
   no_effect_unless(c, "--surface", surface,
                    "for planar points (.csv): it names the surface of samples in R³ (.ply)");
   BilateralMetric metric{1.0, parse_sigma_v(a.sigma_v)};
+  no_effect_unless(c, "--anisotropy", !surface,
+                   "for surface samples (.ply): the anisotropic DDA is planar");
   if (!surface) return metric;
   const bool on_surface = !a.surface.empty();
   for (const char* opt : {"--spectrum", "--overview"})
@@ -189,6 +193,16 @@ AnalyzeOutputs plan_outputs(const AnalyzeArgs& a, const CLI::App& c, io::OutputS
       std::isinf(parse_sigma_v(a.sigma_v)))
     throw InputError(
         "--dda-variant bilateral needs a finite --sigma-v (σv = ∞ is the uniform DDA)");
+  // --anisotropy is the field of the anisotropic DDA (auto picks it when the field is given).
+  const bool anisotropic =
+      a.dda_variant == "anisotropic" || (a.dda_variant == "auto" && a.anisotropy.given());
+  if (o.dda && anisotropic && !a.anisotropy.given())
+    throw InputError("--dda-variant anisotropic needs --anisotropy SPEC (the field J̇)");
+  a.anisotropy.check(c);
+  if (a.anisotropy.given())
+    no_effect_unless(c, "--anisotropy", o.dda && anisotropic,
+                     "without --dda and --dda-variant anisotropic (or auto)");
+  out.add_input(a.anisotropy.input_path());
   if (a.frequencies < 0)
     throw InputError(
         fmt::format("--frequencies must be 0 (from N) or more, got {}", a.frequencies));
@@ -232,6 +246,10 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
   const auto limit = limit_threads(a.threads);
   const auto t0 = std::chrono::steady_clock::now();
   const LoadedDomain d = surface ? LoadedDomain{} : load_domain(a.domain);
+  AnisotropyArgs aniso = a.anisotropy;
+  aniso.resolution = a.domain.resolution;
+  const std::optional<AnisotropyField> field =
+      surface ? std::optional<AnisotropyField>() : aniso.load(d);
   nlohmann::json files = nlohmann::json::array();
   std::vector<SampleSet> sets;
   std::optional<AnalysisSurface> surf;  // --surface, prepared for the first file's N
@@ -320,7 +338,9 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
   std::optional<RadialProfile> dda_radial;
   if (want_dda) {
     DdaOptions o;
-    if (a.dda_variant == "auto") {
+    if (a.dda_variant == "auto" && field) {
+      o.variant = DdaVariant::Anisotropic;
+    } else if (a.dda_variant == "auto") {
       o.variant = !metric.spatial_only() && (surf || d.domain.has_raster()) ? DdaVariant::Bilateral
                   : sets[0].adaptive()                                      ? DdaVariant::Adaptive
                                                                             : DdaVariant::Uniform;
@@ -331,11 +351,13 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
       throw InputError(
           "--dda-variant bilateral needs a finite --sigma-v (σv = ∞ is the uniform DDA)");
     o.metric = metric;
+    if (field) o.anisotropy = &*field;
     o.range = a.dda_range;
     o.resolution = a.dda_resolution;
     dd = surf ? dda_surface(sets, surf->dense, o) : dda(sets, d.domain, o);
     dda_radial = radial_profile(*dd);
     j["dda_variant"] = to_string(o.variant);
+    if (field) j["anisotropy"] = anisotropy_json(a.anisotropy, *field);
     j["dda_spacing"] = dd->spacing;
     j["dda_mean_eigenvalue"] = dd->mean_eigenvalue;
     j["dda_pairs"] = dd->pairs;
@@ -455,6 +477,7 @@ void register_analyze(CLI::App& app) {
                 "points.csv files (spectra and DDAs are averaged), or surface samples .ply")
       ->required();
   a->domain.add_to(*c, false);
+  a->anisotropy.add_to(*c);
   c->add_option("--sigma-v", a->sigma_v, "feature weight σv of the bilateral ρ and DDA")
       ->capture_default_str();
   c->add_option("--spectrum", a->spectrum_png,
@@ -470,8 +493,8 @@ void register_analyze(CLI::App& app) {
   c->add_option("--spectrum-method", a->spectrum_method, "auto|exact|gridded")
       ->capture_default_str();
   c->add_option("--dda-variant", a->dda_variant,
-                "auto|uniform|adaptive|bilateral|anisotropic (auto: bilateral for a finite σv on an "
-                "image or a --surface)")
+                "auto|uniform|adaptive|bilateral|anisotropic (auto: anisotropic with --anisotropy, "
+                "else bilateral for a finite σv on an image or a --surface)")
       ->capture_default_str();
   c->add_option("--dda-range", a->dda_range, "DDA window half-width, in spacings")
       ->capture_default_str();
