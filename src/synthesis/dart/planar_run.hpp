@@ -122,11 +122,11 @@ class Run {
   //
   // Anisotropic runs: a conflict needs |Δ| < r·reach (M̄ ⪰ L·I), so the columns within r·reach;
   // each dart then skips those outside its own ellipse's bounding box (accept_columns).
-  // Beyond this reach (1/√L) accept_columns walks the dart's ellipse instead of the table: measured
-  // on camera.png, 10⁵ samples, the rotating field k = 4 (reach 2): 332 → see docs/BENCHMARKS.md.
-  static constexpr double kTableReach = 1e30;
+  // (Walking the dart's ellipse row by row instead, accept_ellipse, was measured slower even for
+  // the rotating field k = 4, whose table holds 4× the columns: the nearest-first order lets most
+  // failing darts stop at the first columns. An exact box-against-ellipse test per column instead
+  // of the bounding box cost more than the walks it saved. docs/BENCHMARKS.md.)
   void setup_columns() {
-    if (P_.reach > kTableReach) return;
     const double R = P_.r0 * P_.reach;
     reach_ = int(std::ceil(R / std::min(P_.cx, P_.cy)));
     const double r2 = R * R;
@@ -569,9 +569,6 @@ class Run {
                                    [&](std::size_t col, double, double, double sx, double sy) {
                                      return walk_column(col, sx, sy, dart, P_.r0, hit, shift);
                                    });
-    // Strongly anisotropic fields: the table's disc of r·reach holds reach² times the columns a
-    // dart's own ellipse can reach; walk the ellipse's rows instead (accept_ellipse).
-    if (P_.reach > kTableReach) return accept_ellipse(c, dart, P_.r0, hit, shift);
     // Anisotropic: the columns within r·reach, those outside the bounding box of the dart's own
     // search ellipse (search_extent) skipped.
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
