@@ -16,13 +16,16 @@ namespace {
 
 using namespace bbn;
 
+// One case: N = range(0) on range(1) threads. With a J̇ field (issue 18) ρ and conflicts are not
+// counted (spacing and count_conflicts are isotropic; tests check them by brute force).
 void run(benchmark::State& state, const PlanarDomain& d, double sigma_v, const Periodicity& per,
-         double area) {
+         double area, const AnisotropyField* field = nullptr) {
   const int threads = int(state.range(1));
   tbb::task_arena arena(threads);
   DartThrowingOptions o;
   o.target_count = std::size_t(state.range(0));
   o.metric = BilateralMetric{1.0, sigma_v};
+  o.anisotropy = field;
   DartThrowingResult r;
   for (auto _ : state) {
     arena.execute([&] { r = throw_darts(d, o); });
@@ -32,11 +35,12 @@ void run(benchmark::State& state, const PlanarDomain& d, double sigma_v, const P
       benchmark::Counter(double(o.target_count) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["samples_per_s_per_core"] = benchmark::Counter(
       double(o.target_count) * state.iterations() / threads, benchmark::Counter::kIsRate);
+  state.counters["darts_per_sample"] = double(r.attempts) / double(r.samples.size());
+  if (field) return;
   const SpacingReport s = spacing(r.samples, o.metric, area, per);
   state.counters["rho"] = s.rho;
   state.counters["conflicts"] =
       double(count_conflicts(r.samples, o.metric, r.radius, o.conflict, per));
-  state.counters["darts_per_sample"] = double(r.attempts) / double(r.samples.size());
 }
 
 void BM_UniformTorus(benchmark::State& state) {
@@ -53,38 +57,22 @@ void BM_BilateralImage512(benchmark::State& state) {
 // Anisotropic dart throwing (issue 18) beside BM_BilateralImage512 and BM_UniformTorus: the same
 // domains and N with a J̇ field, range(2) = 0 the identity field (the anisotropic code path with
 // J̇ = I: the same samples), 1 a constant stretch k = 3 at 30°, 2 the rotating field k = 4.
-// Conflicts are not counted here (count_conflicts is isotropic); tests check them by brute force.
 AnisotropyField bench_field(int kind, const PlanarDomain& d) {
   if (kind == 0) return AnisotropyField::constant(1, 0, d.width(), d.height(), d.toroidal());
   if (kind == 1) return AnisotropyField::constant(3, 0.5236, d.width(), d.height(), d.toroidal());
   const int res = d.has_raster() ? d.raster_width() : 512;
   return AnisotropyField::rotating(4, res, d.width(), d.height(), d.toroidal());
 }
-void run_aniso(benchmark::State& state, const PlanarDomain& d, double sigma_v) {
-  const int threads = int(state.range(1));
-  const AnisotropyField F = bench_field(int(state.range(2)), d);
-  tbb::task_arena arena(threads);
-  DartThrowingOptions o;
-  o.target_count = std::size_t(state.range(0));
-  o.metric = BilateralMetric{1.0, sigma_v};
-  o.anisotropy = &F;
-  DartThrowingResult r;
-  for (auto _ : state) {
-    arena.execute([&] { r = throw_darts(d, o); });
-    benchmark::DoNotOptimize(r.samples.positions.data());
-  }
-  state.counters["samples_per_s"] =
-      benchmark::Counter(double(o.target_count) * state.iterations(), benchmark::Counter::kIsRate);
-  state.counters["darts_per_sample"] = double(r.attempts) / double(r.samples.size());
-}
 void BM_AnisotropicImage512(benchmark::State& state) {
   static const PlanarDomain cam = PlanarDomain::from_raster(
       io::load_image(BBN_SOURCE_DIR "/data/camera.png", io::ImageChannels::Grey));
-  run_aniso(state, cam, 9.0);
+  const AnisotropyField F = bench_field(int(state.range(2)), cam);
+  run(state, cam, 9.0, {}, 0, &F);
 }
 void BM_AnisotropicTorus(benchmark::State& state) {
   static const PlanarDomain torus = PlanarDomain::unit_square(true);
-  run_aniso(state, torus, std::numeric_limits<double>::infinity());
+  const AnisotropyField F = bench_field(int(state.range(2)), torus);
+  run(state, torus, std::numeric_limits<double>::infinity(), {true, 1, 1}, 1.0, &F);
 }
 
 }  // namespace

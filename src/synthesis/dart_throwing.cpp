@@ -34,6 +34,7 @@
 #include "bbn/domain/anisotropy_field.hpp"
 #include "dart/columns.hpp"
 #include "dart/driver.hpp"
+#include "dart/planar_ellipse.hpp"
 #include "dart/planar_fixed.hpp"
 #include "dart/planar_plan.hpp"
 #include "dart/planar_run.hpp"

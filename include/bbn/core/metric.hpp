@@ -57,8 +57,15 @@ struct BilateralMetric {
   /// Eq. 4 from a row-major nv×2 gradient (in any orthonormal 2-D basis: the plane's x, y or a
   /// surface's tangent frame), without allocation: J = (xx, xy, yy) of JᵀJ.
   void jtj(const double* G, int nv, double* J) const {
+    static constexpr double kIdentity[3] = {1, 0, 1};
+    jtj(kIdentity, G, nv, J);
+  }
+  /// The same with the spatial part multiplied by a metric tensor M = J̇ᵀJ̇ (xx, xy, yy):
+  /// M/σp² + GᵀG/σv² (anisotropic sampling, domain/anisotropy_field.hpp). M = I is jtj(G, nv, J)
+  /// bit for bit.
+  void jtj(const double* M, const double* G, int nv, double* J) const {
     const double ip2 = inv_sigma_p() * inv_sigma_p();
-    double a = ip2, b = 0, c = ip2;
+    double a = M[0] * ip2, b = M[1] * ip2, c = M[2] * ip2;
     if (!spatial_only()) {
       const double iv2 = inv_sigma_v() * inv_sigma_v();
       for (int k = 0; k < nv; ++k) {

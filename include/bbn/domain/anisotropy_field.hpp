@@ -121,18 +121,7 @@ class AnisotropyField {
 /// row-major nv×2 gradient G. For M = I it is BilateralMetric::jtj bit for bit.
 inline void anisotropic_jtj(const BilateralMetric& m, const double* M, const double* G, int nv,
                             double* J) {
-  const double ip2 = m.inv_sigma_p() * m.inv_sigma_p();
-  double a = M[0] * ip2, b = M[1] * ip2, c = M[2] * ip2;
-  if (!m.spatial_only()) {
-    const double iv2 = m.inv_sigma_v() * m.inv_sigma_v();
-    for (int k = 0; k < nv; ++k) {
-      const double gx = G[2 * k], gy = G[2 * k + 1];
-      a += gx * gx * iv2;
-      b += gx * gy * iv2;
-      c += gy * gy * iv2;
-    }
-  }
-  J[0] = a, J[1] = b, J[2] = c;
+  m.jtj(M, G, nv, J);
 }
 
 /// The pair's squared spatial distance Δpᵀ M̄ Δp with M̄ = (Ma + Mb)/2, in the units of Δp.

@@ -551,6 +551,18 @@ class Run {
     return i + int(double(i) < x);
   }
 
+  // A neighbour's cell coordinate j along an axis of n cells and the given extent: wrapped on the
+  // torus, `shift` set to the offset that carries a sample of the wrapped cell to its image next
+  // to the dart (unchanged inside); false off a plane's edge.
+  bool wrap_axis(int& j, int n, double extent, double& shift) const {
+    if (j >= 0 && j < n) return true;
+    if (!P_.torus) return false;
+    const int wrapped = Raster::wrap(j, n);
+    shift = double(j - wrapped) / n * extent;
+    j = wrapped;
+    return true;
+  }
+
   // One column's samples against a dart (dart::Columns::walk), seen at the torus shift (sx, sy).
   bool walk_column(std::size_t col, double sx, double sy, const Dart& dart, double T,
                    std::int32_t& hit, double shift[2]) const {
@@ -588,21 +600,8 @@ class Run {
   // Δᵀ M̄ Δ < T², and M̄ = (M(d) + M(s))/2 ⪰ Q = (M(d) + L·I)/2: Δ lies in the ellipse ΔᵀQΔ < T²,
   // whose bounding box has the half-sides T·√(Q_yy/det Q) and T·√(Q_xx/det Q) (padded). For
   // J̇ = I these are T itself.
-  void search_ellipse(const Dart& d, double Q[3]) const {
-    Q[0] = 0.5 * (double(d.m[0]) + P_.lambda_lo), Q[1] = 0.5 * double(d.m[1]);
-    Q[2] = 0.5 * (double(d.m[2]) + P_.lambda_lo);
-  }
-  void search_extent(const Dart& d, double T, double& ex, double& ey) const {
-    double Q[3];
-    search_ellipse(d, Q);
-    const double det = Q[0] * Q[2] - Q[1] * Q[1];
-    if (Q[1] == 0 && Q[0] == 1 && Q[2] == 1) {
-      ex = ey = T;
-      return;
-    }
-    const double pad = 1 + 1e-9;
-    ex = T * std::sqrt(Q[2] / det) * pad, ey = T * std::sqrt(Q[0] / det) * pad;
-  }
+  void search_ellipse(const Dart& d, double Q[3]) const;
+  void search_extent(const Dart& d, double T, double& ex, double& ey) const;
 
   // The exact conflict test against every sample within reach. On a conflict, `hit` is the sample
   // and `shift` the torus image it was seen at.
@@ -636,21 +635,11 @@ class Run {
       }
       int jy = iy + dy;
       double sy = 0;
-      if (jy < 0 || jy >= P_.ny) {
-        if (!P_.torus) continue;
-        const int wrapped = Raster::wrap(jy, P_.ny);
-        sy = double(jy - wrapped) / P_.ny * P_.H;
-        jy = wrapped;
-      }
+      if (!wrap_axis(jy, P_.ny, P_.H, sy)) continue;
       for (int dx = lo; dx <= hi; ++dx) {
         int jx = ix + dx;
         double sx = 0;
-        if (jx < 0 || jx >= P_.nx) {
-          if (!P_.torus) continue;
-          const int wrapped = Raster::wrap(jx, P_.nx);
-          sx = double(jx - wrapped) / P_.nx * P_.W;
-          jx = wrapped;
-        }
+        if (!wrap_axis(jx, P_.nx, P_.W, sx)) continue;
         if (walk(std::size_t(jy) * P_.nx + jx, sx, sy)) return false;
       }
     }
@@ -663,48 +652,7 @@ class Run {
   // height y is centred at −(Q_xy/Q_xx)·y with half-width √(Q_xx·T² − det·y²)/Q_xx, widest at the
   // y of the band nearest to the dart.
   bool accept_ellipse(std::uint32_t c, const Dart& dart, double T, std::int32_t& hit,
-                      double shift[2]) const {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    double Q[3], ex, ey;
-    search_ellipse(dart, Q);
-    search_extent(dart, T, ex, ey);
-    const double det = Q[0] * Q[2] - Q[1] * Q[1], T2 = T * T, slope = Q[1] / Q[0];
-    const int kx = ceil_int(ex / P_.cx), ky = ceil_int(ey / P_.cy);
-    const double icx = 1 / P_.cx;
-    const bool inside = ix >= kx && iy >= ky && ix + kx < P_.nx && iy + ky < P_.ny;
-    for (int dy = -ky; dy <= ky; ++dy) {
-      const double ylo = (iy + dy) * P_.cy - dart.q[1], yhi = ylo + P_.cy;  // the band, relative
-      const double gy = std::max({0.0, ylo, -yhi});
-      const double room = Q[0] * T2 - det * gy * gy;
-      if (room <= 0) continue;
-      const double hw = std::sqrt(room) / Q[0] * (1 + 1e-9) + 1e-12 * P_.cx;
-      // x-range relative to the dart: centre −slope·y over y ∈ [ylo, yhi], ± hw.
-      const double c0 = -slope * ylo, c1 = -slope * yhi;
-      const double xlo = std::min(c0, c1) - hw + dart.q[0], xhi = std::max(c0, c1) + hw + dart.q[0];
-      const int lo = std::max(-kx, int(std::floor(xlo * icx)) - ix);
-      const int hi = std::min(kx, int(std::floor(xhi * icx)) - ix);
-      int jy = iy + dy;
-      double sy = 0;
-      if (!inside && (jy < 0 || jy >= P_.ny)) {
-        if (!P_.torus) continue;
-        const int wrapped = Raster::wrap(jy, P_.ny);
-        sy = double(jy - wrapped) / P_.ny * P_.H;
-        jy = wrapped;
-      }
-      for (int dx = lo; dx <= hi; ++dx) {
-        int jx = ix + dx;
-        double sx = 0;
-        if (!inside && (jx < 0 || jx >= P_.nx)) {
-          if (!P_.torus) continue;
-          const int wrapped = Raster::wrap(jx, P_.nx);
-          sx = double(jx - wrapped) / P_.nx * P_.W;
-          jx = wrapped;
-        }
-        if (walk_column(std::size_t(jy) * P_.nx + jx, sx, sy, dart, T, hit, shift)) return false;
-      }
-    }
-    return true;
-  }
+                      double shift[2]) const;
 
   // Which sub-cells of cell c lie inside the conflict ball of sample e (seen at `shift`) for any
   // dart they could throw? A sub-cell is covered when its farthest corner is inside the ball
@@ -796,72 +744,37 @@ class Run {
         }
         const double x0 = (ix + dx) * P_.cx, x1 = x0 + P_.cx;
         const double fx = std::max(std::abs(x0 - X), std::abs(x1 - X));
-        double far2 = fx * fx + fy * fy;
+        const double far2 = fx * fx + fy * fy;
         if (far2 >= tbox * tbox) continue;
-        const std::size_t j = std::size_t(jy) * P_.nx + jx;
-        std::atomic_ref<std::uint16_t> m(mask_[j]);
-        if (!m.load(std::memory_order_relaxed)) continue;
-        const double t = conflict_threshold(P_.rule, d.r, P_.rmin[j]);
-        if constexpr (D > 2) {
-          const float* b = &P_.fbound[j * (D - 2) * 2];
-          for (int k = 0; k < D - 2; ++k) {
-            const double dv = std::max(d.q[2 + k] - b[2 * k], b[2 * k + 1] - d.q[2 + k]);
-            far2 += dv * dv;
-          }
-        }
-        if (far2 < t * t) m.store(0, std::memory_order_relaxed);
+        kill_if_covered(std::size_t(jy) * P_.nx + jx, d, [&] { return far2; });
       }
     }
+  }
+
+  // The end of both culls: a live cell j dies when the farthest point of it from d (far2(): its
+  // squared spatial part, evaluated only for a live cell) with the cell's whole feature range added
+  // lies inside d's threshold for the cell.
+  template <class Far2>
+  void kill_if_covered(std::size_t j, const Dart& d, Far2&& spatial_far2) {
+    std::atomic_ref<std::uint16_t> m(mask_[j]);
+    if (!m.load(std::memory_order_relaxed)) return;
+    double far2 = spatial_far2();
+    const double t = conflict_threshold(P_.rule, d.r, P_.rmin[j]);
+    if constexpr (D > 2) {
+      const float* b = &P_.fbound[j * (D - 2) * 2];
+      for (int k = 0; k < D - 2; ++k) {
+        const double dv = std::max(d.q[2 + k] - b[2 * k], b[2 * k + 1] - d.q[2 + k]);
+        far2 += dv * dv;
+      }
+    }
+    if (far2 < t * t) m.store(0, std::memory_order_relaxed);
   }
 
   // cull_around() in an anisotropic run: a cell is surely covered when its four corners lie in the
   // ellipse Δᵀ Q Δ < t² with Q = (M(d) + U)/2 (U the cell's upper bound of M; the region is
   // convex) and, with features, with the cell's whole feature range added. Candidates: the cells
   // within the bounding box of the search ellipse (search_extent), which contains that ellipse.
-  void cull_around_ellipse(std::uint32_t c, const Dart& d, double tbox) {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    double ex, ey;
-    search_extent(d, tbox, ex, ey);
-    const int kx = ceil_int(ex / P_.cx), ky = ceil_int(ey / P_.cy);
-    const double X = d.q[0], Y = d.q[1];
-    for (int dy = -ky; dy <= ky; ++dy) {
-      int jy = iy + dy;
-      if (jy < 0 || jy >= P_.ny) {
-        if (!P_.torus) continue;
-        jy = Raster::wrap(jy, P_.ny);
-      }
-      const double y0 = (iy + dy) * P_.cy - Y, y1 = y0 + P_.cy;
-      if (std::max(std::abs(y0), std::abs(y1)) >= ey) continue;
-      for (int dx = -kx; dx <= kx; ++dx) {
-        int jx = ix + dx;
-        if (jx < 0 || jx >= P_.nx) {
-          if (!P_.torus) continue;
-          jx = Raster::wrap(jx, P_.nx);
-        }
-        const double x0 = (ix + dx) * P_.cx - X, x1 = x0 + P_.cx;
-        if (std::max(std::abs(x0), std::abs(x1)) >= ex) continue;
-        const std::size_t j = std::size_t(jy) * P_.nx + jx;
-        std::atomic_ref<std::uint16_t> m(mask_[j]);
-        if (!m.load(std::memory_order_relaxed)) continue;
-        const float* u = &P_.mbound[j * 3];
-        const double qa = 0.5 * (double(d.m[0]) + u[0]), qb = 0.5 * (double(d.m[1]) + u[1]);
-        const double qc = 0.5 * (double(d.m[2]) + u[2]);
-        double far2 = 0;
-        for (const double vx : {x0, x1})
-          for (const double vy : {y0, y1})
-            far2 = std::max(far2, (qa * vx * vx + qc * vy * vy) + 2 * qb * vx * vy);
-        const double t = conflict_threshold(P_.rule, d.r, P_.rmin[j]);
-        if constexpr (D > 2) {
-          const float* b = &P_.fbound[j * (D - 2) * 2];
-          for (int k = 0; k < D - 2; ++k) {
-            const double dv = std::max(d.q[2 + k] - b[2 * k], b[2 * k + 1] - d.q[2 + k]);
-            far2 += dv * dv;
-          }
-        }
-        if (far2 < t * t) m.store(0, std::memory_order_relaxed);
-      }
-    }
-  }
+  void cull_around_ellipse(std::uint32_t c, const Dart& d, double tbox);
 
   // σv = ∞ with one radius, anisotropic: a new sample's cover applied at once to every cell its
   // search ellipse reaches (covered_mask of each, its own bound), as the isotropic fast path does
@@ -870,50 +783,7 @@ class Run {
   // where the AND is atomic and commutes. (With features the cells are left to find out, as in the
   // isotropic run, whose samples J̇ = I reproduces; likewise with adaptive radii, culled by
   // cull_around.)
-  void cover_around_ellipse(std::uint32_t c, const Dart& d) {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double T = P_.adaptive ? conflict_threshold(P_.rule, d.r, P_.rnear[c]) : P_.r0;
-    double ex, ey, Q[3];
-    search_extent(d, T, ex, ey);
-    search_ellipse(d, Q);
-    const int kx = ceil_int(ex / P_.cx), ky = ceil_int(ey / P_.cy);
-    for (int dy = -ky; dy <= ky; ++dy) {
-      int jy = iy + dy;
-      double sy = 0;
-      if (jy < 0 || jy >= P_.ny) {
-        if (!P_.torus) continue;
-        const int wrapped = Raster::wrap(jy, P_.ny);
-        sy = double(wrapped - jy) / P_.ny * P_.H;
-        jy = wrapped;
-      }
-      for (int dx = -kx; dx <= kx; ++dx) {
-        int jx = ix + dx;
-        double sx = 0;
-        if (jx < 0 || jx >= P_.nx) {
-          if (!P_.torus) continue;
-          const int wrapped = Raster::wrap(jx, P_.nx);
-          sx = double(wrapped - jx) / P_.nx * P_.W;
-          jx = wrapped;
-        }
-        const std::size_t j = std::size_t(jy) * P_.nx + jx;
-        if (!mask_[j]) continue;
-        // Cells whose centre lies outside the dart's search ellipse would lose a sliver at most:
-        // left to their darts (culling decides only how many darts are spent, never a conflict).
-        const double vx = (ix + dx + 0.5) * P_.cx - d.q[0], vy = (iy + dy + 0.5) * P_.cy - d.q[1];
-        if ((Q[0] * vx * vx + Q[2] * vy * vy) + 2 * Q[1] * vx * vy >= T * T) continue;
-        const double shift[2] = {sx, sy};
-        const std::uint16_t gone = covered_mask(std::uint32_t(j), d.q, d.r, d.m, shift);
-        if (!gone) continue;
-        if (par_) {
-          std::atomic_ref<std::uint16_t> a(mask_[j]);
-          if (a.load(std::memory_order_relaxed) & gone)
-            a.fetch_and(std::uint16_t(~gone), std::memory_order_relaxed);
-        } else {
-          mask_[j] &= std::uint16_t(~gone);
-        }
-      }
-    }
-  }
+  void cover_around_ellipse(std::uint32_t c, const Dart& d);
 
   // σv = ∞: a cell holds at most one sample and its 16-bit offsets are the sample (see
   // accept_uniform), so nothing else is stored while darts are thrown: `placed` counts it, and the

@@ -17,6 +17,31 @@ namespace relaxation {
 
 namespace {
 
+// The periodic images of a query x (lifted coordinates, the torus LW × LH) searched after the
+// query itself, whenever a border is closer than the best site so far (r.best): a site reached
+// across the border x = 0 (or its opposite) is at least the query's distance to that border away,
+// likewise along y and, across both, at the corner. x is restored.
+template <class Tree, class Result>
+void search_periodic_images(const Tree& tree, Result& r, std::vector<double>& x, double LW,
+                            double LH, const nanoflann::SearchParams& params) {
+  const double bx = std::min(x[0], LW - x[0]), by = std::min(x[1], LH - x[1]);
+  const double sx = x[0] < 0.5 * LW ? LW : -LW, sy = x[1] < 0.5 * LH ? LH : -LH;
+  const double x0 = x[0], y0 = x[1];
+  if (bx * bx < r.best) {
+    x[0] = x0 + sx, x[1] = y0;
+    tree.findNeighbors(r, x.data(), params);
+  }
+  if (by * by < r.best) {
+    x[0] = x0, x[1] = y0 + sy;
+    tree.findNeighbors(r, x.data(), params);
+  }
+  if (bx * bx + by * by < r.best) {
+    x[0] = x0 + sx, x[1] = y0 + sy;
+    tree.findNeighbors(r, x.data(), params);
+  }
+  x[0] = x0, x[1] = y0;
+}
+
 // A 1-NN result set that starts from a known candidate (the hint), so that the search only visits
 // the part of the tree that could hold something closer. Exact: anything strictly closer wins.
 struct BoundedNearest {
@@ -103,26 +128,9 @@ std::vector<Index> assign_anisotropic(const DiscreteDomain& d, const SampleSet& 
           r.best = r.best_d2 + offset[h];
         }
         tree.findNeighbors(r, x.data(), params);  // Eq. 6
-        if (d.toroidal()) {
-          // A site reached across the border x = 0 (or its opposite) has a wrapped |Δx| of at
-          // least the query's distance to that border, so its t, and hence its d², is at least
-          // bx²: the image is needed only when bx² < best (likewise along y and at the corner).
-          const double bx = std::min(x[0], LW - x[0]), by = std::min(x[1], LH - x[1]);
-          const double sx = x[0] < 0.5 * LW ? LW : -LW, sy = x[1] < 0.5 * LH ? LH : -LH;
-          const double x0 = x[0], y0 = x[1];
-          if (bx * bx < r.best) {
-            x[0] = x0 + sx, x[1] = y0;
-            tree.findNeighbors(r, x.data(), params);
-          }
-          if (by * by < r.best) {
-            x[0] = x0, x[1] = y0 + sy;
-            tree.findNeighbors(r, x.data(), params);
-          }
-          if (bx * bx + by * by < r.best) {
-            x[0] = x0 + sx, x[1] = y0 + sy;
-            tree.findNeighbors(r, x.data(), params);
-          }
-        }
+        // A site reached across the border x = 0 (or its opposite) has a wrapped |Δx| of at least
+        // the query's distance to that border, so its t, and hence its d², is at least bx².
+        if (d.toroidal()) search_periodic_images(tree, r, x, LW, LH, params);
         owner[k] = r.index;
         if (energy) e += d.energy_weight(k) * r.best_d2;
       }
@@ -175,26 +183,8 @@ std::vector<Index> assign(const DiscreteDomain& d, const SampleSet& sites,
           r.best = h_d2 + offset[h];
         }
         tree.findNeighbors(r, x.data(), params);  // Eq. 6
-        if (d.toroidal()) {
-          // Periodic images of the query, whenever a border is closer than the best site so far
-          // (the offsets only add to the distance, so the test stays conservative).
-          const double bx = std::min(x[0], LW - x[0]), by = std::min(x[1], LH - x[1]);
-          const double sx = x[0] < 0.5 * LW ? LW : -LW, sy = x[1] < 0.5 * LH ? LH : -LH;
-          const double x0 = x[0], y0 = x[1];
-          if (bx * bx < r.best) {
-            x[0] = x0 + sx, x[1] = y0;
-            tree.findNeighbors(r, x.data(), params);
-          }
-          if (by * by < r.best) {
-            x[0] = x0, x[1] = y0 + sy;
-            tree.findNeighbors(r, x.data(), params);
-          }
-          if (bx * bx + by * by < r.best) {
-            x[0] = x0 + sx, x[1] = y0 + sy;
-            tree.findNeighbors(r, x.data(), params);
-          }
-          x[0] = x0, x[1] = y0;
-        }
+        // (The power offsets only add to the distance, so the border test stays conservative.)
+        if (d.toroidal()) search_periodic_images(tree, r, x, LW, LH, params);
         owner[k] = r.index;
         // The energy from d² itself (a tree distance can differ in the last bits): the hint's
         // if it won, else recomputed.
