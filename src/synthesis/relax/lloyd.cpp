@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <Eigen/Core>
 #include <Eigen/QR>
+#include <cmath>
 
 #include "internal.hpp"
 
@@ -67,14 +68,21 @@ void anderson_lloyd(const DiscreteDomain& d, SampleSet& s, std::vector<Index>& o
             Eigen::Map<const Eigen::VectorXd>(dF[c].data(), Eigen::Index(2 * n));
       const Eigen::VectorXd theta = A.colPivHouseholderQr().solve(
           Eigen::Map<const Eigen::VectorXd>(f.data(), Eigen::Index(2 * n)));
+      bool finite = true;
       for (std::size_t t = 0; t < 2 * n; ++t) {
         double x = g[t];
         for (std::size_t c = 0; c < m; ++c) x -= dG[c][t] * theta[Eigen::Index(c)];
         u[t] = x - U[t];
+        finite = finite && std::isfinite(u[t]);
       }
-      move_sites(d, s, u, sep);
-      next = voronoi_assign(d, s, owner, &e);
-      accepted = e <= r.energy_history.back();
+      // A degenerate history can make the least-squares mix non-finite: such a step would be
+      // rejected by the energy test anyway (NaN compares false), so it is rejected before the
+      // sites move (a NaN position must not reach the domain's lookups).
+      if (finite) {
+        move_sites(d, s, u, sep);
+        next = voronoi_assign(d, s, owner, &e);
+        accepted = e <= r.energy_history.back();
+      }
       if (!accepted) s = before, dF.clear(), dG.clear();
     }
     if (!accepted) {
