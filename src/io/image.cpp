@@ -253,8 +253,8 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
 }
 
 Raster load_image(const std::string& path, ImageChannels channels, const ImageLimits& limits) {
-  return decode_image(read_input(path, "image", std::uint64_t(INT_MAX)),
-                      input_name(path), channels, limits);
+  return decode_image(read_input(path, "image", std::uint64_t(INT_MAX)), input_name(path), channels,
+                      limits);
 }
 
 namespace {

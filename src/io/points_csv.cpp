@@ -85,8 +85,7 @@ bool next_line(std::string_view text, std::size_t& pos, std::string_view& line) 
 }  // namespace
 
 SampleSet read_points(const std::string& path, std::vector<ExtraColumn>* others) {
-  return parse_points(read_input(path, "points file"), input_name(path),
-                      others);
+  return parse_points(read_input(path, "points file"), input_name(path), others);
 }
 
 SampleSet parse_points(std::string_view text, const std::string& name,

@@ -56,7 +56,8 @@ TEST(StructureTensorField, StripesGiveTheirDirectionAndTheCappedStretch) {
   for (double degrees : {0.0, 30.0, 75.0, 135.0}) {
     const double theta = degrees * kPi / 180;
     const PlanarDomain d = PlanarDomain::from_raster(stripes(W, W, theta, 16), false);
-    const AnisotropyField f = structure_tensor_field(d, {.sigma = 2, .max_ratio = 4, .coherence_floor = 0});
+    const AnisotropyField f =
+        structure_tensor_field(d, {.sigma = 2, .max_ratio = 4, .coherence_floor = 0});
     ASSERT_EQ(f.grid_width(), W);
     ASSERT_EQ(f.grid_height(), W);
     EXPECT_NEAR(f.width(), d.width(), 1e-12);
@@ -82,7 +83,8 @@ TEST(StructureTensorField, StripesGiveTheirDirectionAndTheCappedStretch) {
 TEST(StructureTensorField, PeriodicStripesOnTheTorusAreCoherentUpToTheBorder) {
   // λ = 12 divides 96: the stripes wrap seamlessly, so even the border pixels see straight edges.
   const PlanarDomain d = PlanarDomain::from_raster(stripes(96, 48, 0, 12), true);
-  const AnisotropyField f = structure_tensor_field(d, {.sigma = 3, .max_ratio = 2.5, .coherence_floor = 0});
+  const AnisotropyField f =
+      structure_tensor_field(d, {.sigma = 3, .max_ratio = 2.5, .coherence_floor = 0});
   EXPECT_TRUE(f.toroidal());
   for (int j = 0; j < 48; ++j)
     for (int i = 0; i < 96; ++i) {

@@ -27,12 +27,12 @@ struct StructureTensorOptions {
 /// The structure-tensor field of a planar domain's feature raster (grey, or the sum of the tensors
 /// of the RGB channels): S = G_σ * (∇v ∇vᵀ) with eigenvalues μ1 ≥ μ2 and eigenvector e1 across the
 /// structure (along the gradient), coherence c = ((μ1 − μ2)/(μ1 + μ2 + ε))² (0 where μ1 + μ2 is
-/// negligible; ε = coherence_floor). J̇ has det 1, eigenvalue √ratio along the structure (e2, the edge's direction) and
-/// 1/√ratio across it, ratio = 1 + (max_ratio − 1)·c: the spacing along an edge is `ratio` times
-/// smaller than across, so samples line up along edges; flat and isotropic regions get J̇ = I.
-/// Flat regions: a trace of S (per-pixel gradients) below 1e-10 counts as negligible. On the
-/// domain's pixel grid, periodic smoothing on the torus. InputError for a domain without a
-/// feature raster, or sigma / max_ratio out of range.
+/// negligible; ε = coherence_floor). J̇ has det 1, eigenvalue √ratio along the structure (e2, the
+/// edge's direction) and 1/√ratio across it, ratio = 1 + (max_ratio − 1)·c: the spacing along an
+/// edge is `ratio` times smaller than across, so samples line up along edges; flat and isotropic
+/// regions get J̇ = I. Flat regions: a trace of S (per-pixel gradients) below 1e-10 counts as
+/// negligible. On the domain's pixel grid, periodic smoothing on the torus. InputError for a domain
+/// without a feature raster, or sigma / max_ratio out of range.
 AnisotropyField structure_tensor_field(const PlanarDomain& domain,
                                        const StructureTensorOptions& o = {});
 
