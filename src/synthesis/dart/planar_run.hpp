@@ -103,18 +103,7 @@ class Run {
 
   // σv = ∞ with one radius: a cell holds at most one sample, so the sample's position lives in the
   // cell itself and a dart tests only the columns its sub-cell can reach (about 14 of the 5×5).
-  void setup_fast() {
-    fast_ = true;
-    cellq_.assign(std::size_t(P_.nx) * P_.ny, kEmptyCell);
-    qsx_ = P_.cx / kQuant, qsy_ = P_.cy / kQuant;
-    // A 16-bit offset is off by at most half a quantum (c/65534) per coordinate, a bit more at the
-    // clamp. Testing against r + 4 quanta keeps the guarantee exact for the double output
-    // positions, at the price of refusing darts within 4e-5·r of the radius.
-    const double err = 4 * std::max(qsx_, qsy_);
-    guard2_ = (P_.r0 + err) * (P_.r0 + err);
-    setup_cover_table();
-    setup_neighbours();
-  }
+  void setup_fast();
 
   // One radius: per sub-cell, the columns a dart there can reach (their nearest point closer than
   // r), nearest first, so the test never visits the ~half of the 5×5 neighbourhood that is out of
@@ -160,76 +149,14 @@ class Run {
   // the bin and the sub-cell within r): conservative, so culling still never removes a place a
   // sample could go. One lookup instead of the 25 corner tests of covered_mask().
   static constexpr int kLutRes = 16;
-  void setup_cover_table() {
-    // Samples up to reach_ cells away from the cell (every cell a sample can cover a part of).
-    const int reach = 4 * reach_;  // in sub-cell units
-    lut_lo_ = -reach;
-    lut_n_ = (4 + 2 * reach) * kLutRes;
-    cover_lut_.assign(std::size_t(lut_n_) * lut_n_, 0);
-    // Separable: the farthest x distance between bin column bx and sub-cell column gx, squared.
-    const double r2 = P_.r0 * P_.r0;
-    auto far2 = [&](double side) {
-      std::vector<std::array<double, 4>> f(static_cast<std::size_t>(lut_n_));
-      for (int b = 0; b < lut_n_; ++b) {
-        const double b0 = lut_lo_ + double(b) / kLutRes, b1 = b0 + 1.0 / kLutRes;
-        for (int g = 0; g < 4; ++g) {
-          const double d = std::max(std::abs(g + 1 - b0), std::abs(b1 - g)) * side / 4;
-          f[std::size_t(b)][std::size_t(g)] = d * d;
-        }
-      }
-      return f;
-    };
-    const auto fx = far2(P_.cx), fy = far2(P_.cy);
-    tbb::parallel_for(0, lut_n_, [&](int by) {
-      for (int bx = 0; bx < lut_n_; ++bx) {
-        std::uint16_t m = 0;
-        for (int b = 0; b < 16; ++b)
-          m |= std::uint16_t((fx[std::size_t(bx)][b & 3] + fy[std::size_t(by)][b >> 2] < r2) << b);
-        cover_lut_[std::size_t(by) * lut_n_ + bx] = m;
-      }
-    });
-  }
+  void setup_cover_table();
   // A new sample's cover, applied at once to every cell around it (in place of each of them
   // finding out with darts of its own): one table lookup per neighbouring cell, the table index
   // shifting by a constant per cell offset. Same-colour tiles are at least r apart, so concurrent
   // tiles can only meet in a cell between them, where the AND is atomic (and commutes: the result
   // does not depend on the order).
-  void setup_neighbours() {
-    for (int dy = -reach_; dy <= reach_; ++dy)
-      for (int dx = -reach_; dx <= reach_; ++dx)
-        if (dx != 0 || dy != 0)
-          neighbours_.push_back({dx, dy, std::ptrdiff_t(dy) * P_.nx + dx,
-                                 std::ptrdiff_t(4 * kLutRes) * (std::ptrdiff_t(dy) * lut_n_ + dx)});
-  }
-  void cover_neighbours(std::uint32_t c, const double* q) {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    // The sample lies in its own cell: bins [4·reach_, 4·reach_ + 4)·kLutRes per axis.
-    const int lo = 4 * reach_ * kLutRes, hi = lo + 4 * kLutRes - 1;
-    const int bx = std::clamp(int(((q[0] - ix * P_.cx) * (4 / P_.cx) - lut_lo_) * kLutRes), lo, hi);
-    const int by = std::clamp(int(((q[1] - iy * P_.cy) * (4 / P_.cy) - lut_lo_) * kLutRes), lo, hi);
-    const std::uint16_t* base = cover_lut_.data() + std::size_t(by) * lut_n_ + bx;
-    const bool inside = ix >= reach_ && iy >= reach_ && ix < P_.nx - reach_ && iy < P_.ny - reach_;
-    for (const Neighbour& nb : neighbours_) {
-      const std::uint16_t m = *(base - nb.lut);
-      if (!m) continue;
-      std::size_t j;
-      if (inside) {
-        j = std::size_t(std::ptrdiff_t(c) + nb.cell);
-      } else {
-        int jx = ix + nb.dx, jy = iy + nb.dy;
-        if (!P_.torus && (jx < 0 || jx >= P_.nx || jy < 0 || jy >= P_.ny)) continue;
-        jx = Raster::wrap(jx, P_.nx), jy = Raster::wrap(jy, P_.ny);
-        j = std::size_t(jy) * P_.nx + jx;
-      }
-      if (par_) {  // a locked AND only where there is something to clear
-        std::atomic_ref<std::uint16_t> a(mask_[j]);
-        if (a.load(std::memory_order_relaxed) & m)
-          a.fetch_and(std::uint16_t(~m), std::memory_order_relaxed);
-      } else {
-        mask_[j] &= std::uint16_t(~m);
-      }
-    }
-  }
+  void setup_neighbours();
+  void cover_neighbours(std::uint32_t c, const double* q);
 
   // Samples are stored as 16-bit fixed-point offsets from their cell's corner, 4 bytes a cell (a
   // quarter of the memory traffic of doubles: at N = 10⁶ the test waits on memory); the test
@@ -242,24 +169,7 @@ class Run {
     const auto qy = std::uint32_t(std::clamp(fy / qsy_ + 0.5, 0.0, kQuant));
     return qx | (qy << 16);
   }
-  bool accept_uniform(std::uint32_t c, int sub, const Dart& dart) const {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double r2 = guard2_;
-    const double rx = dart.q[0] - ix * P_.cx, ry = dart.q[1] - iy * P_.cy;
-    const std::uint32_t* cq = cellq_.data();
-    auto conflicts = [&](std::uint32_t e, double ox, double oy) {
-      if (e == kEmptyCell) return false;
-      const double ddx = (ox + double(e & 0xFFFFu) * qsx_) - rx;
-      const double ddy = (oy + double(e >> 16) * qsy_) - ry;
-      return ddx * ddx + ddy * ddy < r2;
-    };
-    // Cell-relative geometry: the column's corner offset places its sample, torus or not.
-    return !any_reachable_column(c, sub,
-                                 [&](std::size_t col, double ox, double oy, double, double) {
-                                   return conflicts(cq[col], ox, oy);
-                                 }) &&
-           (extra_.empty() || !conflicts_extra(c, sub, dart));
-  }
+  bool accept_uniform(std::uint32_t c, int sub, const Dart& dart) const;
 
   // Visits the columns sub-cell `sub` of cell c can reach (setup_columns), nearest first, until
   // fn returns true: fn(column, its corner relative to c's corner (x, y), torus shift (x, y)).
@@ -666,90 +576,14 @@ class Run {
   // pair metric M̄(x, e) = (M(e) + M(x))/2 would put it in conflict; for J̇ = I the same floats as
   // the ball.
   std::uint16_t covered_mask(std::uint32_t c, const double* qe, float re, const float* me,
-                             const double shift[2]) const {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0;
-    double t2 = t * t;
-    if constexpr (D > 2) {
-      const float* b = &P_.fbound[std::size_t(c) * (D - 2) * 2];
-      for (int k = 0; k < D - 2; ++k) {
-        const double dv = std::max(qe[2 + k] - b[2 * k], b[2 * k + 1] - qe[2 + k]);
-        t2 -= dv * dv;
-      }
-      if (t2 <= 0) return 0;
-    }
-    const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];
-    double ddx[5], ddy[5];
-    for (int g = 0; g <= 4; ++g) {
-      const double X = (ix + 0.25 * g) * P_.cx, Y = (iy + 0.25 * g) * P_.cy;
-      ddx[g] = (ex - X) * (ex - X), ddy[g] = (ey - Y) * (ey - Y);
-    }
-    std::uint32_t in = 0;  // bit gy*5+gx: corner (gx, gy) of the 4×4 sub-grid inside the ball
-    // The corners inside form, row by row, one run of columns (the ball is convex).
-    if (me) {
-      const float* u = &P_.mbound[std::size_t(c) * 3];
-      const double qa = 0.5 * (double(me[0]) + u[0]), qb = 0.5 * (double(me[1]) + u[1]);
-      const double qc = 0.5 * (double(me[2]) + u[2]);
-      for (int gy = 0; gy <= 4; ++gy) {
-        const double room = t2 - qc * ddy[gy];
-        if (room <= 0) continue;
-        const double vy = ey - (iy + 0.25 * gy) * P_.cy;
-        std::uint32_t row = 0;
-        for (int gx = 0; gx <= 4; ++gx) {
-          const double vx = ex - (ix + 0.25 * gx) * P_.cx;
-          row |= std::uint32_t(qa * ddx[gx] + 2 * qb * vx * vy < room) << gx;
-        }
-        in |= row << (gy * 5);
-      }
-    } else {
-      for (int gy = 0; gy <= 4; ++gy) {
-        const double room = t2 - ddy[gy];
-        if (room <= 0) continue;
-        std::uint32_t row = 0;
-        for (int gx = 0; gx <= 4; ++gx) row |= std::uint32_t(ddx[gx] < room) << gx;
-        in |= row << (gy * 5);
-      }
-    }
-    // Sub-cell (gx, gy) is covered when corners k, k+1, k+5, k+6 (k = 5gy+gx) all are.
-    const std::uint32_t a = in & (in >> 1), b = a & (a >> 5);
-    return std::uint16_t((b & 0xFu) | ((b >> 1) & 0xF0u) | ((b >> 2) & 0xF00u) |
-                         ((b >> 3) & 0xF000u));
-  }
+                             const double shift[2]) const;
 
   // Adaptive radii: a sample in a light region excludes hundreds of the small (r_min-sized) cells;
   // kill every cell its conflict ball surely covers — farthest corner inside, and with features the
   // cell's whole feature range too (an exact bound, no margin) — instead of letting each of them
   // find out with darts of its own. The ball never reaches a tile of the same colour, so
   // concurrent tiles can only meet in a cell between them, both writing "dead".
-  void cull_around(std::uint32_t c, const Dart& d) {
-    const int ix = int(c % P_.nx), iy = int(c / P_.nx);
-    const double tbox = conflict_threshold(P_.rule, d.r, P_.rnear[c]);
-    if (aniso_) return cull_around_ellipse(c, d, tbox);
-    const int kx = ceil_int(tbox / P_.cx), ky = ceil_int(tbox / P_.cy);
-    const double X = d.q[0], Y = d.q[1];
-    for (int dy = -ky; dy <= ky; ++dy) {
-      int jy = iy + dy;
-      if (jy < 0 || jy >= P_.ny) {
-        if (!P_.torus) continue;
-        jy = Raster::wrap(jy, P_.ny);
-      }
-      const double y0 = (iy + dy) * P_.cy, y1 = y0 + P_.cy;
-      const double fy = std::max(std::abs(y0 - Y), std::abs(y1 - Y));
-      if (fy >= tbox) continue;
-      for (int dx = -kx; dx <= kx; ++dx) {
-        int jx = ix + dx;
-        if (jx < 0 || jx >= P_.nx) {
-          if (!P_.torus) continue;
-          jx = Raster::wrap(jx, P_.nx);
-        }
-        const double x0 = (ix + dx) * P_.cx, x1 = x0 + P_.cx;
-        const double fx = std::max(std::abs(x0 - X), std::abs(x1 - X));
-        const double far2 = fx * fx + fy * fy;
-        if (far2 >= tbox * tbox) continue;
-        kill_if_covered(std::size_t(jy) * P_.nx + jx, d, [&] { return far2; });
-      }
-    }
-  }
+  void cull_around(std::uint32_t c, const Dart& d);
 
   // The end of both culls: a live cell j dies when the farthest point of it from d (far2(): its
   // squared spatial part, evaluated only for a live cell) with the cell's whole feature range added
@@ -809,84 +643,7 @@ class Run {
   // on the schedule or the number of threads; then exactly `target` samples: the excess of the
   // last round is removed uniformly at random (removal never creates a conflict), chosen among
   // that round's samples listed in cell order.
-  void finish(std::size_t round_start) {
-    const std::size_t cells = std::size_t(P_.nx) * P_.ny;
-    // Blocks of rows, for the parallel passes.
-    const int rows = std::max(1, int(65536 / std::max(1, P_.nx)));
-    const int blocks = (P_.ny + rows - 1) / rows;
-    auto cell_range = [&](int blk) {
-      const std::size_t c0 = std::size_t(blk) * rows * P_.nx;
-      return std::pair{c0, std::min(cells, c0 + std::size_t(rows) * P_.nx)};
-    };
-    std::vector<char> dropped(fast_ ? 0 : count_, 0);
-    if (count_ > target_) {
-      std::vector<std::uint32_t> last;  // σv = ∞: the round's cells; otherwise its sample indices
-      if (fast_) {
-        last = std::move(round_cells_serial_);
-        for (auto& v : round_cells_) last.insert(last.end(), v.begin(), v.end());
-        tbb::parallel_sort(last.begin(), last.end());
-      } else {
-        std::vector<std::vector<std::uint32_t>> per{std::size_t(blocks)};
-        tbb::parallel_for(0, blocks, [&](int blk) {
-          const auto [c0, c1] = cell_range(blk);
-          for (std::size_t c = c0; c < c1; ++c)
-            for (std::int32_t e = cols_.head(c); e >= 0; e = cols_.next(e))
-              if (std::size_t(e) >= round_start) per[std::size_t(blk)].push_back(std::uint32_t(e));
-        });
-        for (const auto& v : per) last.insert(last.end(), v.begin(), v.end());
-      }
-      for (std::uint32_t e :
-           dart::choose_excess(std::move(last), count_ - target_, P_.seed, count_)) {
-        if (fast_)
-          cellq_[e] = kEmptyCell;
-        else
-          dropped[e] = 1;
-      }
-    }
-    // Two passes over the blocks: count, then write at the block's prefix offset.
-    std::vector<std::size_t> at(std::size_t(blocks) + 1, 0);
-    auto each = [&](int blk, auto&& fn) {
-      const auto [c0, c1] = cell_range(blk);
-      for (std::size_t c = c0; c < c1; ++c) {
-        if (fast_) {
-          if (cellq_[c] != kEmptyCell && (fixed_cell_.empty() || !fixed_cell_[c]))
-            fn(c, std::int32_t(-1));
-        } else {
-          for (std::int32_t e = cols_.head(c); e >= 0; e = cols_.next(e))
-            if (!dropped[std::size_t(e)] && std::size_t(e) >= nfixed_) fn(c, e);
-        }
-      }
-    };
-    tbb::parallel_for(0, blocks, [&](int blk) {
-      std::size_t n = 0;
-      each(blk, [&](std::size_t, std::int32_t) { ++n; });
-      at[std::size_t(blk) + 1] = n;
-    });
-    for (int b = 0; b < blocks; ++b) at[std::size_t(b) + 1] += at[std::size_t(b)];
-    const std::size_t n = at[std::size_t(blocks)];
-    Buffer<double> q(n * D);
-    Buffer<float> r(P_.adaptive ? n : 0);
-    const double Wmax = std::nextafter(P_.W, 0.0), Hmax = std::nextafter(P_.H, 0.0);
-    tbb::parallel_for(0, blocks, [&](int blk) {
-      std::size_t i = at[std::size_t(blk)];
-      each(blk, [&](std::size_t c, std::int32_t e) {
-        if (fast_) {
-          // The stored offsets, within the test's guard of the dart (see setup_fast), kept
-          // inside the domain.
-          const std::uint32_t v = cellq_[c];
-          const double x = double(c % P_.nx) * P_.cx + double(v & 0xFFFFu) * qsx_;
-          const double y = double(c / P_.nx) * P_.cy + double(v >> 16) * qsy_;
-          q[i * D] = std::min(x, Wmax), q[i * D + 1] = std::min(y, Hmax);
-        } else {
-          std::memcpy(&q[i * D], cols_.q(std::size_t(e)), sizeof(double) * D);
-          if (P_.adaptive) r[i] = cols_.r(std::size_t(e));
-        }
-        ++i;
-      });
-    });
-    out_q_ = std::move(q), out_r_ = std::move(r);
-    count_ = n;
-  }
+  void finish(std::size_t round_start);
 
   const Plan& P_;
   std::size_t target_;
