@@ -11,22 +11,17 @@
 namespace bbn {
 namespace {
 
-void expect_refused(const std::string& args, const std::string& needle) {
-  const auto r = test::run_cli(args);
-  EXPECT_NE(r.exit_code, 0) << args;
-  EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
-}
-
 TEST(AnalyzeAnisotropy, MissingOrUselessFieldIsRefused) {
   const std::string dir = test::temp_dir("an-aniso-refused");
   ASSERT_EQ(test::run_cli("sample --domain torus -n 200 -o " + dir + "/p.csv").exit_code, 0);
   const std::string p = "analyze " + dir + "/p.csv --domain torus ";
-  expect_refused(p + "--dda " + dir + "/d.png --dda-variant anisotropic",
-                 "--dda-variant anisotropic needs --anisotropy");
-  expect_refused(p + "--anisotropy constant:2", "--anisotropy has no effect without --dda");
-  expect_refused(p + "--dda " + dir + "/d.png --dda-variant uniform --anisotropy constant:2",
-                 "--anisotropy has no effect");
-  expect_refused(p + "--dda " + dir + "/d.png --anisotropy wobbly:2", "--anisotropy 'wobbly:2'");
+  test::expect_refused(p + "--dda " + dir + "/d.png --dda-variant anisotropic",
+                       "--dda-variant anisotropic needs --anisotropy");
+  test::expect_refused(p + "--anisotropy constant:2", "--anisotropy has no effect without --dda");
+  test::expect_refused(p + "--dda " + dir + "/d.png --dda-variant uniform --anisotropy constant:2",
+                       "--anisotropy has no effect");
+  test::expect_refused(p + "--dda " + dir + "/d.png --anisotropy wobbly:2",
+                       "--anisotropy 'wobbly:2'");
 }
 
 TEST(AnalyzeAnisotropy, StretchedSamplesAreIsotropicUnderTheirField) {

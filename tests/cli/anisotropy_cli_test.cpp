@@ -21,12 +21,10 @@ Raster identity_field(int w, int h) {
   return r;
 }
 
+// Refused as bad input (test::expect_refused), and nothing written.
 void expect_refused(const std::string& args, const std::string& needle) {
   const std::string dir = test::temp_dir("aniso-refused");
-  const auto r = test::run_cli(args + " -o " + dir + "/p.csv");
-  EXPECT_NE(r.exit_code, 0) << args;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
-  EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
+  test::expect_refused(args + " -o " + dir + "/p.csv", needle);
   EXPECT_FALSE(test::file_exists(dir + "/p.csv")) << args;
 }
 // Mean |Δy| / mean |Δx| of every sample's nearest neighbour on the unit torus under the metric

@@ -10,23 +10,17 @@
 namespace bbn {
 namespace {
 
-void expect_refused(const std::string& args, const std::string& needle) {
-  const auto r = test::run_cli(args);
-  EXPECT_NE(r.exit_code, 0) << args;
-  EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
-}
-
 TEST(FitOptions, BadValuesAndUselessOptionsAreRefused) {
   const std::string out = " -o " + test::temp_dir("fit-refused") + "/p.csv";
   const std::string step = "sample --domain square --feature step --resolution 32 -n 50";
-  expect_refused(step + " --fit cubic" + out, "unknown fit order 'cubic'");
-  expect_refused(step + " --gradient piecewise" + out, "unknown gradient lookup 'piecewise'");
-  expect_refused(step + " --fit-radius 0" + out, "--fit-radius");
-  expect_refused(step + " --fit-radius 33" + out, "--fit-radius");
-  expect_refused("sample --domain square -n 50 --fit linear" + out,
-                 "--fit has no effect without a feature field");
-  expect_refused("sample --domain torus -n 50 --gradient nearest" + out,
-                 "--gradient has no effect without a feature field");
+  test::expect_refused(step + " --fit cubic" + out, "unknown fit order 'cubic'");
+  test::expect_refused(step + " --gradient piecewise" + out, "unknown gradient lookup 'piecewise'");
+  test::expect_refused(step + " --fit-radius 0" + out, "--fit-radius");
+  test::expect_refused(step + " --fit-radius 33" + out, "--fit-radius");
+  test::expect_refused("sample --domain square -n 50 --fit linear" + out,
+                       "--fit has no effect without a feature field");
+  test::expect_refused("sample --domain torus -n 50 --gradient nearest" + out,
+                       "--gradient has no effect without a feature field");
 }
 
 TEST(FitOptions, ReportsRecordTheFit) {

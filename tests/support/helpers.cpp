@@ -2,9 +2,12 @@
 
 #include "bbn/core/error.hpp"
 
+#include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -45,6 +48,13 @@ std::string temp_dir(const std::string& name) {
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();
+}
+
+void expect_refused(const std::string& args, const std::string& needle) {
+  const auto r = run_cli(args);
+  EXPECT_NE(r.exit_code, 0) << args;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
 }
 
 RunResult run_cli(const std::string& args) {

@@ -26,6 +26,9 @@ struct RunResult {
 };
 /// Runs the bbn CLI with the given arguments (shell-quoted by the caller where needed).
 RunResult run_cli(const std::string& args);
+/// Expects the CLI to refuse `args` as bad input should be: a non-zero exit and exactly one line on
+/// stderr, which contains `needle` (GoogleTest expectations).
+void expect_refused(const std::string& args, const std::string& needle);
 
 bool file_exists(const std::string& path);
 /// Copies data/NAME of the source tree into `dir`; returns the copy's path.

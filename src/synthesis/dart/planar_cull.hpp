@@ -72,19 +72,14 @@ void Run<D>::cull_around(std::uint32_t c, const Dart& d) {
   const double X = d.q[0], Y = d.q[1];
   for (int dy = -ky; dy <= ky; ++dy) {
     int jy = iy + dy;
-    if (jy < 0 || jy >= P_.ny) {
-      if (!P_.torus) continue;
-      jy = Raster::wrap(jy, P_.ny);
-    }
+    double unused = 0;
+    if (!wrap_axis(jy, P_.ny, P_.H, unused)) continue;
     const double y0 = (iy + dy) * P_.cy, y1 = y0 + P_.cy;
     const double fy = std::max(std::abs(y0 - Y), std::abs(y1 - Y));
     if (fy >= tbox) continue;
     for (int dx = -kx; dx <= kx; ++dx) {
       int jx = ix + dx;
-      if (jx < 0 || jx >= P_.nx) {
-        if (!P_.torus) continue;
-        jx = Raster::wrap(jx, P_.nx);
-      }
+      if (!wrap_axis(jx, P_.nx, P_.W, unused)) continue;
       const double x0 = (ix + dx) * P_.cx, x1 = x0 + P_.cx;
       const double fx = std::max(std::abs(x0 - X), std::abs(x1 - X));
       const double far2 = fx * fx + fy * fy;

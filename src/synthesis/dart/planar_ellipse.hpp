@@ -74,18 +74,13 @@ void Run<D>::cull_around_ellipse(std::uint32_t c, const Dart& d, double tbox) {
   const double X = d.q[0], Y = d.q[1];
   for (int dy = -ky; dy <= ky; ++dy) {
     int jy = iy + dy;
-    if (jy < 0 || jy >= P_.ny) {
-      if (!P_.torus) continue;
-      jy = Raster::wrap(jy, P_.ny);
-    }
+    double unused = 0;
+    if (!wrap_axis(jy, P_.ny, P_.H, unused)) continue;
     const double y0 = (iy + dy) * P_.cy - Y, y1 = y0 + P_.cy;
     if (std::max(std::abs(y0), std::abs(y1)) >= ey) continue;
     for (int dx = -kx; dx <= kx; ++dx) {
       int jx = ix + dx;
-      if (jx < 0 || jx >= P_.nx) {
-        if (!P_.torus) continue;
-        jx = Raster::wrap(jx, P_.nx);
-      }
+      if (!wrap_axis(jx, P_.nx, P_.W, unused)) continue;
       const double x0 = (ix + dx) * P_.cx - X, x1 = x0 + P_.cx;
       if (std::max(std::abs(x0), std::abs(x1)) >= ex) continue;
       const std::size_t j = std::size_t(jy) * P_.nx + jx;
