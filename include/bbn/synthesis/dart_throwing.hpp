@@ -20,6 +20,7 @@ namespace bbn {
 
 class SurfaceDomain;
 class AnisotropyField;
+class SigmaVMap;
 
 struct DartThrowingOptions {
   std::size_t target_count = 20000;  ///< N: exactly this many samples come out
@@ -63,6 +64,19 @@ struct DartThrowingOptions {
   /// except for σv = ∞ with one radius, where the isotropic run has a faster path of its own.
   /// Not with fixed samples yet (InputError).
   const AnisotropyField* anisotropy = nullptr;
+  /// Maximal sampling (issue 19): the set grows until no dart can be placed anywhere on M (every
+  /// probe of a lattice of spacing maximal_resolution · r covered, see DartThrowingResult), and
+  /// the count is an output: target_count is ignored. Needs radius > 0 or maximal_target > 0.
+  bool maximal = false;
+  /// The resolution of maximality, as a fraction of r (lifted position units).
+  double maximal_resolution = 1.0 / 16;
+  /// Maximal with a target count (> 0, implies maximal): r is chosen so that the maximal set has
+  /// about this many samples (within maximal_tolerance, relative).
+  std::size_t maximal_target = 0;
+  double maximal_tolerance = 0.01;
+  /// Spatially varying σv (domain/sigma_v_map.hpp): σv(x) = metric.sigma_v · m(x) for the map's
+  /// multiplier m(x) > 0 (∞ allowed: features ignored there). nullptr = σv everywhere.
+  const SigmaVMap* sigma_v_map = nullptr;
 };
 
 struct DartThrowingResult {
@@ -77,6 +91,12 @@ struct DartThrowingResult {
   int threads = 1;           ///< threads used
   std::size_t fixed = 0;     ///< samples that were given (options.fixed), first in `samples`
   double seconds = 0;
+  /// Maximal runs (options.maximal): the lattice spacing h of the final check (lifted position
+  /// units): every lattice point is within its conflict threshold of a sample, so no point of the
+  /// domain is farther than its threshold plus the lifted distance to the nearest lattice point.
+  double maximal_resolution = 0;
+  std::size_t gap_samples = 0;  ///< maximal: samples placed by the final gap pass
+  int maximal_runs = 0;         ///< maximal_target: maximal runs made to hit the count
 };
 
 /// Throws exactly options.target_count samples (fewer only if `radius` was given and the domain
