@@ -18,8 +18,10 @@ SANITIZE_CMAKE ?=
 # under ASan commands that the CLI tests run under the sanitizers one by one; the check that every
 # documented command parses (19 s under ASan: process start-up, the parsing is fuzzed); and the
 # two slowest comparison runs (38 s and 21 s: the same methods and metrics run one by one in
-# other CLI tests under the sanitizers).
-SANITIZE_TESTS ?= -L fast -E '^(Readme\.TheTourRunsAsWritten|Readme\.EveryDocumentedCommandParses|MeshMethodsCli\.CompareWritesOneSheetAndEveryMethodsMeasures|Determinism\.CompareAnyThreadCount)$$'
+# other CLI tests under the sanitizers); and two anisotropic runs that repeat, at a size that takes
+# 30-60 s under ASan, code the smaller anisotropic tests run under the sanitizers (the stretch of a
+# relaxed set, the thread-count determinism of the darts).
+SANITIZE_TESTS ?= -L fast -E '^(Readme\.TheTourRunsAsWritten|Readme\.EveryDocumentedCommandParses|MeshMethodsCli\.CompareWritesOneSheetAndEveryMethodsMeasures|Determinism\.CompareAnyThreadCount|AnisotropicRelaxation\.ConstantStretchSetsTheSpacingRatio|AnisotropicDarts\.SameSeedSameSamplesAnyThreadCount)$$'
 SANITIZER_LOGS  = $(abspath $(SANITIZE_BUILD))/sanitizer-logs
 # halt_on_error: the first report ends the process; log_path: reports from the bbn processes the
 # CLI tests start are collected too (a test may not look at their stderr); exitcode 23 tells a
