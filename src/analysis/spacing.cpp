@@ -2,7 +2,6 @@
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -13,48 +12,16 @@
 
 #include "bbn/core/error.hpp"
 #include "bbn/core/row_major_cloud.hpp"
+#include "ghosts.hpp"
 
 namespace bbn {
 
 namespace {
 
-// The points plus their torus ghosts, for nanoflann.
 using Cloud = RowMajorCloud;
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud,
-                                                 -1, std::size_t>;
-
-// Points plus copies shifted by ±width/±height for those within `margin` of a border, and for each
-// the index of its original.
-struct WithGhosts {
-  std::vector<double> pts;
-  std::vector<std::size_t> origin;
-};
-WithGhosts add_ghosts(const std::vector<double>& p, int dim, const Periodicity& per,
-                      double margin) {
-  WithGhosts g;
-  const std::size_t n = p.size() / dim;
-  g.pts = p;
-  g.origin.resize(n);
-  for (std::size_t i = 0; i < n; ++i) g.origin[i] = i;
-  if (!per.toroidal) return g;
-  margin = std::min(margin, std::max(per.width, per.height));
-  for (std::size_t i = 0; i < n; ++i) {
-    const double x = p[i * dim], y = p[i * dim + 1];
-    for (int sx = -1; sx <= 1; ++sx)
-      for (int sy = -1; sy <= 1; ++sy) {
-        if (!sx && !sy) continue;
-        if (sx == -1 && x < per.width - margin) continue;  // shifted left: must be near the right
-        if (sx == 1 && x > margin) continue;
-        if (sy == -1 && y < per.height - margin) continue;
-        if (sy == 1 && y > margin) continue;
-        for (int d = 0; d < dim; ++d) g.pts.push_back(p[i * dim + d]);
-        g.pts[g.pts.size() - dim] += sx * per.width;
-        g.pts[g.pts.size() - dim + 1] += sy * per.height;
-        g.origin.push_back(i);
-      }
-  }
-  return g;
-}
+using Tree = detail::KdTree;
+using detail::add_ghosts;
+using detail::WithGhosts;
 
 // The torus is a planar notion: its box wraps the first two lifted coordinates, which are x and y
 // only for 2-D positions.

@@ -15,6 +15,7 @@
 
 #include "analysis_surface.hpp"
 #include "anisotropy_args.hpp"
+#include "bbn/analysis/coverage.hpp"
 #include "bbn/analysis/dda.hpp"
 #include "bbn/analysis/dda_surface.hpp"
 #include "bbn/analysis/spacing.hpp"
@@ -43,6 +44,7 @@ struct AnalyzeArgs {
   double dda_range = 4.0;
   int dda_resolution = 161;
   int threads = 0;
+  double coverage = 0;               // --coverage R: the conflict radius of the coverage check
   double area = 1, lifted_area = 0;  // surface samples (.ply): A and A_M (0: not given)
   std::string surface;               // surface samples: the surface they lie on ("" = none)
 };
@@ -79,7 +81,7 @@ BilateralMetric check_surface(const AnalyzeArgs& a, const CLI::App& c, bool surf
                    "for surface samples (.ply): the anisotropic DDA is planar");
   if (!surface) return metric;
   const bool on_surface = !a.surface.empty();
-  for (const char* opt : {"--spectrum", "--overview"})
+  for (const char* opt : {"--spectrum", "--overview", "--coverage"})
     if (c.count(opt))
       throw InputError(fmt::format(
           "{} is a planar measure: the .ply inputs are samples on a surface in R³ (ρ, and the "
@@ -166,6 +168,24 @@ void add_surface_spacing(nlohmann::json& report, const SampleSet& s, double area
   report["rho_mean_nn"] = b.rho_mean_nn;
 }
 
+// The coverage of the set for the uniform radius R (analysis/coverage.hpp), default probes. A
+// file's per-sample radii are not used: analyze has no importance map to give the probes' r(x).
+// Points without features are measured spatially, as their ρ is (add_spacing).
+void add_coverage(nlohmann::json& report, const SampleSet& s, const LoadedDomain& d,
+                  const BilateralMetric& metric, double radius) {
+  SampleSet uniform;
+  if (s.adaptive()) uniform = s, uniform.radius.clear();
+  CoverageOptions o;
+  o.radius = radius;
+  const CoverageReport c = coverage(d.domain, s.adaptive() ? uniform : s,
+                                    s.feature_dim == 0 ? BilateralMetric::spatial() : metric, o);
+  report["coverage_radius"] = radius;
+  report["maximal_gap"] = c.max_gap;
+  report["maximal_gap_ratio"] = c.max_gap_ratio;
+  report["coverage"] = c.coverage;
+  report["coverage_probes"] = c.probes;
+}
+
 nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
@@ -189,6 +209,11 @@ AnalyzeOutputs plan_outputs(const AnalyzeArgs& a, const CLI::App& c, io::OutputS
   for (const char* opt : {"--dda-variant", "--dda-range", "--dda-resolution"})
     no_effect_unless(c, opt, o.dda, "without --dda");
   parse_spectrum_method(a.spectrum_method);
+  if (c.count("--coverage") && !(std::isfinite(a.coverage) && a.coverage > 0))
+    throw InputError(fmt::format(
+        "--coverage must be a positive conflict radius r (lifted units, as the sampler's report "
+        "prints radius), got {}",
+        a.coverage));
   if (a.dda_variant != "auto" && parse_dda_variant(a.dda_variant) == DdaVariant::Bilateral &&
       std::isinf(parse_sigma_v(a.sigma_v)))
     throw InputError(
@@ -292,6 +317,7 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
     j["file"] = path;
     j["n"] = s.size();
     add_spacing(j, s, d, metric);
+    if (c.count("--coverage")) add_coverage(j, s, d, metric, a.coverage);
     files.push_back(j);
     total += s.size();
     sets.push_back(std::move(s));
@@ -306,6 +332,18 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
     j["rho"] = rho / double(files.size());
     j["rho_spatial"] = rs / double(files.size());
     j["rho_mean_nn"] = nn / double(files.size());
+    if (c.count("--coverage")) {  // the worst file
+      double gap = 0, ratio = 0, cov = 1;
+      for (auto& f : files)
+        gap = std::max(gap, f["maximal_gap"].get<double>()),
+        ratio = std::max(ratio, f["maximal_gap_ratio"].get<double>()),
+        cov = std::min(cov, f["coverage"].get<double>());
+      j["coverage_radius"] = a.coverage;
+      j["maximal_gap"] = gap;
+      j["maximal_gap_ratio"] = ratio;
+      j["coverage"] = cov;
+      j["coverage_probes"] = files[0]["coverage_probes"];
+    }
   }
 
   const bool want_dda = plan.dda, want_spectrum = plan.spectrum;
@@ -444,6 +482,11 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
     std::printf("spectrum %dx%d (%s): peak at frequency %s, mean anisotropy %.2f dB\n",
                 spec->power.size, spec->power.size, to_string(spec->method).c_str(),
                 j["radial_peak_frequency"].dump().c_str(), mean_anisotropy_db(*spec_radial, 1));
+  if (j.contains("coverage"))
+    std::printf("coverage %.6f  maximal_gap %.6g  maximal_gap_ratio %.4f  (r %g, %s probes)\n",
+                j["coverage"].get<double>(), j["maximal_gap"].get<double>(),
+                j["maximal_gap_ratio"].get<double>(), a.coverage,
+                j["coverage_probes"].dump().c_str());
   if (dd)
     std::printf("dda %s: peak at %s spacings, mean anisotropy %.2f dB, E(lambda) %.3f\n",
                 to_string(dd->variant).c_str(), j["dda_radial_peak_distance"].dump().c_str(),
@@ -462,8 +505,13 @@ void register_analyze(CLI::App& app) {
       "  bbn analyze pts.csv --domain image:data/camera.png --sigma-v 9 --dda d.png --overview "
       "o.png\n"
       "  bbn analyze samples.ply --sigma-v 9 --lifted-area 1.37 --report r.json\n"
+      "  bbn analyze pts.csv --domain torus --sigma-v inf --coverage 0.005 --report r.json\n"
       "  bbn analyze samples.ply --surface mesh.off --dda d.png --radial r.csv\n"
       "ρ = d_min / d_max, d_max = √(2A/(√3 N)); A is the lifted area A_M for the bilateral ρ.\n"
+      "--coverage R: probes on a jittered lattice R/8 apart, lifted like the samples; maximal_gap\n"
+      "is the largest distance from a probe to its nearest sample, coverage the fraction of "
+      "probes\n"
+      "closer than R to one (1 for a maximal set of radius R).\n"
       "Surface samples (.ply, x y z [nx ny nz]): ρ in R³ over --area (default 1: bbn mesh's\n"
       "unit-area output) and, with normals and a finite --sigma-v, the bilateral ρ in the lifted\n"
       "R⁶ over --lifted-area A_M (required then; the sampler's report prints lifted_area). With\n"
@@ -500,6 +548,9 @@ void register_analyze(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--dda-resolution", a->dda_resolution, "DDA bins per side (odd)")
       ->capture_default_str();
+  c->add_option("--coverage", a->coverage,
+                "coverage for the conflict radius R (lifted units, uniform: per-sample radii are "
+                "not used): maximal_gap, coverage on probes R/8 apart");
   c->add_option("--area", a->area, "surface samples (.ply): the surface's area A")
       ->capture_default_str();
   c->add_option("--lifted-area", a->lifted_area,
