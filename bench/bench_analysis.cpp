@@ -1,8 +1,10 @@
 // Analysis speed: ρ of 1,000,000 points, the power spectrum of 100,000 points at 512×512
 // frequencies (gridded and, for reference, exact at 10,000 points), the DDA of 100,000 points
-// (uniform and bilateral on camera.png).
+// (uniform and bilateral on camera.png), and the coverage check of 10⁵ and 10⁶ points on the torus
+// (default probes: r/8 apart, ~100 per point).
 #include <benchmark/benchmark.h>
 
+#include "bbn/analysis/coverage.hpp"
 #include "bbn/analysis/dda.hpp"
 #include "bbn/analysis/spacing.hpp"
 #include "bbn/analysis/spectrum.hpp"
@@ -77,5 +79,27 @@ void BM_DdaBilateralCamera(benchmark::State& st) {
 BENCHMARK(BM_DdaBilateralCamera)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
+
+// r = 0.75 d_max (the radius of a typical dart-throwing set of N points), probes r/8 apart.
+void BM_Coverage(benchmark::State& st) {
+  const auto n = std::size_t(st.range(0));
+  const auto s = jittered(n, 5);
+  const auto torus = bbn::PlanarDomain::unit_square(true);
+  bbn::CoverageOptions o;
+  o.radius = 0.75 * bbn::hexagonal_spacing(1.0, double(n));
+  bbn::CoverageReport r;
+  for (auto _ : st) r = bbn::coverage(torus, s, bbn::BilateralMetric::spatial(), o);
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+  st.counters["probes"] = double(r.probes);
+  st.counters["probes/s"] =
+      benchmark::Counter(double(r.probes) * double(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["coverage"] = r.coverage;
+}
+BENCHMARK(BM_Coverage)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 BENCHMARK_MAIN();

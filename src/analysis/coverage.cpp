@@ -30,6 +30,27 @@ struct RowResult {
   double bad_value = 0, bad_x = 0, bad_y = 0;
 };
 
+// A nanoflann result set for the one nearest point, started from a known point and its squared
+// distance (the previous probe's nearest sample): the search then prunes every branch farther than
+// it from the start, and the known point stays the answer unless one strictly closer is found.
+struct NearestFrom {
+  double d2;
+  std::size_t index;
+  std::size_t size() const { return 1; }
+  bool full() const { return true; }
+  double worstDist() const { return d2; }
+  bool addPoint(double d, std::size_t i) {
+    if (d < d2) d2 = d, index = i;
+    return true;
+  }
+};
+
+double squared_distance(const double* a, const double* b, int dim) {
+  double s = 0;
+  for (int k = 0; k < dim; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+  return s;
+}
+
 void check_inputs(const PlanarDomain& domain, const SampleSet& samples,
                   const BilateralMetric& metric, const CoverageOptions& o) {
   metric.validate();
@@ -114,6 +135,7 @@ CoverageReport coverage(const PlanarDomain& domain, const SampleSet& samples,
       double p[2];
       std::vector<double> v(std::size_t(nv) + 1), q(static_cast<std::size_t>(D));
       double *vv = v.data(), *qq = q.data();
+      std::size_t prev = 0;  // the previous probe's nearest sample (in the tree)
       for (std::size_t i = 0; i < nx; ++i) {
         p[0] = (double(i) + rng.uniform()) * cw;
         p[1] = (double(j) + rng.uniform()) * ch;
@@ -121,7 +143,14 @@ CoverageReport coverage(const PlanarDomain& domain, const SampleSet& samples,
         metric.lift({p, 2}, {vv, std::size_t(nv)}, qq);
         std::size_t k = 0;
         double d2 = 0;
-        tree.knnSearch(qq, 1, &k, &d2);
+        if (i == 0) {
+          tree.knnSearch(qq, 1, &k, &d2);
+        } else {
+          NearestFrom near{squared_distance(qq, &g.pts[prev * D], D), prev};
+          tree.findNeighbors(near, qq, nanoflann::SearchParams());
+          k = near.index, d2 = near.d2;
+        }
+        prev = k;
         const double d = std::sqrt(d2);
         double ratio = d / r_uniform, reach = d;
         if (adaptive) {
