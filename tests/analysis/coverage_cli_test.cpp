@@ -48,6 +48,9 @@ TEST(CoverageCli, BadRadiusRefused) {
     test::expect_refused("analyze " + pts + " --domain torus --coverage " + r,
                          "--coverage must be a positive conflict radius");
   test::expect_refused("analyze " + pts + " --domain torus --coverage 1e-6", "more than 2e+08");
+  // Checked before the file is read: surface samples have no planar probes.
+  test::expect_refused("analyze " + dir + "/samples.ply --coverage 0.01",
+                       "--coverage is a planar measure");
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ struct CoverageOptions {
   /// are then SampleSet::radius and the probe's own r(x) comes from probe_radius).
   double radius = 0;
   /// Adaptive sets: r(x) at a probe (domain coordinates). Empty: every probe has `radius`.
+  /// Called from several threads at once (it must not modify shared state).
   std::function<double(double x, double y)> probe_radius;
   ConflictRule conflict = ConflictRule::Mean;
   /// Probe spacing in domain units (0: radius·σp / 8). Each probe is jittered uniformly within
