@@ -48,6 +48,13 @@ void BM_UniformTorus(benchmark::State& state) {
   run(state, torus, std::numeric_limits<double>::infinity(), {true, 1, 1}, 1.0);
 }
 
+// Small N (issue 19): the unit square (not the torus: its edges are what tph_poisson samples too),
+// one thread, 10⁴ to 10⁶, where a fixed setup would show as a lower rate at 10⁴.
+void BM_UniformSquare(benchmark::State& state) {
+  static const PlanarDomain square = PlanarDomain::unit_square(false);
+  run(state, square, std::numeric_limits<double>::infinity(), {}, 1.0);
+}
+
 void BM_BilateralImage512(benchmark::State& state) {
   static const PlanarDomain cam = PlanarDomain::from_raster(
       io::load_image(BBN_SOURCE_DIR "/data/camera.png", io::ImageChannels::Grey));
@@ -84,6 +91,24 @@ BENCHMARK(BM_UniformTorus)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(3);
+// Small N: enough iterations for a 10⁴ run of a few milliseconds (MinTime), beside the 10⁵ and 10⁶
+// ones, whose per-sample rates it should match.
+BENCHMARK(BM_UniformSquare)
+    ->Args({10000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
+BENCHMARK(BM_UniformSquare)
+    ->Args({100000, 1})
+    ->Args({1000000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_BilateralImage512)
+    ->Args({10000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 BENCHMARK(BM_BilateralImage512)
     ->Args({100000, 1})
     ->Args({100000, 2})
