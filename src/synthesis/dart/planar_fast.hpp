@@ -51,12 +51,35 @@ void Run<D>::setup_cover_table() {
     return f;
   };
   const auto fx = far2(P_.cx), fy = far2(P_.cy);
+  // Entry (bx, by) has bit b when fx[bx][b & 3] + fy[by][b >> 2] < r2. For one row by and one b
+  // the entries with the bit form an interval of bx: fx[·][g] is a monotone function (the product
+  // by side/4 and the square are monotone in floating point too) of the exact distance
+  // max(|g + 1 − b0|, |b1 − g|) in sixteenths, which falls and then rises with bx. So each
+  // interval is found by two binary searches about the minimum and filled, instead of 1.6 M tests
+  // one entry at a time (a fifth of a 10⁴-sample run): the same sums and comparisons where they
+  // decide, so the same table.
+  std::array<std::vector<double>, 4> fxs;
+  std::array<int, 4> lowest{};  // per sub-cell column: the bin of the smallest distance
+  for (int g = 0; g < 4; ++g) {
+    auto& line = fxs[std::size_t(g)];
+    line.resize(std::size_t(lut_n_));
+    for (int b = 0; b < lut_n_; ++b) line[std::size_t(b)] = fx[std::size_t(b)][std::size_t(g)];
+    lowest[std::size_t(g)] = int(std::min_element(line.begin(), line.end()) - line.begin());
+  }
   tbb::parallel_for(0, lut_n_, [&](int by) {
-    for (int bx = 0; bx < lut_n_; ++bx) {
-      std::uint16_t m = 0;
-      for (int b = 0; b < 16; ++b)
-        m |= std::uint16_t((fx[std::size_t(bx)][b & 3] + fy[std::size_t(by)][b >> 2] < r2) << b);
-      cover_lut_[std::size_t(by) * lut_n_ + bx] = m;
+    std::uint16_t* row = cover_lut_.data() + std::size_t(by) * lut_n_;
+    for (int b = 0; b < 16; ++b) {
+      const double y = fy[std::size_t(by)][std::size_t(b >> 2)];
+      const auto& line = fxs[std::size_t(b & 3)];
+      const auto mid = line.begin() + lowest[std::size_t(b & 3)];
+      auto in = [&](double x) { return x + y < r2; };
+      if (!in(*mid)) continue;
+      // Falling part: out…out in…in; rising part: in…in out…out.
+      const auto lo = std::partition_point(line.begin(), mid, [&](double x) { return !in(x); });
+      const auto hi = std::partition_point(mid, line.end(), in);
+      const auto bit = std::uint16_t(1u << b);
+      for (auto k = lo - line.begin(); k < hi - line.begin(); ++k)
+        row[k] = std::uint16_t(row[k] | bit);
     }
   });
 }
