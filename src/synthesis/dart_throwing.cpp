@@ -221,7 +221,9 @@ DartDensities dart_densities(const PlanarDomain& domain, const DartThrowingOptio
     d.lifted_area = s * cell2;
   }
   d.runit = radius_ratio(domain, opt, &d.density);
-  if (!d.density.empty()) {
+  if (!d.density.empty() && !opt.importance) {
+    d.weighted_area = d.lifted_area;  // the same density, summed above
+  } else if (!d.density.empty()) {
     double s = 0;
     for (float v : d.density.data) s += v;
     d.weighted_area = s * cell2;
