@@ -56,19 +56,29 @@ void plan_feature_bounds(Plan& P) {
   P.fbound.assign(cells * 2 * nv, 0.f);
   const float iv = float(P.metric.inv_sigma_v());
   tbb::parallel_for(0, P.ny, [&](int iy) {
+    // The pixel rows and columns a cell reads, wrapped or clamped once per cell (not per pixel
+    // and channel: at 10⁴ samples this pass was a tenth of a bilateral run's instructions).
+    std::vector<const float*> rows;
+    std::vector<int> cols;
     for (int ix = 0; ix < P.nx; ++ix) {
       const std::size_t c = std::size_t(iy) * P.nx + ix;
       const int i0 = int(std::floor(ix * P.cx * P.to_pixel - 0.5));
       const int i1 = int(std::floor((ix + 1) * P.cx * P.to_pixel + 0.5));
       const int j0 = int(std::floor(iy * P.cy * P.to_pixel - 0.5));
       const int j1 = int(std::floor((iy + 1) * P.cy * P.to_pixel + 0.5));
+      cols.clear();
+      for (int i = i0; i <= i1; ++i)
+        cols.push_back(P.torus ? Raster::wrap(i, v.width) : std::clamp(i, 0, v.width - 1));
       for (int k = 0; k < nv; ++k) {
+        rows.clear();
+        for (int j = j0; j <= j1; ++j) {
+          const int jj = P.torus ? Raster::wrap(j, v.height) : std::clamp(j, 0, v.height - 1);
+          rows.push_back(v.data.data() + std::size_t(k) * v.pixels() + std::size_t(jj) * v.width);
+        }
         float lo = std::numeric_limits<float>::max(), hi = -lo;
-        for (int j = j0; j <= j1; ++j)
-          for (int i = i0; i <= i1; ++i) {
-            const int ii = P.torus ? Raster::wrap(i, v.width) : std::clamp(i, 0, v.width - 1);
-            const int jj = P.torus ? Raster::wrap(j, v.height) : std::clamp(j, 0, v.height - 1);
-            const float x = v.at(ii, jj, k);
+        for (const float* row : rows)
+          for (const int ii : cols) {
+            const float x = row[ii];
             lo = std::min(lo, x), hi = std::max(hi, x);
           }
         P.fbound[(c * nv + k) * 2] = lo * iv;
