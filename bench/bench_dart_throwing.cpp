@@ -9,6 +9,7 @@
 
 #include "bbn/analysis/spacing.hpp"
 #include "bbn/domain/anisotropy_field.hpp"
+#include "bbn/domain/sigma_v_map.hpp"
 #include "bbn/io/image.hpp"
 #include "bbn/synthesis/dart_throwing.hpp"
 
@@ -18,14 +19,17 @@ using namespace bbn;
 
 // One case: N = range(0) on range(1) threads. With a J̇ field (issue 18) ρ and conflicts are not
 // counted (spacing and count_conflicts are isotropic; tests check them by brute force).
+// With a σv map (issue 19) likewise: the spatial ρ only (the pair rule is checked by brute force
+// in the tests).
 void run(benchmark::State& state, const PlanarDomain& d, double sigma_v, const Periodicity& per,
-         double area, const AnisotropyField* field = nullptr) {
+         double area, const AnisotropyField* field = nullptr, const SigmaVMap* map = nullptr) {
   const int threads = int(state.range(1));
   tbb::task_arena arena(threads);
   DartThrowingOptions o;
   o.target_count = std::size_t(state.range(0));
   o.metric = BilateralMetric{1.0, sigma_v};
   o.anisotropy = field;
+  o.sigma_v_map = map;
   DartThrowingResult r;
   for (auto _ : state) {
     arena.execute([&] { r = throw_darts(d, o); });
@@ -37,6 +41,11 @@ void run(benchmark::State& state, const PlanarDomain& d, double sigma_v, const P
       double(o.target_count) * state.iterations() / threads, benchmark::Counter::kIsRate);
   state.counters["darts_per_sample"] = double(r.attempts) / double(r.samples.size());
   if (field) return;
+  if (map) {
+    state.counters["rho_spatial"] =
+        spacing(r.samples, BilateralMetric::spatial(), d.area(), per).rho;
+    return;
+  }
   const SpacingReport s = spacing(r.samples, o.metric, area, per);
   state.counters["rho"] = s.rho;
   state.counters["conflicts"] =
@@ -75,6 +84,16 @@ void BM_AnisotropicTorus(benchmark::State& state) {
   run(state, torus, std::numeric_limits<double>::infinity(), {true, 1, 1}, 1.0, &F);
 }
 
+// Spatially varying σv (issue 19) beside BM_BilateralImage512: the same image, σv and N with the
+// map halves:0.5:inf (features weighed 4× on the left, ignored on the right).
+void BM_SigmaVMap(benchmark::State& state) {
+  static const PlanarDomain cam = PlanarDomain::from_raster(
+      io::load_image(BBN_SOURCE_DIR "/data/camera.png", io::ImageChannels::Grey));
+  static const SigmaVMap map = SigmaVMap::halves(0.5, std::numeric_limits<double>::infinity(),
+                                                 cam.raster_width(), cam.raster_height());
+  run(state, cam, 9.0, {}, 0, nullptr, &map);
+}
+
 }  // namespace
 
 BENCHMARK(BM_UniformTorus)
@@ -85,6 +104,12 @@ BENCHMARK(BM_UniformTorus)
     ->UseRealTime()
     ->Iterations(3);
 BENCHMARK(BM_BilateralImage512)
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_SigmaVMap)
     ->Args({100000, 1})
     ->Args({100000, 2})
     ->Unit(benchmark::kMillisecond)

@@ -7,8 +7,10 @@
 #include <sys/resource.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "bbn/apps/stipple.hpp"
+#include "bbn/domain/sigma_v_map.hpp"
 #include "bbn/io/image.hpp"
 #include "bbn/io/output.hpp"
 
@@ -85,6 +87,56 @@ void PlotterPath(benchmark::State& state) {
 }
 BENCHMARK(PlotterPath)->Args({1024, 50000})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(PlotterPath)->Args({4096, 1000000})->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Spatially varying σv (issue 19): data/camera.png, 20,000 dots, σv = 9 with the map range(0) =
+// 0 halves:0.5:inf, 1 constant:0.5, 2 constant:inf. Counters: each half's edge fraction (its dots
+// within the whole run's dot spacing of a Canny edge: measure_stipple on the half's dots, the
+// middle 10 % left out), for halves to set beside the constant maps' same halves.
+bbn::StippleResult dots_within(const bbn::StippleResult& r, double x0, double x1) {
+  bbn::StippleResult h = r;
+  bbn::SampleSet& s = h.sampling.samples;
+  s.positions.clear(), s.features.clear(), s.radius.clear();
+  h.dot_radii.clear(), h.dot_colors.clear();
+  const bbn::SampleSet& a = r.sampling.samples;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double x = r.x_px(i) / r.width_px;
+    if (x < x0 || x >= x1) continue;
+    s.positions.insert(s.positions.end(), {a.positions[2 * i], a.positions[2 * i + 1]});
+    for (int c = 0; c < a.feature_dim; ++c)
+      s.features.push_back(a.features[i * std::size_t(a.feature_dim) + std::size_t(c)]);
+    if (!a.radius.empty()) s.radius.push_back(a.radius[i]);
+    h.dot_radii.push_back(r.dot_radii[i]);
+    for (int c = 0; c < 3 && !r.dot_colors.empty(); ++c)
+      h.dot_colors.push_back(r.dot_colors[3 * i + c]);
+  }
+  return h;
+}
+void SigmaVMapHalves(benchmark::State& state) {
+  const bbn::Raster grey = bbn::io::load_image(std::string(BBN_SOURCE_DIR) + "/data/camera.png",
+                                               bbn::io::ImageChannels::Grey);
+  const double inf = std::numeric_limits<double>::infinity();
+  const int kind = int(state.range(0));
+  const bbn::SigmaVMap map = kind == 0   ? bbn::SigmaVMap::halves(0.5, inf, grey.width, grey.height)
+                             : kind == 1 ? bbn::SigmaVMap::constant(0.5)
+                                         : bbn::SigmaVMap::constant(inf);
+  bbn::StippleOptions o;
+  o.dots = 20000;
+  o.sigma_v_map = &map;
+  bbn::StippleResult r;
+  for (auto _ : state) r = bbn::stipple(grey, o);
+  bbn::StippleMeasureOptions mo;
+  mo.edge_distance_px = std::sqrt(double(grey.width) * grey.height / double(r.size()));
+  const bbn::StippleMeasures all = bbn::measure_stipple(r, grey, mo);
+  const bbn::StippleMeasures left = bbn::measure_stipple(dots_within(r, 0, 0.45), grey, mo);
+  const bbn::StippleMeasures right = bbn::measure_stipple(dots_within(r, 0.55, 1), grey, mo);
+  state.counters["edge_fraction"] = all.edge_fraction;
+  state.counters["edge_area_fraction"] = all.edge_area_fraction;
+  state.counters["edge_fraction_left"] = left.edge_fraction;
+  state.counters["edge_fraction_right"] = right.edge_fraction;
+  state.counters["dots_left"] = double(dots_within(r, 0, 0.45).size());
+  state.counters["dots_right"] = double(dots_within(r, 0.55, 1).size());
+}
+BENCHMARK(SigmaVMapHalves)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

@@ -366,6 +366,7 @@ DartThrowingOptions stipple_darts(const StipplePlan& p, const StippleOptions& o)
   d.seed = o.seed;
   d.progress = o.progress;
   d.anisotropy = o.anisotropy;
+  d.sigma_v_map = o.sigma_v_map;
   return d;
 }
 

@@ -613,6 +613,8 @@ DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOp
     throw InputError("fixed samples (options.fixed) are available on planar domains only");
   if (opt.anisotropy)
     throw InputError("anisotropic sampling (a J̇ field) is available on planar domains only");
+  if (opt.sigma_v_map)
+    throw InputError("a σv map (spatially varying σv) is available on planar domains only");
   SurfacePlan P;
   P.domain = &domain;
   P.metric = opt.metric;

@@ -32,6 +32,7 @@
 #include "bbn/core/error.hpp"
 #include "bbn/core/rng.hpp"
 #include "bbn/domain/anisotropy_field.hpp"
+#include "bbn/domain/sigma_v_map.hpp"
 #include "dart/columns.hpp"
 #include "dart/driver.hpp"
 #include "dart/planar_cull.hpp"
@@ -206,8 +207,11 @@ DartDensities dart_densities(const PlanarDomain& domain, const DartThrowingOptio
   // With J̇ the area element is √det(M/σp² + GᵀG/σv²) (domain/anisotropy_field.hpp), on the
   // domain's pixel grid, or on the field's when the domain has none.
   const AnisotropyField* F = opt.anisotropy;
+  // With a σv map the feature term is weighted by k(x) (domain/sigma_v_map.hpp).
   d.density = F        ? anisotropic_area_element_raster(domain, opt.metric, *F)
-              : lifted ? domain.area_element_raster(opt.metric)
+              : lifted ? (opt.sigma_v_map
+                              ? sigma_v_area_element_raster(domain, opt.metric, *opt.sigma_v_map)
+                              : domain.area_element_raster(opt.metric))
                        : Raster();
   const double cell2 =
       F && !domain.has_raster()
@@ -231,10 +235,22 @@ DartDensities dart_densities(const PlanarDomain& domain, const DartThrowingOptio
   return d;
 }
 
+// A σv map: on a domain with features, with finite σv, and not yet with anisotropy or fixed
+// samples (InputError).
+void check_sigma_v_map(const PlanarDomain& domain, const DartThrowingOptions& opt) {
+  if (!opt.sigma_v_map) return;
+  if (opt.metric.spatial_only())
+    throw InputError("a σv map needs a finite σv (with σv = inf there are no features to weigh)");
+  opt.sigma_v_map->check_fits(domain);
+  if (opt.anisotropy) throw InputError("a σv map does not combine with anisotropy yet");
+  if (opt.fixed) throw InputError("a σv map does not take fixed samples yet");
+}
+
 }  // namespace
 
 double dart_weighted_area(const PlanarDomain& domain, const DartThrowingOptions& options) {
   options.metric.validate();
+  check_sigma_v_map(domain, options);
   return dart_densities(domain, options).weighted_area;
 }
 
@@ -278,6 +294,14 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     P.aniso = &F;
     P.lambda_lo = F.min_eigenvalue();
     P.reach = 1 / std::sqrt(P.lambda_lo);
+  }
+  check_sigma_v_map(domain, opt);
+  if (opt.sigma_v_map) {
+    const SigmaVMap& M = *opt.sigma_v_map;
+    P.svmap = &M;
+    // The walk's window needs k̄ ≥ (k_dart + k_lo)/2: a float interpolation may undershoot the
+    // smallest pixel by ulps, so a varying map's minimum is padded down.
+    P.k_lo = M.k_min() < M.k_max() ? M.k_min() * (1 - 1e-6f) : M.k_min();
   }
   const DartDensities dens = dart_densities(domain, opt);
   const Raster& density = dens.density;

@@ -11,6 +11,7 @@
 #include "bbn/synthesis/dart_throwing.hpp"
 #include "bbn/synthesis/relaxation.hpp"
 #include "common.hpp"
+#include "sigma_v_map_args.hpp"
 
 namespace bbn::cli {
 
@@ -29,6 +30,7 @@ struct SampleArgs {
   int iterations = 10;
   SampleLimitArgs limits;
   AnisotropyArgs anisotropy;  // --anisotropy, --anisotropy-ratio
+  SigmaVMapArgs sigma_v_map;  // --sigma-v-map
 };
 
 // Everything that can be said about the command line before reading a file.
@@ -74,6 +76,15 @@ void check(const SampleArgs& a, const CLI::App& c, io::OutputSet& out) {
     out.add_input(a.importance);
   a.anisotropy.check(c);
   out.add_input(a.anisotropy.input_path());
+  a.sigma_v_map.check(c);
+  if (a.sigma_v_map.given()) {
+    if (relax) throw InputError("--sigma-v-map does not work with --relax yet");
+    if (a.anisotropy.given())
+      throw InputError("--sigma-v-map does not combine with --anisotropy yet");
+    if (std::isinf(parse_sigma_v(a.sigma_v)))
+      throw InputError("--sigma-v-map needs a finite --sigma-v (it multiplies it)");
+  }
+  out.add_input(a.sigma_v_map.input_path());
   out.add_input(a.init);
   out.plan(a.output, io::Format::Csv, "-o");
   if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
@@ -97,6 +108,8 @@ void run(const SampleArgs& a, const CLI::App& c) {
   o.conflict = parse_conflict_rule(a.conflict.c_str());
   o.max_radius_ratio = a.max_ratio;
   if (field) o.anisotropy = &*field;
+  const std::optional<SigmaVMap> svmap = a.sigma_v_map.load(d.domain, a.domain.image.limits());
+  if (svmap) o.sigma_v_map = &*svmap;
   Raster importance;
   if (!a.importance.empty()) {
     if (!d.domain.has_raster())
@@ -166,6 +179,7 @@ void run(const SampleArgs& a, const CLI::App& c) {
     j["feature"] = d.feature;
     a.domain.add_fit_keys(j, d.feature);
     if (field) j["anisotropy"] = anisotropy_json(a.anisotropy, *field);
+    if (svmap) j["sigma_v_map"] = sigma_v_map_json(a.sigma_v_map, *svmap);
     if (a.init.empty()) {
       j["n_requested"] = a.n;
       j["radius"] = r.radius;
@@ -179,8 +193,9 @@ void run(const SampleArgs& a, const CLI::App& c) {
       j["saturated"] = r.saturated;
     }
     j["peak_memory_mib"] = peak_memory_mib();
-    add_spacing(j, r.samples, d, o.metric);
-    if (a.relax.empty())
+    // A σv map: ρ and the conflict count of a scalar σv would not be the run's; the spatial ρ.
+    add_spacing(j, r.samples, d, svmap ? BilateralMetric::spatial() : o.metric);
+    if (a.relax.empty() && !svmap)
       j["conflicts"] = count_conflicts(r.samples, o.metric, r.radius, o.conflict, d.periodicity());
     if (!a.relax.empty()) add_relaxation(j, a.relax, a.init, relaxed);
     out.put(a.report, io::Format::Json, report_bytes(j));
@@ -202,6 +217,8 @@ void register_sample(CLI::App& app) {
       "  bbn sample --domain torus -n 20000 --anisotropy constant:3:30 -o stretched.csv\n"
       "  bbn sample --domain image:data/camera.png -n 20000 --anisotropy structure:3 "
       "--anisotropy-ratio 3 -o edges.csv\n"
+      "  bbn sample --domain image:data/camera.png -n 20000 --sigma-v-map halves:0.5:inf -o "
+      "half.csv\n"
       "Output: points.csv with columns x,y,v0[,v1,v2][,radius] in normalised coordinates\n"
       "(unit area, origin top-left, y down).");
   a->domain.add_to(*c, true);
@@ -246,6 +263,7 @@ void register_sample(CLI::App& app) {
   c->add_option("--init", a->init,
                 "relax these points.csv instead of dart throwing (needs --relax)");
   a->anisotropy.add_to(*c);
+  a->sigma_v_map.add_to(*c);
   a->limits.add_to(*c);
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
   c->callback([a, c] { run(*a, *c); });

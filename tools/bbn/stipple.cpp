@@ -20,6 +20,7 @@
 #include "bbn/io/points_csv.hpp"
 #include "bbn/synthesis/relaxation.hpp"
 #include "common.hpp"
+#include "sigma_v_map_args.hpp"
 #include "stipple_args.hpp"
 #include "stipple_plot_args.hpp"
 
@@ -39,6 +40,7 @@ struct StippleArgs {
   std::string relax;  // --relax lloyd|ccvt
   int iterations = 10;
   AnisotropyArgs anisotropy;  // --anisotropy, --anisotropy-ratio
+  SigmaVMapArgs sigma_v_map;  // --sigma-v-map
   // Physical output (stipple_page.hpp): --size, --dot-min / --dot-max (diameters), --pen.
   std::string size, dot_min, dot_max, pen;
   std::optional<Length> size_l, dot_min_l, dot_max_l, pen_l;
@@ -162,8 +164,18 @@ void check(StippleArgs& a, const CLI::App& c, io::OutputSet& out) {
   if (!(a.scale > 0 && a.scale <= 16))
     throw InputError(fmt::format("--scale must be in (0, 16], got {}", a.scale));
   a.anisotropy.check(c);
+  a.sigma_v_map.check(c);
+  if (a.sigma_v_map.given()) {
+    if (!a.relax.empty()) throw InputError("--sigma-v-map does not work with --relax yet");
+    if (a.anisotropy.given())
+      throw InputError("--sigma-v-map does not combine with --anisotropy yet");
+    if (std::isinf(stipple_metric(a.look.options(1, parse_stipple_metric(a.metric))).sigma_v))
+      throw InputError(fmt::format(
+          "--sigma-v-map needs a metric with a finite σv, not --metric {} (σv = inf)", a.metric));
+  }
   out.add_input(a.image);
   out.add_input(a.anisotropy.input_path());
+  out.add_input(a.sigma_v_map.input_path());
   auto label = [&](const std::string& path, bool implied, const char* flag) {
     return a.output == path ? std::string("-o")
            : implied        ? fmt::format("the {} named after -o (set it with {})",
@@ -198,6 +210,13 @@ void run(StippleArgs a, const CLI::App& c) {
     const StipplePlan plan = plan_stipple(image, o);
     field = a.anisotropy.load({plan.domain, "image", to_string(o.feature), a.image});
     o.anisotropy = &*field;
+  }
+  // --sigma-v-map: on the same domain (the image's pixel grid).
+  std::optional<SigmaVMap> svmap;
+  if (a.sigma_v_map.given()) {
+    const StipplePlan plan = plan_stipple(image, o);
+    svmap = a.sigma_v_map.load(plan.domain, a.look.image.limits());
+    o.sigma_v_map = &*svmap;
   }
   o.progress = progress_bar("stippling");
   PenStipple pen;  // --pen without -n: N chosen for the tone
@@ -282,6 +301,7 @@ void run(StippleArgs a, const CLI::App& c) {
     j["feature"] = to_string(o.feature);
     j["color"] = o.color;
     if (field) j["anisotropy"] = anisotropy_json(a.anisotropy, *field);
+    if (svmap) j["sigma_v_map"] = sigma_v_map_json(a.sigma_v_map, *svmap);
     j["dots"] = to_string(o.dot_mode);
     j["max_size_ratio"] = o.max_size_ratio;
     j["rho_target"] = o.rho_target;
@@ -325,7 +345,7 @@ void run(StippleArgs a, const CLI::App& c) {
       j["pen_mean_inks"] = pen.mean_inks;
     }
     LoadedDomain d{r.domain, "image", to_string(o.feature), a.image};
-    add_spacing(j, r.sampling.samples, d, r.bilateral);
+    add_spacing(j, r.sampling.samples, d, svmap ? BilateralMetric::spatial() : r.bilateral);
     j["peak_memory_mib"] = peak_memory_mib();
     out.put(a.report, io::Format::Json, report_bytes(j));
   }
@@ -360,6 +380,8 @@ void register_stipple(CLI::App& app) {
       "  cat data/camera.png | bbn stipple - -n 5000 -o -   (a pipe: the SVG on standard output)\n"
       "  bbn stipple data/camera.png -n 20000 --anisotropy structure -o flow.svg   (dots lined "
       "up along edges)\n"
+      "  bbn stipple data/camera.png -n 20000 --sigma-v-map halves:0.5:inf -o half.svg   (edges "
+      "kept on the left only)\n"
       "Tone: the image is adjusted first, in this order: --levels B:W (or --auto-levels[=P]), "
       "--invert,\n"
       "--gamma (darkness → darkness^gamma: < 1 more ink, > 1 less), --white-cutoff T (paper where\n"
@@ -412,6 +434,7 @@ void register_stipple(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   a->anisotropy.add_to(*c);
+  a->sigma_v_map.add_to(*c);
   c->add_option("--threads", a->threads, kThreadsHelp)->capture_default_str();
   c->callback([a, c] { run(*a, *c); });
 }

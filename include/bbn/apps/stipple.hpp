@@ -121,6 +121,9 @@ struct StippleOptions {
   /// plan's domain (the image's pixel grid, or 1 pixel); the caller keeps it alive. nullptr =
   /// isotropic.
   const AnisotropyField* anisotropy = nullptr;
+  /// Spatially varying σv (domain/sigma_v_map.hpp; DartThrowingOptions::sigma_v_map): it must
+  /// fit the plan's domain; the caller keeps it alive. nullptr = σv everywhere.
+  const SigmaVMap* sigma_v_map = nullptr;
 };
 
 /// σv and the conflict rule a metric stands for.

@@ -46,13 +46,17 @@ struct NoInit : std::allocator<T> {
 template <class T>
 using Buffer = std::vector<T, NoInit<T>>;
 
-/// A candidate sample: its lifted point, its principal feature coordinate, its radius and, in an
-/// anisotropic run, its metric tensor M = J̇ᵀJ̇ (xx, xy, yy; domain/anisotropy_field.hpp).
+/// A candidate sample: its lifted point, its principal feature coordinate, its radius, in an
+/// anisotropic run its metric tensor M = J̇ᵀJ̇ (xx, xy, yy; domain/anisotropy_field.hpp) and, with
+/// a σv map (domain/sigma_v_map.hpp), its squared feature weight k = 1/m² and kw = 1/√κ, κ the
+/// lower bound (k + k_lo)/2 of the pair weight k̄ against any sample (∞ for κ = 0): the walk's
+/// window is |Δw| < T·kw. (Six floats, 24 bytes after the doubles: 8 more than without k.)
 template <int D>
 struct Dart {
   double q[D];
   double w;
   float r;
+  float k, kw;
   float m[3];
 };
 
@@ -66,10 +70,12 @@ class Columns {
   };
 
   /// `aniso`: the samples carry a metric tensor and the spatial part of the distance is the pair
-  /// rule Δpᵀ (M + M')/2 Δp (planar lattices only, P = 2).
-  void init(std::size_t cells, bool adaptive, ConflictRule rule, double r0, bool aniso = false) {
+  /// rule Δpᵀ (M + M')/2 Δp (planar lattices only, P = 2). `weighted`: a σv map, the samples carry
+  /// k and the feature part is k̄·|Δq_v|², k̄ = (k + k')/2 (planar lattices only).
+  void init(std::size_t cells, bool adaptive, ConflictRule rule, double r0, bool aniso = false,
+            bool weighted = false) {
     head_.assign(cells, -1);
-    adaptive_ = adaptive, rule_ = rule, r0_ = r0, aniso_ = aniso;
+    adaptive_ = adaptive, rule_ = rule, r0_ = r0, aniso_ = aniso, weighted_ = weighted;
   }
   /// Room for `need` samples in all.
   void reserve(std::size_t need, std::size_t count) {
@@ -79,6 +85,7 @@ class Columns {
       node_.resize(cap);
       if (adaptive_) r_.resize(cap);
       if (aniso_) m_.resize(cap * 3);
+      if (weighted_) k_.resize(cap);
     }
   }
   /// Stores sample idx and links it into column c, in order of w.
@@ -87,6 +94,7 @@ class Columns {
     node_[idx].w = float(dart.w);
     if (adaptive_) r_[idx] = dart.r;
     if (aniso_) std::memcpy(&m_[idx * 3], dart.m, sizeof(float) * 3);
+    if (weighted_) k_[idx] = dart.k;
     std::int32_t* link = &head_[c];
     while (*link >= 0 && node_[std::size_t(*link)].w <= node_[idx].w)
       link = &node_[std::size_t(*link)].next;
@@ -97,11 +105,13 @@ class Columns {
   /// One column's samples, seen shifted by `shift` (P coordinates: the torus image), against a
   /// dart. The list is sorted by w (kept as a float next to the link, one load a node; the window
   /// is widened by far more than the float's rounding, so it never skips a sample it should
-  /// test). T bounds every threshold. On a conflict, `hit` is the sample.
+  /// test). T bounds every threshold. On a conflict, `hit` is the sample. With a σv map the
+  /// window is |Δw| < T·kw (k̄ ≥ κ, so a conflict needs κ·|Δq_v|² < T²; kw = ∞: no window).
   bool walk(std::size_t col, const double* shift, const Dart<D>& dart, double T,
             std::int32_t& hit) const {
-    const double pad = (std::abs(dart.w) + T) * 1e-6;
-    const double above = dart.w + T + pad, below = dart.w - T - pad;
+    const double Tw = weighted_ ? T * double(dart.kw) : T;
+    const double pad = (std::abs(dart.w) + Tw) * 1e-6;
+    const double above = dart.w + Tw + pad, below = dart.w - Tw - pad;
     for (std::int32_t e = head_[col]; e >= 0;) {
       const Node nd = node_[std::size_t(e)];
       if constexpr (D > P) {
@@ -129,7 +139,16 @@ class Columns {
           const double dd = qe[j] + shift[j] - dart.q[j];
           d2 += dd * dd;
         }
-      for (int j = P; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
+      if (weighted_) {
+        // The pair's mean squared feature weight; k ≡ 1 gives the unweighted sum bit for bit.
+        const double kbar = 0.5 * (double(k_[std::size_t(e)]) + double(dart.k));
+        for (int j = P; j < D; ++j) {
+          const double dd = qe[j] - dart.q[j];
+          d2 += kbar * (dd * dd);
+        }
+      } else {
+        for (int j = P; j < D; ++j) d2 += (qe[j] - dart.q[j]) * (qe[j] - dart.q[j]);
+      }
       if (d2 < t * t) {
         hit = e;
         return true;
@@ -145,6 +164,8 @@ class Columns {
   float r(std::size_t e) const { return r_[e]; }
   /// Sample e's metric tensor (anisotropic runs only).
   const float* m(std::size_t e) const { return &m_[e * 3]; }
+  /// Sample e's squared feature weight k (σv-map runs only).
+  float k(std::size_t e) const { return k_[e]; }
   bool aniso() const { return aniso_; }
   Buffer<double>& lifted() { return q_; }
   Buffer<float>& radii() { return r_; }
@@ -155,7 +176,8 @@ class Columns {
   Buffer<double> q_;
   Buffer<float> r_;
   Buffer<float> m_;  // anisotropic runs: M per sample (xx, xy, yy)
-  bool adaptive_ = false, aniso_ = false;
+  Buffer<float> k_;  // σv-map runs: k per sample
+  bool adaptive_ = false, aniso_ = false, weighted_ = false;
   ConflictRule rule_ = ConflictRule::Mean;
   double r0_ = 0;
 };

@@ -13,16 +13,12 @@ namespace bbn::dart {
 
 template <int D>
 std::uint16_t Run<D>::covered_mask(std::uint32_t c, const double* qe, float re, const float* me,
-                                   const double shift[2]) const {
+                                   const double shift[2], float ke) const {
   const int ix = int(c % P_.nx), iy = int(c / P_.nx);
   const double t = P_.adaptive ? conflict_threshold(P_.rule, re, P_.rmin[c]) : P_.r0;
   double t2 = t * t;
   if constexpr (D > 2) {
-    const float* b = &P_.fbound[std::size_t(c) * (D - 2) * 2];
-    for (int k = 0; k < D - 2; ++k) {
-      const double dv = std::max(qe[2 + k] - b[2 * k], b[2 * k + 1] - qe[2 + k]);
-      t2 -= dv * dv;
-    }
+    add_feature_far2(c, qe, ke, -1.0, t2);  // t2 −= each term, as t2 += −term: the same floats
     if (t2 <= 0) return 0;
   }
   const double ex = qe[0] + shift[0], ey = qe[1] + shift[1];

@@ -55,6 +55,8 @@ void plan_feature_bounds(Plan& P) {
   const int nv = P.nv_lift;
   P.fbound.assign(cells * 2 * nv, 0.f);
   const float iv = float(P.metric.inv_sigma_v());
+  const SigmaVMap* map = P.svmap;
+  if (map) P.khi.assign(cells, map->k_max());  // a constant map: its one k, exactly
   tbb::parallel_for(0, P.ny, [&](int iy) {
     for (int ix = 0; ix < P.nx; ++ix) {
       const std::size_t c = std::size_t(iy) * P.nx + ix;
@@ -73,6 +75,18 @@ void plan_feature_bounds(Plan& P) {
           }
         P.fbound[(c * nv + k) * 2] = lo * iv;
         P.fbound[(c * nv + k) * 2 + 1] = hi * iv;
+      }
+      if (map && !map->is_constant()) {
+        float hi = 0, lo = std::numeric_limits<float>::max();
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const int ii = P.torus ? Raster::wrap(i, v.width) : std::clamp(i, 0, v.width - 1);
+            const int jj = P.torus ? Raster::wrap(j, v.height) : std::clamp(j, 0, v.height - 1);
+            const float x = map->weights().at(ii, jj);
+            lo = std::min(lo, x), hi = std::max(hi, x);
+          }
+        // The bilinear weights' rounding: a float interpolation may exceed its corners by ulps.
+        P.khi[c] = hi > lo ? std::nextafter(hi * (1 + 1e-6f), 1e30f) : hi;
       }
     }
   });

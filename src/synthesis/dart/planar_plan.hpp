@@ -11,6 +11,7 @@
 #include "bbn/core/metric.hpp"
 #include "bbn/domain/anisotropy_field.hpp"
 #include "bbn/domain/planar_domain.hpp"
+#include "bbn/domain/sigma_v_map.hpp"
 
 namespace bbn::dart {
 
@@ -43,6 +44,18 @@ struct Plan {
   const AnisotropyField* aniso = nullptr;
   double lambda_lo = 1, reach = 1;
   std::vector<float> mbound;  // per cell: (xx, xy, yy) of U
+  // Spatially varying σv (domain/sigma_v_map.hpp): the map, its smallest k anywhere (padded
+  // down where it varies: the walk's window k̄ ≥ (k_dart + k_lo)/2) and per cell the largest k
+  // over the pixels its bilinear interpolation reads (padded up where it varies: the culling's
+  // bound k̄ ≤ (k_e + khi)/2). Exact for a constant map, so that k ≡ 1 is the scalar run.
+  const SigmaVMap* svmap = nullptr;
+  float k_lo = 1;
+  std::vector<float> khi;
+
+  /// k at a lifted position (X, Y).
+  float k_at(double X, double Y) const {
+    return svmap->k(X * metric.sigma_p, Y * metric.sigma_p, *domain);
+  }
 
   /// M at a lifted position (X, Y), written as floats to m.
   void metric_at(double X, double Y, float* m) const {
@@ -60,7 +73,8 @@ struct Plan {
 
 /// A cell's darts per round (∫ density over the cell / cell area) and its largest density.
 void plan_cells(Plan& P);
-/// With features: each cell's range of every lifted feature coordinate (the culling's bound).
+/// With features: each cell's range of every lifted feature coordinate (the culling's bound) and,
+/// with a σv map, its largest k (Plan::khi).
 void plan_feature_bounds(Plan& P);
 /// Anisotropic runs: each cell's upper bound U of the metric (Plan::mbound).
 void plan_metric_bounds(Plan& P);

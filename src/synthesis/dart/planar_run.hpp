@@ -38,7 +38,9 @@ class Run {
   Run(const Plan& P, std::size_t target, bool parallel) : P_(P), target_(target), par_(parallel) {
     const std::size_t cells = std::size_t(P.nx) * P.ny;
     aniso_ = P.aniso != nullptr;
-    if (!(D == 2 && !P.adaptive) || aniso_) cols_.init(cells, P.adaptive, P.rule, P.r0, aniso_);
+    weighted_ = P.svmap != nullptr;
+    if (!(D == 2 && !P.adaptive) || aniso_)
+      cols_.init(cells, P.adaptive, P.rule, P.r0, aniso_, weighted_);
     fails_.assign(cells, 0);
     // Live quarter-cells (4×4 per cell): darts go only where a sample could still be placed. A
     // sub-cell outside the domain starts dead.
@@ -371,7 +373,8 @@ class Run {
             const double* qe = cols_.q(std::size_t(hit));
             const float re = P_.adaptive ? cols_.r(std::size_t(hit)) : float(P_.r0);
             const float* me = aniso_ ? cols_.m(std::size_t(hit)) : nullptr;
-            const std::uint16_t gone = covered_mask(c, qe, re, me, hit_shift);
+            const float ke = weighted_ ? cols_.k(std::size_t(hit)) : 1.f;
+            const std::uint16_t gone = covered_mask(c, qe, re, me, hit_shift, ke);
             mask_[c] &= std::uint16_t(~gone);
           }
         }
@@ -451,9 +454,30 @@ class Run {
       }
       dart.r = P_.adaptive ? P_.r_pixel[pix] : float(P_.r0);
       if (aniso_) P_.metric_at(X, Y, dart.m);
+      if (weighted_) set_weight(dart);
       return true;
     }
     return false;
+  }
+
+  // σv map: the dart's k and its walk window factor kw = 1/√((k + k_lo)/2) (∞ when that is 0).
+  void set_weight(Dart& dart) const {
+    dart.k = P_.k_at(dart.q[0], dart.q[1]);
+    const double kappa = 0.5 * (double(dart.k) + double(P_.k_lo));
+    dart.kw = kappa > 0 ? float(1 / std::sqrt(kappa)) : std::numeric_limits<float>::infinity();
+  }
+  // The feature part of a culling bound: acc += sign · Σ (largest feature difference)² over the
+  // channels of cell j from the lifted point qe, each term weighted with a σv map by the largest
+  // pair weight (ke + khi_j)/2 (1 without a map: the unweighted floats, in the same order).
+  void add_feature_far2(std::size_t j, const double* qe, float ke, double sign, double& acc) const {
+    if constexpr (D > 2) {
+      const float* b = &P_.fbound[j * (D - 2) * 2];
+      const double kbar = weighted_ ? 0.5 * (double(ke) + double(P_.khi[j])) : 1.0;
+      for (int k = 0; k < D - 2; ++k) {
+        const double dv = std::max(qe[2 + k] - b[2 * k], b[2 * k + 1] - qe[2 + k]);
+        acc += sign * (kbar * (dv * dv));
+      }
+    }
   }
 
   static int ceil_int(double x) {  // std::ceil is a library call without SSE4.1; x ≥ 0 here
@@ -575,8 +599,11 @@ class Run {
   // U the cell's upper bound of M (plan_metric_bounds), which contains every x of the cell whose
   // pair metric M̄(x, e) = (M(e) + M(x))/2 would put it in conflict; for J̇ = I the same floats as
   // the ball.
+  //
+  // σv map: the feature part weighted by the largest pair weight (k_e + khi)/2 of the cell
+  // (add_feature_far2), k_e = ke the sample's k.
   std::uint16_t covered_mask(std::uint32_t c, const double* qe, float re, const float* me,
-                             const double shift[2]) const;
+                             const double shift[2], float ke = 1.f) const;
 
   // Adaptive radii: a sample in a light region excludes hundreds of the small (r_min-sized) cells;
   // kill every cell its conflict ball surely covers — farthest corner inside, and with features the
@@ -594,13 +621,7 @@ class Run {
     if (!m.load(std::memory_order_relaxed)) return;
     double far2 = spatial_far2();
     const double t = conflict_threshold(P_.rule, d.r, P_.rmin[j]);
-    if constexpr (D > 2) {
-      const float* b = &P_.fbound[j * (D - 2) * 2];
-      for (int k = 0; k < D - 2; ++k) {
-        const double dv = std::max(d.q[2 + k] - b[2 * k], b[2 * k + 1] - d.q[2 + k]);
-        far2 += dv * dv;
-      }
-    }
+    add_feature_far2(j, d.q, weighted_ ? d.k : 1.f, 1.0, far2);
     if (far2 < t * t) m.store(0, std::memory_order_relaxed);
   }
 
@@ -661,6 +682,7 @@ class Run {
   std::array<double, 4> axis_{};
   bool fast_ = false;
   bool aniso_ = false;      // an anisotropic run (Plan::aniso)
+  bool weighted_ = false;   // a σv map (Plan::svmap)
   bool unit_mass_ = false;  // every cell has mass 1 (σv = ∞ on the torus): no need to read it
   int reach_ = 2;
   struct Offset {
