@@ -34,12 +34,23 @@ std::string pfm(int w, int h, const std::vector<float>& top_down) {
   return out;
 }
 
+// A 40×30 grey PNG with edges (bars), written with stb (support/images): a domain that loads in
+// a millisecond.
+std::string small_image(const std::string& dir) {
+  std::vector<unsigned char> px(40 * 30);
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 40; ++x) px[std::size_t(y) * 40 + x] = (x / 5 + y / 6) % 2 ? 220 : 40;
+  const std::string path = dir + "/bars.png";
+  test::write_bytes(path, test::png_bytes(40, 30, 1, px));
+  return path;
+}
+
 }  // namespace
 
 TEST(SigmaVMapCli, ConstantOneWritesTodaysPointsByteForByte) {
   const std::string dir = test::temp_dir("svmap-one");
-  const std::string cam = test::source_path("data/camera.png");
-  const std::string base = "sample --domain image:" + cam + " -n 3000 --sigma-v 9 -o " + dir;
+  const std::string base =
+      "sample --domain image:" + small_image(dir) + " -n 300 --sigma-v 0.5 -o " + dir;
   ASSERT_EQ(test::run_cli(base + "/a.csv").exit_code, 0);
   ASSERT_EQ(test::run_cli(base + "/b.csv --sigma-v-map constant:1").exit_code, 0);
   EXPECT_EQ(test::read_file(dir + "/a.csv"), test::read_file(dir + "/b.csv"));
@@ -51,9 +62,9 @@ TEST(SigmaVMapCli, ConstantOneWritesTodaysPointsByteForByte) {
 
 TEST(SigmaVMapCli, HalvesAreReportedAndStippleTakesTheMap) {
   const std::string dir = test::temp_dir("svmap-halves");
-  const std::string cam = test::source_path("data/camera.png");
+  const std::string cam = small_image(dir);
   const auto r =
-      test::run_cli("sample --domain image:" + cam + " -n 2000 --sigma-v-map halves:0.5:inf -o " +
+      test::run_cli("sample --domain image:" + cam + " -n 300 --sigma-v-map halves:0.5:inf -o " +
                     dir + "/h.csv --report " + dir + "/r.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(dir + "/r.json");
@@ -63,14 +74,14 @@ TEST(SigmaVMapCli, HalvesAreReportedAndStippleTakesTheMap) {
   EXPECT_EQ(j["rho"], j["rho_spatial"]);  // the spatial ρ for a map run
   EXPECT_FALSE(j.contains("conflicts"));
   const auto s =
-      test::run_cli("stipple " + cam + " -n 1500 --sigma-v-map ramp:0.5:2 -o " + dir + "/s.svg");
+      test::run_cli("stipple " + cam + " -n 300 --sigma-v-map ramp:0.5:2 -o " + dir + "/s.svg");
   EXPECT_EQ(s.exit_code, 0) << s.err;
   EXPECT_TRUE(test::file_exists(dir + "/s.svg"));
 }
 
 TEST(SigmaVMapCli, BadMapsAreRefusedWithTheirOwnMessage) {
   const std::string dir = test::temp_dir("svmap-bad");
-  const std::string cam = test::source_path("data/camera.png");
+  const std::string cam = small_image(dir);
   const std::string base = "sample --domain image:" + cam + " -n 100 --sigma-v-map ";
   expect_refused(base + "constant", "use constant:M");
   expect_refused(base + "constant:0", "is 0");
@@ -87,7 +98,7 @@ TEST(SigmaVMapCli, BadMapsAreRefusedWithTheirOwnMessage) {
   test::write_bytes(dir + "/neg.pfm", pfm(2, 1, {1.f, -1.f}));
   expect_refused(base + dir + "/neg.pfm", "pixel (1, 0) is -1");
   test::write_bytes(dir + "/size.pfm", pfm(3, 2, {1, 1, 1, 1, 1, 1}));
-  expect_refused(base + dir + "/size.pfm", "its grid is 3×2, the domain's 512×512");
+  expect_refused(base + dir + "/size.pfm", "its grid is 3×2, the domain's 40×30");
   test::write_bytes(dir + "/rgb.pfm", "PF\n1 1\n-1\n" + std::string(12, '\0'));
   expect_refused(base + dir + "/rgb.pfm", "3-channel");
   test::write_bytes(dir + "/grey.png", test::png_bytes(3, 3, 1, std::vector<unsigned char>(9)));

@@ -95,10 +95,12 @@ TEST(SigmaVMap, KIsReadBilinearlyBetweenPixelCentres) {
   EXPECT_FLOAT_EQ(m.k(3.9 * h, 2 * h, d), 4.f);
 }
 
-// The lifted area with a map against the closed form on a ramp image v = a·x (a per unit of
-// position): √det(JᵀJ) = √(1/σp⁴ + k(x)·a²/(σp²σv²)), integrated here over the rectangle with k
-// per pixel column from the map's definition. The map changes the area by a factor ~1.8, far
-// more than the tolerance, which the scalar run (k ≡ 1) meets too.
+// The lifted area with a map against the closed form on a ramp image v = a·x:
+// √det(JᵀJ) = √(1/σp⁴ + k(x)·g²/(σp²σv²)) with g = ∂v/∂x, integrated here by the midpoint rule
+// with k per pixel column from the map's definition. g is a away from the borders; the local fit
+// bends it within its radius of the left and right edges, so the integral reads the domain's
+// fitted g per pixel (the fit is not what is tested here) and the interior is checked against a
+// itself. The map changes the area by a third, far more than the tolerance.
 TEST(SigmaVMap, LiftedAreaMatchesTheClosedFormOnARamp) {
   const int W = 128, H = 64;
   Raster img(W, H, 1);
@@ -106,26 +108,31 @@ TEST(SigmaVMap, LiftedAreaMatchesTheClosedFormOnARamp) {
     for (int x = 0; x < W; ++x) img.at(x, y) = float((x + 0.5) / W);
   const PlanarDomain d = PlanarDomain::from_raster(img);
   const double h = d.pixel_size(), a = 1.0 / d.width();  // dv/dx per unit of position
+  const Raster& g = d.gradient_raster();                 // channels ∂v/∂x, ∂v/∂y
+  for (int x = 8; x < W - 8; ++x) EXPECT_NEAR(g.at(x, 30, 0), a, 1e-4 * a) << x;
   DartThrowingOptions o;
   o.metric = {1.0, 0.05};
   auto closed = [&](auto k_of_column) {
+    const double sp = o.metric.sigma_p, sv = o.metric.sigma_v;
     double s = 0;
-    for (int x = 0; x < W; ++x) {
-      const double sp = o.metric.sigma_p, sv = o.metric.sigma_v;
-      s += std::sqrt(1 / std::pow(sp, 4) + k_of_column(x) * a * a / (sp * sp * sv * sv)) * H;
-    }
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const double gx = g.at(x, y, 0), gy = g.at(x, y, 1);
+        s += std::sqrt(1 / std::pow(sp, 4) +
+                       k_of_column(x) * (gx * gx + gy * gy) / (sp * sp * sv * sv));
+      }
     return s * h * h;
   };
   const double plain = closed([](int) { return 1.0; });
-  EXPECT_NEAR(dart_weighted_area(d, o), plain, 2e-3 * plain);
+  EXPECT_NEAR(dart_weighted_area(d, o), plain, 1e-5 * plain);
   const SigmaVMap ramp = SigmaVMap::ramp(0.25, 4, W, H);
   o.sigma_v_map = &ramp;
   const double with_map = closed([&](int x) {
     const double m = 0.25 * std::pow(16.0, (x + 0.5) / W);
     return 1 / (m * m);
   });
-  EXPECT_GT(std::abs(with_map / plain - 1), 0.5);
-  EXPECT_NEAR(dart_weighted_area(d, o), with_map, 2e-3 * with_map);
+  EXPECT_GT(std::abs(with_map / plain - 1), 0.3);
+  EXPECT_NEAR(dart_weighted_area(d, o), with_map, 1e-5 * with_map);
   const SigmaVMap blind = SigmaVMap::constant(kInf);  // k = 0: the flat rectangle's area
   o.sigma_v_map = &blind;
   EXPECT_NEAR(dart_weighted_area(d, o), d.area(), 1e-6);

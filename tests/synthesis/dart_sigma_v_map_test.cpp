@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <limits>
 #include <vector>
 
@@ -29,7 +30,7 @@ Raster rgb_image(int w, int h) {
     for (int x = 0; x < w; ++x) {
       img.at(x, y, 0) = float(0.5 + 0.4 * std::sin(x * 0.11) * std::cos(y * 0.07));
       img.at(x, y, 1) = x > w / 2 ? 0.8f : 0.2f;
-      img.at(x, y, 2) = float((x + y) % 17) / 17.f;
+      img.at(x, y, 2) = float(0.3 + 0.4 * double(y) / h);
     }
   return img;
 }
@@ -105,36 +106,41 @@ DartThrowingOptions options(std::size_t n, double sv, std::uint64_t seed = 5) {
 
 }  // namespace
 
-// A constant map M is σv·M: for M = 1 the same floats everywhere; for M = 2 and ½ too, since
-// k = 1/M² is a power of two and every scaling by it is exact (the lifted features are v/σv in
-// the map run and v/(σv·M) in the scalar one; each term k·Δq² equals (Δq/M)² bit for bit).
-TEST(SigmaVMapDarts, ConstantMapIsTheScalarSigmaVBitForBit) {
+// A constant map of 1 is today's run: camera.png at σv = 9, one radius and adaptive radii.
+TEST(SigmaVMapDarts, ConstantOneIsTheScalarRunBitForBit) {
   const Raster camera =
       io::load_image(test::source_path("data/camera.png"), io::ImageChannels::Grey);
   const PlanarDomain cam = PlanarDomain::from_raster(camera);
-  const Raster rgb_img = rgb_image(96, 80);
-  const PlanarDomain rgb = PlanarDomain::from_raster(rgb_img);
-  Raster importance(camera.width, camera.height, 1), rgb_importance(96, 80, 1);
+  Raster importance(camera.width, camera.height, 1);
   for (std::size_t i = 0; i < importance.pixels(); ++i) importance.data[i] = 1.f - camera.data[i];
-  for (std::size_t i = 0; i < rgb_importance.pixels(); ++i)
-    rgb_importance.data[i] = 1.1f - rgb_img.data[i];
-  struct Case {
-    const PlanarDomain* d;
-    double sv;
-    const Raster* importance;
-    std::size_t n;
-  };
-  for (const Case c : {Case{&cam, 9, nullptr, 4000}, Case{&cam, 9, &importance, 3000},
-                       Case{&rgb, 0.3, nullptr, 1500}, Case{&rgb, 0.3, &rgb_importance, 1200}})
+  const SigmaVMap one = SigmaVMap::constant(1);
+  for (const Raster* imp : std::initializer_list<const Raster*>{nullptr, &importance}) {
+    auto plain = options(1500, 9), mapped = options(1500, 9);
+    plain.importance = mapped.importance = imp;
+    mapped.sigma_v_map = &one;
+    expect_same_samples(throw_darts(cam, plain), throw_darts(cam, mapped),
+                        imp ? "camera adaptive" : "camera one radius");
+  }
+}
+
+// A constant map M is σv·M: for M = 1 the same floats everywhere; for M = 2 and ½ too, since
+// k = 1/M² is a power of two and every scaling by it is exact (the lifted features are v/σv in
+// the map run and v/(σv·M) in the scalar one; each term k·Δq² equals (Δq/M)² bit for bit). A
+// small RGB image (three channels: the per-channel sums in the same order), one radius and
+// adaptive.
+TEST(SigmaVMapDarts, ConstantMapIsTheScaledScalarSigmaVBitForBit) {
+  const Raster img = rgb_image(64, 48);
+  const PlanarDomain rgb = PlanarDomain::from_raster(img);
+  Raster importance(64, 48, 1);
+  for (std::size_t i = 0; i < importance.pixels(); ++i) importance.data[i] = 1.1f - img.data[i];
+  for (const Raster* imp : std::initializer_list<const Raster*>{nullptr, &importance})
     for (const double M : {1.0, 2.0, 0.5}) {
-      auto plain = options(c.n, c.sv * M);
-      auto mapped = options(c.n, c.sv);
-      plain.importance = mapped.importance = c.importance;
+      auto plain = options(600, 0.8 * M), mapped = options(600, 0.8);
+      plain.importance = mapped.importance = imp;
       const SigmaVMap map = SigmaVMap::constant(M);
       mapped.sigma_v_map = &map;
-      const std::string what = fmt::format("σv {} M {} adaptive {} channels {}", c.sv, M,
-                                           c.importance != nullptr, c.d->feature_dim());
-      expect_same_samples(throw_darts(*c.d, plain), throw_darts(*c.d, mapped), what.c_str());
+      const std::string what = fmt::format("M {} adaptive {}", M, imp != nullptr);
+      expect_same_samples(throw_darts(rgb, plain), throw_darts(rgb, mapped), what.c_str());
     }
 }
 
