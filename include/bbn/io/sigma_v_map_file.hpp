@@ -2,8 +2,9 @@
 // σv maps (domain/sigma_v_map.hpp) as files. Two kinds, told apart by their first bytes:
 //   * a 1-channel 32-bit float PFM or TIFF of multipliers m (finite in [1e-6, 1e6], or +inf:
 //     features ignored there), one per pixel of the domain's grid (or 1 pixel: a constant);
-//   * any other image bbn reads (an 8- or 16-bit grey PNG or PGM): its grey level g/gmax in [0, 1]
-//     gives m = 2^((g/gmax − 0.5)·8): black 1/16, mid-grey 1, white 16.
+//   * any other image bbn reads (a grey PNG or PGM): its grey level g/gmax in [0, 1], as
+//     io/image.hpp decodes it (8 bits a level), gives m = 2^((g/gmax − 0.5)·8): black 1/16,
+//     mid-grey 1, white 16.
 #include <string>
 #include <string_view>
 
