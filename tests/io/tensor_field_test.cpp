@@ -1,6 +1,7 @@
 // Tensor-field files: write → read gives the same floats (PFM and TIFF); a hand-made PFM fixes
 // the orientation and channel order; every bad file is refused with its own message.
 #include "bbn/io/tensor_field.hpp"
+#include "bbn/io/sigma_v_map_file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -155,6 +156,12 @@ TEST(TensorField, HandMadeTiffsAreReadOrRefused) {
     io::decode_tensor_field(tiff_bytes(2, 1, 1, 32, 3, f32(1, true) + f32(2, true)), "g.tif");
   });
   EXPECT_NE(one.find("1 channel"), std::string::npos) << one;
+  // The same 1-channel float TIFF is a σv map (the reader both share, io/float_image.hpp): the
+  // multipliers 1 and 2, k = 1/m².
+  const SigmaVMap map =
+      io::decode_sigma_v_map(tiff_bytes(2, 1, 1, 32, 3, f32(1, true) + f32(2, true)), "m.tif");
+  EXPECT_EQ(map.weights().at(0, 0), 1.f);
+  EXPECT_EQ(map.weights().at(1, 0), 0.25f);
 }
 
 TEST(TensorField, BadFilesAreRefusedWithTheirOwnMessage) {
