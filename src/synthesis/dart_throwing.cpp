@@ -41,6 +41,7 @@
 #include "dart/planar_fixed.hpp"
 #include "dart/planar_plan.hpp"
 #include "dart/planar_run.hpp"
+#include "dart/planar_subcell.hpp"
 
 namespace bbn {
 
