@@ -41,7 +41,6 @@
 #include "dart/planar_fixed.hpp"
 #include "dart/planar_plan.hpp"
 #include "dart/planar_run.hpp"
-#include "dart/planar_subcell.hpp"
 
 namespace bbn {
 

@@ -88,60 +88,6 @@ void plan_feature_bounds(Plan& P) {
   });
 }
 
-// The pixels x ∈ [x0, x1] (lifted units) reads by bilinear interpolation along one axis, padded by
-// a millionth of a pixel on each side for the rounding of the dart's position (a wider range is
-// still a bound). The cell's own bound above uses the same footprint, unpadded.
-static void footprint(double x0, double x1, double to_pixel, int& i0, int& i1) {
-  i0 = int(std::floor(x0 * to_pixel - 0.5 - 1e-6));
-  i1 = int(std::floor(x1 * to_pixel + 0.5 + 1e-6));
-}
-
-bool plan_subcell_bounds_pay(const Plan& P) {
-  return P.nv_lift > 0 && std::min(P.cx, P.cy) * P.to_pixel >= 2;
-}
-
-void plan_subcell_feature_bounds(const Plan& P, std::uint32_t c, float* out) {
-  const Raster& v = P.domain->feature_raster();
-  const int nv = P.nv_lift, ix = int(c % P.nx), iy = int(c / P.nx);
-  int fx[4][2], fy[4][2];  // the footprints of the four quarter columns and rows
-  for (int g = 0; g < 4; ++g) {
-    footprint((ix + 0.25 * g) * P.cx, (ix + 0.25 * (g + 1)) * P.cx, P.to_pixel, fx[g][0], fx[g][1]);
-    footprint((iy + 0.25 * g) * P.cy, (iy + 0.25 * (g + 1)) * P.cy, P.to_pixel, fy[g][0], fy[g][1]);
-  }
-  const int I0 = fx[0][0], J0 = fy[0][0], nw = fx[3][1] - I0 + 1, nh = fy[3][1] - J0 + 1;
-  // The cell's pixel columns (wrapped or clamped once), and per pixel row of it the range over
-  // each quarter column's footprint; then each quarter-cell's range over its rows.
-  thread_local std::vector<int> cols;
-  thread_local std::vector<float> rlo, rhi;
-  cols.resize(std::size_t(nw));
-  for (int i = 0; i < nw; ++i)
-    cols[std::size_t(i)] =
-        P.torus ? Raster::wrap(I0 + i, v.width) : std::clamp(I0 + i, 0, v.width - 1);
-  rlo.resize(std::size_t(nh) * 4), rhi.resize(std::size_t(nh) * 4);
-  for (int k = 0; k < nv; ++k) {
-    for (int j = 0; j < nh; ++j) {
-      const int jj = P.torus ? Raster::wrap(J0 + j, v.height) : std::clamp(J0 + j, 0, v.height - 1);
-      const float* row = v.data.data() + std::size_t(k) * v.pixels() + std::size_t(jj) * v.width;
-      for (int g = 0; g < 4; ++g) {
-        float lo = std::numeric_limits<float>::max(), hi = -lo;
-        for (int i = fx[g][0] - I0; i <= fx[g][1] - I0; ++i) {
-          const float x = row[cols[std::size_t(i)]];
-          lo = std::min(lo, x), hi = std::max(hi, x);
-        }
-        rlo[std::size_t(j) * 4 + g] = lo, rhi[std::size_t(j) * 4 + g] = hi;
-      }
-    }
-    for (int b = 0; b < 16; ++b) {
-      const int gx = b & 3, gy = b >> 2;
-      float lo = std::numeric_limits<float>::max(), hi = -lo;
-      for (int j = fy[gy][0] - J0; j <= fy[gy][1] - J0; ++j)
-        lo = std::min(lo, rlo[std::size_t(j) * 4 + gx]),
-        hi = std::max(hi, rhi[std::size_t(j) * 4 + gx]);
-      out[(b * nv + k) * 2] = lo, out[(b * nv + k) * 2 + 1] = hi;
-    }
-  }
-}
-
 // Anisotropic runs: U = M_c + ε·I per cell, M_c the metric at the cell's centre and ε the largest
 // spectral norm of M_pixel − M_c over the pixels the cell's bilinear interpolation reads. Every
 // M(x) in the cell is a convex combination of those pixels' M, so M(x) − M_c ⪯ ε·I.

@@ -62,16 +62,6 @@ struct Plan {
 void plan_cells(Plan& P);
 /// With features: each cell's range of every lifted feature coordinate (the culling's bound).
 void plan_feature_bounds(Plan& P);
-/// With features, one cell's 16 quarter-cells (sub-cell b = 4·row + column, as Run's masks): the
-/// range of every feature channel (raw values, not divided by σv: the culling scales them in
-/// double, as a dart's own feature is) over the pixels each one's bilinear interpolation reads,
-/// written to out[(b·nv_lift + k)·2 + {0, 1}] (min, max). For one cell on demand (Run's culling
-/// computes it lazily, the first time the cell's whole range is too wide).
-void plan_subcell_feature_bounds(const Plan& P, std::uint32_t c, float* out);
-/// Whether the culling uses those ranges: with features, when a cell spans at least 2 pixels (a
-/// quarter-cell then reads fewer pixels than its cell; at a pixel or less both read about the same
-/// 2–3 pixels a side, and the ranges cost more than they save: docs/BENCHMARKS.md, issue 19).
-bool plan_subcell_bounds_pay(const Plan& P);
 /// Anisotropic runs: each cell's upper bound U of the metric (Plan::mbound).
 void plan_metric_bounds(Plan& P);
 /// Adaptive radius: the largest r(s) any sample near a cell can have, and the cell's smallest.

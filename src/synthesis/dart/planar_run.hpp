@@ -13,7 +13,6 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <deque>
 #include <limits>
 #include <tuple>
 #include <vector>
@@ -96,7 +95,6 @@ class Run {
     if (D > 2) {
       const double a = 1.0 / std::sqrt(double(D - 2));
       axis_.fill(a);
-      if (plan_subcell_bounds_pay(P)) subfb_.assign(cells, nullptr);
     }
     if (!P.adaptive) setup_columns();
     if (D == 2 && !P.adaptive && !aniso_) setup_fast();
@@ -373,10 +371,7 @@ class Run {
             const double* qe = cols_.q(std::size_t(hit));
             const float re = P_.adaptive ? cols_.r(std::size_t(hit)) : float(P_.r0);
             const float* me = aniso_ ? cols_.m(std::size_t(hit)) : nullptr;
-            std::uint16_t gone = covered_mask(c, qe, re, me, hit_shift);
-            if constexpr (D > 2)
-              if (!subfb_.empty())
-                gone |= covered_by_subcells(c, qe, re, me, hit_shift, mask_[c] & ~gone);
+            const std::uint16_t gone = covered_mask(c, qe, re, me, hit_shift);
             mask_[c] &= std::uint16_t(~gone);
           }
         }
@@ -582,22 +577,6 @@ class Run {
   // the ball.
   std::uint16_t covered_mask(std::uint32_t c, const double* qe, float re, const float* me,
                              const double shift[2]) const;
-
-  // With features, after covered_mask(): of the live sub-cells `open` (those it left), the ones
-  // the ball covers with each sub-cell's own feature range (plan_subcell_feature_bounds) in place
-  // of the cell's — the same exact test, tighter where the cell straddles an edge. The ranges are
-  // computed the first time cell c needs them (subcell_bounds). Only for the dart's own cell c in
-  // the dart loop: a cell is touched by the one tile that owns it in a phase, so the lazy store
-  // needs no lock (the phases' joins publish it to later ones).
-  std::uint16_t covered_by_subcells(std::uint32_t c, const double* qe, float re, const float* me,
-                                    const double shift[2], unsigned open);
-  const double* subcell_bounds(std::uint32_t c);
-  static constexpr int kSubBound = 16 * 2 * (D > 2 ? D - 2 : 1);  // values per cell
-  // Per cell: its sub-cell ranges, or nullptr (not yet); empty where they do not pay.
-  std::vector<const double*> subfb_;
-  // Their storage, per thread (a deque keeps its elements in place as it grows).
-  tbb::enumerable_thread_specific<std::deque<std::array<double, kSubBound>>> subfb_pool_;
-  std::deque<std::array<double, kSubBound>> subfb_pool_serial_;
 
   // Adaptive radii: a sample in a light region excludes hundreds of the small (r_min-sized) cells;
   // kill every cell its conflict ball surely covers — farthest corner inside, and with features the
