@@ -18,23 +18,36 @@ using namespace bbn;
 
 // One case: N = range(0) on range(1) threads. With a J̇ field (issue 18) ρ and conflicts are not
 // counted (spacing and count_conflicts are isotropic; tests check them by brute force).
+// Maximal runs (issue 19, maximal = 1: maximal_target N, 2: maximal at the radius of ρ = 0.7766
+// for N) count the samples of the maximal set.
 void run(benchmark::State& state, const PlanarDomain& d, double sigma_v, const Periodicity& per,
-         double area, const AnisotropyField* field = nullptr) {
+         double area, const AnisotropyField* field = nullptr, int maximal = 0) {
   const int threads = int(state.range(1));
   tbb::task_arena arena(threads);
   DartThrowingOptions o;
   o.target_count = std::size_t(state.range(0));
   o.metric = BilateralMetric{1.0, sigma_v};
   o.anisotropy = field;
+  if (maximal == 1) o.maximal_target = o.target_count;
+  if (maximal == 2) {
+    o.maximal = true;
+    o.radius = 0.7766 * hexagonal_spacing(area, double(o.target_count));
+  }
   DartThrowingResult r;
   for (auto _ : state) {
     arena.execute([&] { r = throw_darts(d, o); });
     benchmark::DoNotOptimize(r.samples.positions.data());
   }
+  const double n = double(r.samples.size());
   state.counters["samples_per_s"] =
-      benchmark::Counter(double(o.target_count) * state.iterations(), benchmark::Counter::kIsRate);
-  state.counters["samples_per_s_per_core"] = benchmark::Counter(
-      double(o.target_count) * state.iterations() / threads, benchmark::Counter::kIsRate);
+      benchmark::Counter(n * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["samples_per_s_per_core"] =
+      benchmark::Counter(n * state.iterations() / threads, benchmark::Counter::kIsRate);
+  if (maximal) {
+    state.counters["count"] = n;
+    state.counters["gap_samples"] = double(r.gap_samples);
+    state.counters["maximal_runs"] = r.maximal_runs;
+  }
   state.counters["darts_per_sample"] = double(r.attempts) / double(r.samples.size());
   if (field) return;
   const SpacingReport s = spacing(r.samples, o.metric, area, per);
@@ -75,8 +88,34 @@ void BM_AnisotropicTorus(benchmark::State& state) {
   run(state, torus, std::numeric_limits<double>::infinity(), {true, 1, 1}, 1.0, &F);
 }
 
+// Maximal sampling (issue 19) beside BM_UniformTorus and BM_BilateralImage512: range(2) = 1
+// maximal_target N, 2 maximal at a given radius (ρ = 0.7766 for N).
+void BM_MaximalTorus(benchmark::State& state) {
+  static const PlanarDomain torus = PlanarDomain::unit_square(true);
+  run(state, torus, std::numeric_limits<double>::infinity(), {true, 1, 1}, 1.0, nullptr,
+      int(state.range(2)));
+}
+void BM_MaximalImage512(benchmark::State& state) {
+  static const PlanarDomain cam = PlanarDomain::from_raster(
+      io::load_image(BBN_SOURCE_DIR "/data/camera.png", io::ImageChannels::Grey));
+  run(state, cam, 9.0, {}, cam.lifted_area(BilateralMetric{1, 9}), nullptr, int(state.range(2)));
+}
+
 }  // namespace
 
+BENCHMARK(BM_MaximalTorus)
+    ->Args({1000000, 1, 1})
+    ->Args({1000000, 1, 2})
+    ->Args({100000, 1, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_MaximalImage512)
+    ->Args({100000, 1, 1})
+    ->Args({100000, 1, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 BENCHMARK(BM_UniformTorus)
     ->Args({1000000, 1})
     ->Args({1000000, 2})

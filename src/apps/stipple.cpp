@@ -366,6 +366,7 @@ DartThrowingOptions stipple_darts(const StipplePlan& p, const StippleOptions& o)
   d.seed = o.seed;
   d.progress = o.progress;
   d.anisotropy = o.anisotropy;
+  if (o.maximal) d.maximal_target = o.dots;
   return d;
 }
 

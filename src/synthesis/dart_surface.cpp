@@ -607,6 +607,8 @@ bool run_surface(const SurfacePlan& P, std::size_t target, bool parallel,
 DartThrowingResult throw_darts(const SurfaceDomain& domain, const DartThrowingOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   dart::validate_options(opt);
+  if (opt.maximal || opt.maximal_target > 0)
+    throw InputError("maximal sampling is not on surfaces yet (planar domains only)");
   if (opt.importance)
     throw InputError("adaptive sampling (an importance field) is not available on surfaces yet");
   if (opt.fixed)

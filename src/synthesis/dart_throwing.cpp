@@ -34,11 +34,13 @@
 #include "bbn/domain/anisotropy_field.hpp"
 #include "dart/columns.hpp"
 #include "dart/driver.hpp"
+#include "dart/maximal_target.hpp"
 #include "dart/planar_cull.hpp"
 #include "dart/planar_ellipse.hpp"
 #include "dart/planar_fast.hpp"
 #include "dart/planar_finish.hpp"
 #include "dart/planar_fixed.hpp"
+#include "dart/planar_maximal.hpp"
 #include "dart/planar_plan.hpp"
 #include "dart/planar_run.hpp"
 
@@ -74,8 +76,10 @@ bool run_planar(const Plan& P, std::size_t target, bool parallel, const Progress
   if (nf < target) {
     Run<D> run(P, target, parallel);
     run.place_fixed(darts);
+    if (P.maximal_h > 0) run.set_maximal(P.maximal_h);
     reached = run.run(progress, out.rounds);
     out.attempts += run.attempts();
+    out.gap_samples = run.gap_samples();
     n = run.count();
     const auto& q = run.lifted();
     s.positions.resize(2 * (nf + n));
@@ -169,8 +173,9 @@ namespace dart {
 
 void validate_options(const DartThrowingOptions& opt) {
   opt.metric.validate();
-  if (opt.target_count == 0) throw InputError("the sample count N must be at least 1");
-  if (opt.target_count > (std::size_t(1) << 31))
+  const bool maximal = opt.maximal || opt.maximal_target > 0;  // N is an output
+  if (opt.target_count == 0 && !maximal) throw InputError("the sample count N must be at least 1");
+  if (opt.target_count > (std::size_t(1) << 31) && !maximal)
     throw InputError(fmt::format("N = {} is more than bbn supports (2^31)", opt.target_count));
   if (!(opt.radius >= 0) || !std::isfinite(opt.radius))
     throw InputError(fmt::format("the radius must be positive, got {}", opt.radius));
@@ -178,6 +183,23 @@ void validate_options(const DartThrowingOptions& opt) {
     throw InputError(fmt::format("rho_target must be in (0, 1), got {}", opt.rho_target));
   if (!(opt.max_radius_ratio >= 1))
     throw InputError(fmt::format("max_radius_ratio must be >= 1, got {}", opt.max_radius_ratio));
+  if (maximal) {
+    if (!(opt.maximal_resolution > 0 && opt.maximal_resolution <= 1))
+      throw InputError(
+          fmt::format("the maximal resolution must be in (0, 1] (a fraction of r), got {}",
+                      opt.maximal_resolution));
+    if (opt.maximal_target > (std::size_t(1) << 31))
+      throw InputError(
+          fmt::format("maximal target {} is more than bbn supports (2^31)", opt.maximal_target));
+    if (!(opt.maximal_tolerance > 0) || !std::isfinite(opt.maximal_tolerance))
+      throw InputError(
+          fmt::format("the maximal tolerance must be positive, got {}", opt.maximal_tolerance));
+    if (opt.maximal_target > 0 && opt.radius > 0)
+      throw InputError("maximal sampling: give a radius or a maximal target, not both");
+    if (opt.maximal_target == 0 && !(opt.radius > 0))
+      throw InputError(
+          "maximal sampling needs a radius or a maximal target (the count is an output)");
+  }
 }
 
 int threads() {
@@ -293,13 +315,20 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
         domain.has_raster() ? sp / domain.pixel_size() : sp * density.width / domain.width();
   }
 
-  const std::size_t N = opt.target_count;
+  // Maximal: the rounds run until nothing is live (a target they never reach), then the gap pass.
+  const bool maximal = opt.maximal || opt.maximal_target > 0;
+  const std::size_t N = maximal ? std::size_t(1) << 40 : opt.target_count;
   double r0 = opt.radius > 0 ? opt.radius
-                             : opt.rho_target * hexagonal_spacing(result.weighted_area, double(N));
+              : maximal      ? dart::kMaximalRho *
+                              hexagonal_spacing(result.weighted_area, double(opt.maximal_target))
+                        : opt.rho_target * hexagonal_spacing(result.weighted_area, double(N));
+  dart::MaximalSearch search(opt.maximal_target, opt.maximal_tolerance);
+  DartThrowingResult best;
   result.threads = dart::threads();
   const bool parallel = result.threads > 1;
   for (;;) {
     P.r0 = r0;
+    P.maximal_h = maximal ? opt.maximal_resolution * r0 : 0;
     P.r_max = P.adaptive ? r0 * opt.max_radius_ratio : r0;
     if (P.adaptive) rpix = radius_raster(runit, r0);
     const double c0 = r0 / std::sqrt(2.0);
@@ -349,6 +378,23 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
                                       run_planar<6>};
     if (P.nv_lift > 4) throw InputError("at most 4 feature channels are supported");
     const bool reached = kRun[P.nv_lift](P, N, parallel, opt.progress, fixed, result);
+    if (maximal) {
+      if (opt.maximal_target == 0) break;
+      // The closest run so far is kept (its samples, gap samples and rounds).
+      if (search.record(r0, result.samples.size())) {
+        best.samples = std::move(result.samples);
+        best.gap_samples = result.gap_samples, best.rounds = result.rounds;
+      }
+      if (!search.done()) {
+        r0 = search.next();
+        continue;
+      }
+      result.samples = std::move(best.samples);
+      result.gap_samples = best.gap_samples, result.rounds = best.rounds;
+      result.maximal_runs = search.runs();
+      r0 = search.best_radius();
+      break;
+    }
     if (reached || opt.radius > 0 || result.restarts >= opt.max_restarts) {
       result.saturated = !reached;
       break;
@@ -358,6 +404,7 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
     r0 *= shrink;
   }
   result.radius = r0;
+  if (maximal) result.maximal_resolution = opt.maximal_resolution * r0;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

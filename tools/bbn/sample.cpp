@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "anisotropy_args.hpp"
+#include "bbn/analysis/coverage.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/image.hpp"
 #include "bbn/io/points_csv.hpp"
@@ -29,6 +30,9 @@ struct SampleArgs {
   int iterations = 10;
   SampleLimitArgs limits;
   AnisotropyArgs anisotropy;  // --anisotropy, --anisotropy-ratio
+  bool maximal = false;       // --maximal
+  long long maximal_target = 0;
+  double maximal_resolution = DartThrowingOptions{}.maximal_resolution;
 };
 
 // Everything that can be said about the command line before reading a file.
@@ -40,11 +44,31 @@ void check(const SampleArgs& a, const CLI::App& c, io::OutputSet& out) {
     throw InputError(
         "--importance darkness|brightness needs an image domain (--domain image:PATH)");
   const bool init = !a.init.empty(), relax = !a.relax.empty();
+  const bool maximal = a.maximal || c.count("--maximal-target");
+  if (maximal) {
+    if (c.count("-n"))
+      throw InputError("--maximal makes N an output: give --radius or --maximal-target, not -n");
+    if (init || relax)
+      throw InputError(
+          "--maximal is not with --init or --relax: relaxation moves the samples, and the set "
+          "is no longer maximal");
+    if (c.count("--maximal-target")) {
+      if (a.maximal_target <= 0)
+        throw InputError(fmt::format("--maximal-target must be a positive sample count, got {}",
+                                     a.maximal_target));
+      a.limits.check(a.maximal_target, "--maximal-target");
+      if (c.count("--radius"))
+        throw InputError("--maximal-target sets the radius: give --radius or --maximal-target");
+    } else if (!(a.radius > 0)) {
+      throw InputError("--maximal needs --radius R or --maximal-target N (the count is an output)");
+    }
+  }
+  no_effect_unless(c, "--maximal-resolution", maximal, "without --maximal or --maximal-target");
   if (init) {
     if (!relax) throw InputError("--init needs --relax lloyd|ccvt (it relaxes the given points)");
     if (c.count("-n"))
       throw InputError("-n has no effect with --init: the points file sets the count");
-  } else {
+  } else if (!maximal) {
     if (!c.count("-n")) throw InputError("-n is required (or --init points.csv with --relax)");
     if (a.n <= 0) throw InputError(fmt::format("-n must be a positive sample count, got {}", a.n));
     a.limits.check(a.n, "-n");
@@ -67,8 +91,10 @@ void check(const SampleArgs& a, const CLI::App& c, io::OutputSet& out) {
   no_effect_unless(c, "--max-radius-ratio", adaptive, "without --importance");
   no_effect_unless(c, "--seed", !init, "with --init: relaxation draws no random numbers");
   no_effect_unless(c, "--radius", !init, "with --init: no darts are thrown");
-  no_effect_unless(c, "--rho-target", !init && !c.count("--radius"),
-                   init ? "with --init: no darts are thrown" : "with --radius (it sets r itself)");
+  no_effect_unless(c, "--rho-target", !init && !c.count("--radius") && !maximal,
+                   init      ? "with --init: no darts are thrown"
+                   : maximal ? "with --maximal (a maximal set's density is its own)"
+                             : "with --radius (it sets r itself)");
   out.add_input(a.domain.image_path());
   if (adaptive && a.importance != "darkness" && a.importance != "brightness")
     out.add_input(a.importance);
@@ -77,6 +103,44 @@ void check(const SampleArgs& a, const CLI::App& c, io::OutputSet& out) {
   out.add_input(a.init);
   out.plan(a.output, io::Format::Csv, "-o");
   if (!a.report.empty()) out.plan(a.report, io::Format::Json, "--report");
+}
+
+// The maximal keys of the report: the run's resolution and gap samples, and the gap and coverage
+// measured independently of the sampler (analysis/coverage.hpp).
+void add_maximal(nlohmann::json& j, const PlanarDomain& domain, const DartThrowingOptions& o,
+                 const DartThrowingResult& r) {
+  j["maximal"] = true;
+  j["maximal_resolution"] = r.maximal_resolution;
+  j["gap_samples"] = r.gap_samples;
+  if (o.maximal_target > 0) {
+    j["maximal_target"] = o.maximal_target;
+    j["maximal_runs"] = r.maximal_runs;
+  }
+  CoverageOptions co{.radius = r.radius, .conflict = o.conflict};
+  // Adaptive: r(x) at a probe is the radius a dart in its pixel gets (evaluate_samples at the
+  // pixel centres, once).
+  std::vector<double> rpix;
+  if (o.importance) {
+    DartThrowingOptions eo = o;
+    eo.radius = r.radius;
+    const int w = domain.raster_width(), h = domain.raster_height();
+    const double ps = domain.pixel_size();
+    std::vector<double> centres(2 * std::size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        centres[2 * (std::size_t(y) * w + x)] = (x + 0.5) * ps;
+        centres[2 * (std::size_t(y) * w + x) + 1] = (y + 0.5) * ps;
+      }
+    rpix = evaluate_samples(domain, eo, centres).radius;
+    co.probe_radius = [&rpix, w, h, ps](double x, double y) {
+      const int i = std::clamp(int(x / ps), 0, w - 1), k = std::clamp(int(y / ps), 0, h - 1);
+      return rpix[std::size_t(k) * w + i];
+    };
+  }
+  const CoverageReport cov = coverage(domain, r.samples, o.metric, co);
+  j["maximal_gap"] = cov.max_gap;
+  j["maximal_gap_ratio"] = cov.max_gap_ratio;
+  j["coverage"] = cov.coverage;
 }
 
 void run(const SampleArgs& a, const CLI::App& c) {
@@ -97,6 +161,10 @@ void run(const SampleArgs& a, const CLI::App& c) {
   o.conflict = parse_conflict_rule(a.conflict.c_str());
   o.max_radius_ratio = a.max_ratio;
   if (field) o.anisotropy = &*field;
+  o.maximal = a.maximal;
+  o.maximal_target = std::size_t(std::max(0LL, a.maximal_target));
+  o.maximal_resolution = a.maximal_resolution;
+  const bool maximal = o.maximal || o.maximal_target > 0;
   Raster importance;
   if (!a.importance.empty()) {
     if (!d.domain.has_raster())
@@ -153,6 +221,16 @@ void run(const SampleArgs& a, const CLI::App& c) {
     std::fprintf(stderr,
                  "bbn: warning: the domain saturated at radius %g: %zu of %lld samples placed\n",
                  r.radius, r.samples.size(), a.n);
+  if (o.maximal_target > 0) {
+    const double err =
+        std::abs(double(r.samples.size()) - double(o.maximal_target)) / double(o.maximal_target);
+    if (err > o.maximal_tolerance)
+      std::fprintf(stderr,
+                   "bbn: note: the maximal set closest to %zu samples in %d runs has %zu (%.2g %% "
+                   "off, more than the %.2g %% tolerance)\n",
+                   o.maximal_target, r.maximal_runs, r.samples.size(), 100 * err,
+                   100 * o.maximal_tolerance);
+  }
   if (r.restarts > 0)
     std::fprintf(stderr, "bbn: note: the domain saturated; radius reduced %d time(s) to %g\n",
                  r.restarts, r.radius);
@@ -177,6 +255,7 @@ void run(const SampleArgs& a, const CLI::App& c) {
       j["rounds"] = r.rounds;
       j["restarts"] = r.restarts;
       j["saturated"] = r.saturated;
+      if (maximal) add_maximal(j, d.domain, o, r);
     }
     j["peak_memory_mib"] = peak_memory_mib();
     add_spacing(j, r.samples, d, o.metric);
@@ -214,6 +293,17 @@ void register_sample(CLI::App& app) {
   c->add_option("-o,--output", a->output, "points.csv to write ('-': standard output)")->required();
   c->add_option("--report", a->report, "JSON report to write ('-': standard output)");
   c->add_option("--radius", a->radius, "conflict radius r in lifted units (default: from N)");
+  c->add_flag("--maximal", a->maximal,
+              "maximal sampling: grow the set until no sample fits anywhere on M (within the "
+              "resolution); the count is an output, so give --radius (not -n) or "
+              "--maximal-target");
+  c->add_option("--maximal-target", a->maximal_target,
+                "maximal sampling with the radius chosen so that the set has about this many "
+                "samples (within 1 %; implies --maximal)");
+  c->add_option("--maximal-resolution", a->maximal_resolution,
+                "maximal: the resolution of the final gap pass, a fraction of r")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0 / 1024, 1.0));
   c->add_option("--rho-target", a->rho_target, "ρ the radius derived from N aims at")
       ->capture_default_str()
       ->check(CLI::Range(0.05, 0.95));

@@ -43,6 +43,7 @@ struct StippleArgs {
   std::string size, dot_min, dot_max, pen;
   std::optional<Length> size_l, dot_min_l, dot_max_l, pen_l;
   bool n_given = false, scale_given = false;
+  bool maximal = false;  // --maximal: N is the maximal set's target
 };
 
 // --size, --dot-min, --dot-max and --pen: parsed and checked against each other and --dots before
@@ -154,6 +155,12 @@ void check(StippleArgs& a, const CLI::App& c, io::OutputSet& out) {
   }
   a.look.check(c, {parse_stipple_metric(a.metric)}, a.n);
   if (!a.relax.empty()) parse_relaxation_method(a.relax);
+  if (a.maximal && (!a.relax.empty() || (a.pen_l && !a.n_given)))
+    throw InputError(
+        "--maximal is not with --relax or with --pen without -n yet (relaxation moves the dots, "
+        "and the pen's search sets N itself)");
+  no_effect_unless(c, "--rho-target", !a.maximal,
+                   "with --maximal (a maximal set's density is its own)");
   no_effect_unless(c, "--iterations", !a.relax.empty(), "without --relax lloyd|ccvt");
   no_effect_unless(c, "--tone-sigma", !a.report.empty(),
                    "without --report (it sets the blur of the tone measures)");
@@ -182,6 +189,7 @@ void run(StippleArgs a, const CLI::App& c) {
   if (validate_only()) return;
   const auto limit = limit_threads(a.threads);
   StippleOptions o = a.look.options(std::size_t(a.n), parse_stipple_metric(a.metric));
+  o.maximal = a.maximal;
   const Raster image = a.look.load(a.image);
   const SvgPage page = apply_page(a, o, image);
   if (!a.png.empty()) {
@@ -285,6 +293,12 @@ void run(StippleArgs a, const CLI::App& c) {
     j["dots"] = to_string(o.dot_mode);
     j["max_size_ratio"] = o.max_size_ratio;
     j["rho_target"] = o.rho_target;
+    if (o.maximal) {
+      j["maximal"] = true;
+      j["maximal_resolution"] = r.sampling.maximal_resolution;
+      j["gap_samples"] = r.sampling.gap_samples;
+      j["maximal_runs"] = r.sampling.maximal_runs;
+    }
     if (o.dot_mode == DotMode::Variable) j["size_rule"] = to_string(o.size_rule);
     add_dot_sizes(j, r);
     j["mean_darkness"] = r.mean_darkness;
@@ -377,6 +391,9 @@ void register_stipple(CLI::App& app) {
                 "'-': standard input); required");  // checked in PlotterArgs::check (a bare
                                                     // --plotter may take it)
   c->add_option("-n,--count", a->n, "number of dots")->capture_default_str();
+  c->add_flag("--maximal", a->maximal,
+              "maximal dart throwing: a set no dot can be added to, its radius chosen so that it "
+              "has about N dots (within 1 %)");
   c->add_option("--metric", a->metric,
                 "bilateral | adaptive (σv = inf) | mean-conflict | min-conflict")
       ->capture_default_str();

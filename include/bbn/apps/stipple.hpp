@@ -88,6 +88,9 @@ struct StippleOptions {
   /// the importance-weighted packing saturates sooner than a uniform one. At 0.75 the last rounds
   /// took two thirds of the darts for no measured change in tone or edges (docs/BENCHMARKS.md).
   double rho_target = 0.72;
+  /// Maximal dart throwing (issue 19): the dots a maximal set whose radius is chosen so that it
+  /// has about `dots` of them (DartThrowingOptions::maximal_target; rho_target unused).
+  bool maximal = false;
   ConflictRule conflict = ConflictRule::Mean;     ///< bilateral and adaptive metrics
   StippleFeature feature = StippleFeature::Grey;  ///< rgb needs a 3-channel image
   /// Variable by default: bilateral sampling puts more dots on feature walls than darkness asks

@@ -24,6 +24,7 @@ struct Plan {
   int nv_lift = 0;      // feature channels in the lifted point (0 when σv = ∞)
   double W = 1, H = 1;  // domain extent in lifted units (position / σp)
   double r0 = 0, r_max = 0;
+  double maximal_h = 0;   // maximal runs: the gap pass's resolution (lifted units); 0: not maximal
   double cx = 0, cy = 0;  // cell sides
   int nx = 0, ny = 0, t = 2, ntx = 0, nty = 0;
   double to_pixel = 0;             // lifted spatial unit → pixels

@@ -210,8 +210,20 @@ class Run {
     };
     return dart::run_rounds<4>(
         pace_, P_.seed, target_, count_, live_total_, round,
-        [&](std::size_t start) { finish(start); }, progress, rounds_out);
+        [&](std::size_t start) {
+          if (maximal_h_ > 0) gap_pass();
+          finish(start);
+        },
+        progress, rounds_out);
   }
+
+  /// Maximal runs (dart/planar_maximal.hpp): call before run(), with a target the rounds never
+  /// reach; after the rounds, the gap pass makes the set maximal at resolution h (lifted units).
+  void set_maximal(double h) {
+    maximal_h_ = h;
+    parked_.assign(mask_.size(), 0);
+  }
+  std::size_t gap_samples() const { return gap_samples_; }
 
   std::int64_t dart_bound(std::uint32_t c) const { return std::int64_t(P_.mass[c]) + 1; }
   // Bit counts and the j-th set bit of a 16-bit mask from byte tables (the build targets baseline
@@ -350,15 +362,7 @@ class Run {
         std::int32_t hit = -1;
         double hit_shift[2] = {0, 0};
 
-        bool ok;
-        if (fast_) {
-          // (σv = ∞: no hit is needed, its cover was applied when it was placed.)
-          ok = accept_uniform(c, sub, dart);
-        } else {
-          ok = P_.adaptive ? accept(c, dart, hit, hit_shift)
-                           : accept_columns(c, sub, dart, hit, hit_shift);
-        }
-        if (ok) {
+        if (accept_any(c, sub, dart, hit, hit_shift)) {
           insert(c, dart, placed);
           fails_[c] = 0;
           // σv = ∞: a sample covers its cell (not an elongated one's).
@@ -366,6 +370,7 @@ class Run {
         } else {
           const int limit = dart::failure_limit(P_.max_failures, m);
           if (++fails_[c] >= limit) {
+            if (!parked_.empty()) parked_[c] = mask_[c];  // maximal: left to the gap pass
             mask_[c] = 0;
           } else if (hit >= 0) {
             const double* qe = cols_.q(std::size_t(hit));
@@ -379,6 +384,14 @@ class Run {
     }
     if (sub == pace_.subs - 1) compact(k, o, n);
     return thrown;
+  }
+
+  // The exact test of the run for a dart in sub-cell `sub` of cell c (σv = ∞: no hit is needed,
+  // its cover was applied when it was placed).
+  bool accept_any(std::uint32_t c, int sub, const Dart& dart, std::int32_t& hit,
+                  double shift[2]) const {
+    if (fast_) return accept_uniform(c, sub, dart);
+    return P_.adaptive ? accept(c, dart, hit, shift) : accept_columns(c, sub, dart, hit, shift);
   }
 
   void prefetch_cell(std::uint32_t c) const {
@@ -438,22 +451,26 @@ class Run {
       std::size_t pix = 0;
       if (P_.density || P_.adaptive) pix = P_.pixel_index(X, Y);
       if (P_.density && rng.uniform() * maxd >= P_.density[pix]) continue;
-      dart.q[0] = X, dart.q[1] = Y;
-      dart.w = 0;
-      if constexpr (D > 2) {
-        double v[4];
-        P_.domain->feature(X * P_.metric.sigma_p, Y * P_.metric.sigma_p, v);
-        const double iv = P_.metric.inv_sigma_v();
-        for (int f = 0; f < D - 2; ++f) {
-          dart.q[2 + f] = v[f] * iv;
-          dart.w += axis_[f] * dart.q[2 + f];
-        }
-      }
-      dart.r = P_.adaptive ? P_.r_pixel[pix] : float(P_.r0);
-      if (aniso_) P_.metric_at(X, Y, dart.m);
+      evaluate(X, Y, pix, dart);
       return true;
     }
     return false;
+  }
+  // The dart at lifted position (X, Y) (pix: its pixel when there is a density or radius raster).
+  void evaluate(double X, double Y, std::size_t pix, Dart& dart) const {
+    dart.q[0] = X, dart.q[1] = Y;
+    dart.w = 0;
+    if constexpr (D > 2) {
+      double v[4];
+      P_.domain->feature(X * P_.metric.sigma_p, Y * P_.metric.sigma_p, v);
+      const double iv = P_.metric.inv_sigma_v();
+      for (int f = 0; f < D - 2; ++f) {
+        dart.q[2 + f] = v[f] * iv;
+        dart.w += axis_[f] * dart.q[2 + f];
+      }
+    }
+    dart.r = P_.adaptive ? P_.r_pixel[pix] : float(P_.r0);
+    if (aniso_) P_.metric_at(X, Y, dart.m);
   }
 
   static int ceil_int(double x) {  // std::ceil is a library call without SSE4.1; x ≥ 0 here
@@ -644,6 +661,13 @@ class Run {
   // last round is removed uniformly at random (removal never creates a conflict), chosen among
   // that round's samples listed in cell order.
   void finish(std::size_t round_start);
+  // Maximal runs: the exhaustive pass over the sub-cells not known covered
+  // (dart/planar_maximal.hpp)
+  void gap_pass();
+  bool gap_box(std::uint32_t c, int sub, double x0, double y0, double x1, double y1, SplitMix& rng);
+  double maximal_h_ = 0;
+  std::vector<std::uint16_t> parked_;  // maximal: the live sub-cells of cells the failures killed
+  std::size_t gap_samples_ = 0;
 
   const Plan& P_;
   std::size_t target_;

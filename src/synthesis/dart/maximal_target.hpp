@@ -1,0 +1,54 @@
+#pragma once
+// Maximal sampling with a target count (DartThrowingOptions::maximal_target; docs/ARCHITECTURE.md,
+// "Maximal dart throwing"): the radius is an input of a maximal run and its count an output, so r
+// is searched for. The first r comes from the saturation density of maximal Poisson disk sets
+// (ρ ≈ 0.7766, a packing fraction of 0.547 of the r/2 discs); each next one from the counts so
+// far: a secant on (log r, log count) once two runs are known and their slope is sane, otherwise
+// count ∝ r⁻² (r ← r·√(count/N)). At most kMaximalRuns runs; the one closest to N is kept.
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+namespace bbn::dart {
+
+/// ρ = r / d_max(N) of a maximal Poisson disk set (Ebeida et al. 2011; Lagae and Dutré 2008).
+inline constexpr double kMaximalRho = 0.7766;
+inline constexpr int kMaximalRuns = 6;
+
+class MaximalSearch {
+ public:
+  MaximalSearch(std::size_t target, double tolerance) : n_(double(target)), tol_(tolerance) {}
+
+  /// After a run at radius r with `count` samples: true if it is the closest to N so far (keep
+  /// its result). Then done() says whether to stop; otherwise next() is the radius to try.
+  bool record(double r, std::size_t count) {
+    ++runs_;
+    lr_[0] = lr_[1], lc_[0] = lc_[1];
+    lr_[1] = std::log(r), lc_[1] = std::log(double(count > 0 ? count : 1));
+    const double err = std::abs(double(count) - n_) / n_;
+    const bool best = err < best_err_;
+    if (best) best_err_ = err, best_r_ = r;
+    return best;
+  }
+  bool done() const { return best_err_ <= tol_ || runs_ >= kMaximalRuns; }
+  bool reached() const { return best_err_ <= tol_; }
+  double next() const {
+    double slope = -2;
+    if (runs_ >= 2 && lr_[1] != lr_[0]) {
+      const double s = (lc_[1] - lc_[0]) / (lr_[1] - lr_[0]);
+      if (s < -0.5 && s > -4) slope = s;
+    }
+    return std::exp(lr_[1] + (std::log(n_) - lc_[1]) / slope);
+  }
+  int runs() const { return runs_; }
+  double best_radius() const { return best_r_; }
+  double best_error() const { return best_err_; }
+
+ private:
+  double n_, tol_;
+  int runs_ = 0;
+  double lr_[2] = {0, 0}, lc_[2] = {0, 0};
+  double best_err_ = std::numeric_limits<double>::infinity(), best_r_ = 0;
+};
+
+}  // namespace bbn::dart
