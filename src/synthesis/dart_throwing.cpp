@@ -273,6 +273,10 @@ DartThrowingResult throw_darts(const PlanarDomain& domain, const DartThrowingOpt
   P.nv_lift = opt.metric.spatial_only() ? 0 : P.nv;
   P.seed = opt.seed;
   P.max_failures = std::max(1, opt.max_failures);
+  // Maximal runs: the gap pass finds what the rounds leave, exactly, so the rounds stop sooner
+  // (docs/BENCHMARKS.md, "Maximal sampling (issue 19)").
+  if (opt.maximal || opt.maximal_target > 0)
+    P.max_failures = std::min(P.max_failures, dart::kMaximalFailures);
   const double sp = opt.metric.sigma_p;
   P.W = domain.width() / sp, P.H = domain.height() / sp;
 

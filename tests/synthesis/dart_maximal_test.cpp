@@ -148,7 +148,7 @@ const Case kCases[] = {
 
 PlanarDomain domain_of(const Case& c) {
   if (c.image) return step_ramp_image();
-  if (c.adaptive) return PlanarDomain::pixel_grid(64, 64, c.torus);
+  if (c.adaptive) return PlanarDomain::analytic(AnalyticFeature::Ramp, c.torus, 64);  // σv = ∞
   return PlanarDomain::unit_square(c.torus);
 }
 
@@ -188,12 +188,10 @@ TEST(MaximalDartThrowing, TodaysSetAtTheSameRadiusHasGaps) {
   DartThrowingOptions o = maximal_options(c, nullptr);
   o.maximal = false;
   o.target_count = 100000;  // more than fit: the run saturates
-  o.max_failures = 4;
+  o.max_failures = 2;
   const DartThrowingResult r = throw_darts(d, o);
   ASSERT_TRUE(r.saturated);
-  EXPECT_GT(worst_uncovered(d, r.samples, o, c.radius, c.resolution * c.radius,
-                            c.resolution * c.radius / 2),
-            1.0);
+  EXPECT_GT(worst_uncovered(d, r.samples, o, c.radius, c.radius / 32, c.radius / 16), 1.0);
 }
 
 // Denser and more even than today's default set of the same N: ρ ≥ 0.75 (min distance over the

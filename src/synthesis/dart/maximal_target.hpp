@@ -14,6 +14,10 @@ namespace bbn::dart {
 /// ρ = r / d_max(N) of a maximal Poisson disk set (Ebeida et al. 2011; Lagae and Dutré 2008).
 inline constexpr double kMaximalRho = 0.7766;
 inline constexpr int kMaximalRuns = 6;
+/// The failure limit of a maximal run's rounds (DartThrowingOptions::max_failures caps it): the
+/// gap pass finishes exactly what they leave. At 10⁶ on the torus, 4 instead of 48 cut the run
+/// from 1.8 s to 0.8 s on one thread (ρ 0.768 → 0.765; 7 % of the samples from the gap pass).
+inline constexpr int kMaximalFailures = 4;
 
 class MaximalSearch {
  public:
