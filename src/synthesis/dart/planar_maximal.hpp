@@ -43,16 +43,27 @@ void Run<D>::gap_pass() {
     const auto cell = std::uint32_t(c);
     SplitMix rng = SplitMix::stream(P_.seed, 0x6A9ULL, c);
     const int ix = int(c % P_.nx), iy = int(c / P_.nx);
+    std::uint16_t todo = m;
     for (int sub = 0; sub < 16; ++sub) {
-      if (!(m >> sub & 1)) continue;
+      if (!(todo >> sub & 1)) continue;
       // σv = ∞, one radius: a sample in the cell covers all of it (its diagonal is r).
       if (fast_ && cellq_[c] != kEmptyCell) break;
       const double sx = (ix + (sub & 3) * 0.25) * P_.cx, sy = (iy + (sub >> 2) * 0.25) * P_.cy;
-      for (int j = 0; j < ky; ++j)
-        for (int i = 0; i < kx; ++i) {
+      for (int j = 0; j < ky && (todo >> sub & 1); ++j)
+        for (int i = 0; i < kx && (todo >> sub & 1); ++i) {
           const double x0 = sx + i * bx, y0 = sy + j * by;
           if (x0 >= P_.W || y0 >= P_.H) continue;
-          gap_box(cell, sub, x0, y0, std::min(x0 + bx, P_.W), std::min(y0 + by, P_.H), rng);
+          std::int32_t hit = -1;
+          double shift[2] = {0, 0};
+          gap_box(cell, sub, x0, y0, std::min(x0 + bx, P_.W), std::min(y0 + by, P_.H), rng, hit,
+                  shift);
+          // A covered centre names the sample that covers it: the sub-cells wholly inside its
+          // conflict region (covered_mask, the culling's exact bound) need no more tests.
+          if (hit >= 0) {
+            const float re = P_.adaptive ? cols_.r(std::size_t(hit)) : float(P_.r0);
+            const float* me = aniso_ ? cols_.m(std::size_t(hit)) : nullptr;
+            todo &= std::uint16_t(~covered_mask(cell, cols_.q(std::size_t(hit)), re, me, shift));
+          }
         }
     }
   }
@@ -60,9 +71,7 @@ void Run<D>::gap_pass() {
 
 template <int D>
 bool Run<D>::gap_box(std::uint32_t c, int sub, double x0, double y0, double x1, double y1,
-                     SplitMix& rng) {
-  std::int32_t hit = -1;
-  double shift[2] = {0, 0};
+                     SplitMix& rng, std::int32_t& hit, double shift[2]) {
   // The dart at (X, Y), or false where M has no dart mass (a zero of the density).
   auto at = [&](double X, double Y, Dart& d) {
     std::size_t pix = 0;
@@ -85,17 +94,20 @@ bool Run<D>::gap_box(std::uint32_t c, int sub, double x0, double y0, double x1, 
   Dart centre;
   const double X = 0.5 * (x0 + x1), Y = 0.5 * (y0 + y1);
   if (!at(X, Y, centre) || !accept_any(c, sub, centre, hit, shift)) return false;
+  std::int32_t unused = -1;
+  double unused_shift[2];
   for (int t = 0; t < 4; ++t) {
     const std::uint64_t u = rng.next();
     const double ux = double(u >> 32) * 0x1.0p-32, uy = double(u & 0xFFFFFFFFu) * 0x1.0p-32;
     Dart d;
     const double dx = std::min(x0 + ux * (x1 - x0), std::nextafter(x1, x0));
     const double dy = std::min(y0 + uy * (y1 - y0), std::nextafter(y1, y0));
-    if (!at(dx, dy, d) || !accept_any(c, sub, d, hit, shift)) continue;
+    if (!at(dx, dy, d) || !accept_any(c, sub, d, unused, unused_shift)) continue;
     place(d);
     break;
   }
-  if (accept_any(c, sub, centre, hit, shift)) place(centre);
+  if (accept_any(c, sub, centre, unused, unused_shift)) place(centre);
+  hit = -1;
   return true;
 }
 

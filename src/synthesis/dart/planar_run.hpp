@@ -664,7 +664,8 @@ class Run {
   // Maximal runs: the exhaustive pass over the sub-cells not known covered
   // (dart/planar_maximal.hpp)
   void gap_pass();
-  bool gap_box(std::uint32_t c, int sub, double x0, double y0, double x1, double y1, SplitMix& rng);
+  bool gap_box(std::uint32_t c, int sub, double x0, double y0, double x1, double y1, SplitMix& rng,
+               std::int32_t& hit, double shift[2]);
   double maximal_h_ = 0;
   std::vector<std::uint16_t> parked_;  // maximal: the live sub-cells of cells the failures killed
   std::size_t gap_samples_ = 0;
