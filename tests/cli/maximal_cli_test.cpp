@@ -26,6 +26,9 @@ TEST(MaximalCli, RefusesNAndMissingRadius) {
                        "--maximal is not with --init or --relax");
   test::expect_refused("sample --domain torus -n 100 --maximal-resolution 0.1" + kOut,
                        "--maximal-resolution");
+  test::expect_refused("stipple " + test::source_path("data/camera.png") +
+                           " -n 100 --maximal --relax lloyd -o " + kDir + "/s.svg",
+                       "--maximal is not with --relax");
 }
 
 TEST(MaximalCli, ReportsGapAndCoverage) {
@@ -41,6 +44,19 @@ TEST(MaximalCli, ReportsGapAndCoverage) {
   EXPECT_LT(j["maximal_gap"].get<double>(), 0.06 * (1 + std::sqrt(0.5) / 16));
   EXPECT_GT(j["coverage"].get<double>(), 0.99);
   EXPECT_GE(j["gap_samples"].get<int>(), 0);
+}
+
+// Adaptive radii with a target count: the report's coverage evaluates r(x) at the final radius.
+TEST(MaximalCli, AdaptiveTargetReports) {
+  const std::string rep = kDir + "/a.json";
+  const auto r = test::run_cli("sample --domain image:" + test::source_path("data/camera.png") +
+                               " --importance darkness --sigma-v inf --maximal-target 1500" + kOut +
+                               " --report " + rep);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = test::read_json(rep);
+  EXPECT_EQ(j["conflicts"].get<int>(), 0);
+  EXPECT_GT(j["coverage"].get<double>(), 0.99);
+  EXPECT_LE(std::abs(j["n"].get<double>() - 1500), 15);
 }
 
 }  // namespace bbn

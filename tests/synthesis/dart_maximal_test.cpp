@@ -14,6 +14,7 @@
 
 #include "bbn/analysis/spacing.hpp"
 #include "bbn/core/error.hpp"
+#include "bbn/domain/anisotropy_field.hpp"
 #include "bbn/synthesis/dart_throwing.hpp"
 #include "support/helpers.hpp"
 
@@ -246,6 +247,40 @@ TEST(MaximalDartThrowing, SameBytesOnOneAndTwoThreads) {
     EXPECT_EQ(one.samples.positions, two.samples.positions);
     EXPECT_EQ(one.gap_samples, two.gap_samples);
   }
+}
+
+// Fixed samples stay first and unchanged; the maximal fill around them covers every probe.
+TEST(MaximalDartThrowing, FillsAroundFixedSamples) {
+  const Case& c = kCases[1];  // σv = ∞ on the square (the fast path)
+  const PlanarDomain d = domain_of(c);
+  DartThrowingOptions t;
+  t.metric = BilateralMetric{1.0, kInf};
+  t.radius = c.radius;
+  t.target_count = 150;
+  const DartThrowingResult start = throw_darts(d, t);
+  DartThrowingOptions o = maximal_options(c, nullptr);
+  o.fixed = &start.samples;
+  const DartThrowingResult r = throw_darts(d, o);
+  ASSERT_GT(r.samples.size(), start.samples.size());
+  EXPECT_TRUE(std::equal(start.samples.positions.begin(), start.samples.positions.end(),
+                         r.samples.positions.begin()));
+  EXPECT_GE(test::min_conflict_ratio(r.samples, o.metric, c.radius, o.conflict, false), 1.0);
+  const double h = c.resolution * c.radius;
+  EXPECT_LT(worst_uncovered(d, r.samples, o, c.radius, h, h / 2), 1.0);
+}
+
+// Anisotropic runs go through the same accept test: the identity field J̇ = I gives the isotropic
+// maximal set bit for bit (bilateral, where the isotropic run has no path of its own).
+TEST(MaximalDartThrowing, IdentityFieldGivesTheIsotropicSet) {
+  const Case& c = kCases[2];
+  const PlanarDomain d = domain_of(c);
+  const DartThrowingOptions o = maximal_options(c, nullptr);
+  const AnisotropyField id = AnisotropyField::constant(1, 0, d.width(), d.height(), false);
+  DartThrowingOptions a = o;
+  a.anisotropy = &id;
+  const DartThrowingResult iso = throw_darts(d, o), an = throw_darts(d, a);
+  EXPECT_EQ(iso.samples.positions, an.samples.positions);
+  EXPECT_GT(an.gap_samples, 0u);
 }
 
 TEST(MaximalDartThrowing, RefusesWhatItCannotDo) {

@@ -123,6 +123,8 @@ void add_maximal(nlohmann::json& j, const PlanarDomain& domain, const DartThrowi
   if (o.importance) {
     DartThrowingOptions eo = o;
     eo.radius = r.radius;
+    eo.maximal = false, eo.maximal_target = 0;  // evaluated as a run at the final radius would
+    eo.target_count = 1;
     const int w = domain.raster_width(), h = domain.raster_height();
     const double ps = domain.pixel_size();
     std::vector<double> centres(2 * std::size_t(w) * h);
@@ -279,6 +281,7 @@ void register_sample(CLI::App& app) {
       "  bbn sample --domain image:data/camera.png -n 50000 -o camera.csv\n"
       "  bbn sample --domain image:data/camera.png -n 4000 --relax ccvt --iterations 10 -o c.csv\n"
       "  bbn sample --domain torus -n 20000 --anisotropy constant:3:30 -o stretched.csv\n"
+      "  bbn sample --domain torus --sigma-v inf --maximal-target 20000 -o maximal.csv\n"
       "  bbn sample --domain image:data/camera.png -n 20000 --anisotropy structure:3 "
       "--anisotropy-ratio 3 -o edges.csv\n"
       "Output: points.csv with columns x,y,v0[,v1,v2][,radius] in normalised coordinates\n"
