@@ -1,8 +1,11 @@
 #pragma once
 // Maximal sampling with a target count (DartThrowingOptions::maximal_target; docs/ARCHITECTURE.md,
 // "Maximal dart throwing"): the radius is an input of a maximal run and its count an output, so r
-// is searched for. The first r comes from the saturation density of maximal Poisson disk sets
-// (ρ ≈ 0.7766, a packing fraction of 0.547 of the r/2 discs); each next one from the counts so
+// is searched for. The first r comes from the saturation density of bbn's maximal sets (ρ ≈ 0.766
+// measured on the torus at resolution r/16, against 0.7766 for the random sequential adsorption
+// limit, a packing fraction of 0.547 of the r/2 discs: gaps smaller than the lattice stay open and
+// the sets have ~3 % fewer samples; from 0.7766 every run needed a second one, from 0.766 the
+// torus needs one); each next one from the counts so
 // far: a secant on (log r, log count) once two runs are known and their slope is sane, otherwise
 // count ∝ r⁻² (r ← r·√(count/N)). At most kMaximalRuns runs; the one closest to N is kept.
 #include <cmath>
@@ -11,8 +14,8 @@
 
 namespace bbn::dart {
 
-/// ρ = r / d_max(N) of a maximal Poisson disk set (Ebeida et al. 2011; Lagae and Dutré 2008).
-inline constexpr double kMaximalRho = 0.7766;
+/// ρ = r / d_max(N) of bbn's maximal sets (σv = ∞, torus, resolution r/16; see above).
+inline constexpr double kMaximalRho = 0.766;
 inline constexpr int kMaximalRuns = 6;
 /// The failure limit of a maximal run's rounds (DartThrowingOptions::max_failures caps it): the
 /// gap pass finishes exactly what they leave. At 10⁶ on the torus, 4 instead of 48 cut the run
