@@ -166,20 +166,23 @@ DartThrowingOptions maximal_options(const Case& c, const Raster* importance) {
 
 }  // namespace
 
-TEST(MaximalDartThrowing, EveryProbeIsCoveredAndNoPairConflicts) {
-  for (const Case& c : kCases) {
-    SCOPED_TRACE(c.name);
-    const PlanarDomain d = domain_of(c);
-    const Raster I = c.adaptive ? ramp_importance(d) : Raster();
-    const DartThrowingOptions o = maximal_options(c, &I);
-    const DartThrowingResult r = throw_darts(d, o);
-    const double h = c.resolution * c.radius;
-    EXPECT_DOUBLE_EQ(r.maximal_resolution, h);
-    EXPECT_LE(r.gap_samples, r.samples.size());
-    EXPECT_GE(test::min_conflict_ratio(r.samples, o.metric, c.radius, o.conflict, c.torus), 1.0);
-    EXPECT_LT(worst_uncovered(d, r.samples, o, c.radius, h, h / 2), 1.0);
-  }
+// One test per path (each well under 0.5 s).
+class MaximalPath : public ::testing::TestWithParam<int> {};
+
+TEST_P(MaximalPath, EveryProbeIsCoveredAndNoPairConflicts) {
+  const Case& c = kCases[GetParam()];
+  SCOPED_TRACE(c.name);
+  const PlanarDomain d = domain_of(c);
+  const Raster I = c.adaptive ? ramp_importance(d) : Raster();
+  const DartThrowingOptions o = maximal_options(c, &I);
+  const DartThrowingResult r = throw_darts(d, o);
+  const double h = c.resolution * c.radius;
+  EXPECT_DOUBLE_EQ(r.maximal_resolution, h);
+  EXPECT_LE(r.gap_samples, r.samples.size());
+  EXPECT_GE(test::min_conflict_ratio(r.samples, o.metric, c.radius, o.conflict, c.torus), 1.0);
+  EXPECT_LT(worst_uncovered(d, r.samples, o, c.radius, h, h / 2), 1.0);
 }
+INSTANTIATE_TEST_SUITE_P(MaximalDartThrowing, MaximalPath, ::testing::Range(0, 4));
 
 // The check has teeth: without the gap pass (today's run at the same radius, stopped by its
 // failure limit) some probe is uncovered.

@@ -287,7 +287,8 @@ void register_sample(CLI::App& app) {
       "Output: points.csv with columns x,y,v0[,v1,v2][,radius] in normalised coordinates\n"
       "(unit area, origin top-left, y down).");
   a->domain.add_to(*c, true);
-  c->add_option("-n,--count", a->n, "number of samples N (required unless --init)");
+  c->add_option("-n,--count", a->n,
+                "number of samples N (required unless --init, --maximal or --maximal-target)");
   c->add_option("--sigma-v", a->sigma_v, "feature weight σv (a positive number, or inf)")
       ->capture_default_str();
   c->add_option("--seed", a->seed,
