@@ -367,6 +367,7 @@ DartThrowingOptions stipple_darts(const StipplePlan& p, const StippleOptions& o)
   d.progress = o.progress;
   d.anisotropy = o.anisotropy;
   d.sigma_v_map = o.sigma_v_map;
+  if (o.maximal) d.maximal_target = o.dots;
   return d;
 }
 
