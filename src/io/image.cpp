@@ -87,9 +87,15 @@ void check_jpeg_huffman_tables(std::string_view b, const std::string& name) {
   }
 }
 
+// A binary PGM/PPM's header: size, maxval and where the samples start.
+struct PnmHeader {
+  std::uint64_t width = 0, height = 0, maxval = 0;
+  std::size_t data = 0;  // offset of the first sample byte
+};
+
 // stb parses a PGM/PPM header's numbers into an int without an overflow check (found by
 // fuzz_image: UBSan, stb_image.h stbi__pnm_getinteger): the three numbers are read here first.
-void check_pnm_header(std::string_view b, const std::string& name) {
+PnmHeader check_pnm_header(std::string_view b, const std::string& name) {
   std::size_t i = 2;
   std::uint64_t value[3] = {0, 0, 0};
   for (int field = 0; field < 3; ++field) {
@@ -107,7 +113,7 @@ void check_pnm_header(std::string_view b, const std::string& name) {
     if (digits > 9)
       throw InputError(fmt::format(
           "cannot read image '{}': corrupt PGM/PPM header (a number of {} digits)", name, digits));
-    if (digits == 0) return;  // stb rejects it itself
+    if (digits == 0) return {};  // stb rejects it itself
   }
   // stb ignores a short read of the pixels and returns uninitialised memory (found by fuzz_image):
   // the data after the header's single white-space byte must be all there.
@@ -117,6 +123,35 @@ void check_pnm_header(std::string_view b, const std::string& name) {
   if (have < need)
     throw InputError(fmt::format("cannot read image '{}': truncated PGM/PPM ({} of {} pixel bytes)",
                                  name, have, need));
+  if (value[2] == 0 || value[2] > 65535)
+    throw InputError(fmt::format("cannot read image '{}': PGM/PPM maxval {} is not in 1..65535",
+                                 name, value[2]));
+  return {value[0], value[1], value[2], i + 1};
+}
+
+// A PGM/PPM whose maxval is not 255, decoded here: stb reads 16-bit samples in the machine's byte
+// order instead of the format's big-endian one (Debian 12's stb: a level of 0x8000 came out as 0)
+// and does not scale 8-bit samples by their maxval. Each sample is s / maxval (values above maxval
+// count as maxval); grey from colour with luma8's weights.
+Raster decode_pnm(std::string_view b, const PnmHeader& hd, ImageChannels channels) {
+  const int n = b[1] == '6' ? 3 : 1, depth = hd.maxval > 255 ? 2 : 1;
+  const int want = channels == ImageChannels::Grey ? 1 : 3;
+  Raster r(int(hd.width), int(hd.height), want);
+  const auto* p = reinterpret_cast<const unsigned char*>(b.data()) + hd.data;
+  const float scale = 1.f / float(hd.maxval);
+  auto sample = [&](std::size_t k) {
+    const std::uint64_t v = depth == 2 ? std::uint64_t(p[2 * k]) << 8 | p[2 * k + 1] : p[k];
+    return float(std::min(v, hd.maxval)) * scale;
+  };
+  for (std::size_t i = 0; i < r.pixels(); ++i) {
+    float c[3];
+    for (int k = 0; k < 3; ++k) c[k] = sample(i * std::size_t(n) + std::size_t(n == 3 ? k : 0));
+    if (want == 1)
+      r.plane(0)[i] = n == 3 ? (77.f * c[0] + 150.f * c[1] + 29.f * c[2]) / 256.f : c[0];
+    else
+      for (int k = 0; k < 3; ++k) r.plane(k)[i] = c[k];
+  }
+  return r;
 }
 
 // stb passes a zero-length IDAT chunk's null buffer to memcpy (undefined behaviour, found by
@@ -178,7 +213,8 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
   const int len = int(bytes.size());
   int w = 0, h = 0, comp = 0;
   if (format && std::strcmp(format, "JPEG") == 0) check_jpeg_huffman_tables(bytes, name);
-  if (format && std::strcmp(format, "PGM/PPM") == 0) check_pnm_header(bytes, name);
+  PnmHeader pnm;
+  if (format && std::strcmp(format, "PGM/PPM") == 0) pnm = check_pnm_header(bytes, name);
   if (format && std::strcmp(format, "plain PNM") == 0)
     throw InputError(
         fmt::format("cannot read image '{}': ASCII (P1-P3) and bitmap (P4) PNM files "
@@ -221,6 +257,10 @@ Raster decode_image(std::string_view bytes, const std::string& name, ImageChanne
             : fmt::format("image '{}' is {}×{} = {:.1f} megapixels, over the limit of {:.1f}: "
                           "pass --downscale to fit it into the limit, or raise --max-pixels",
                           name, w, h, double(pixels) / 1e6, double(limits.max_pixels) / 1e6));
+  if (pnm.maxval != 0 && pnm.maxval != 255) {
+    const Raster r = decode_pnm(bytes, pnm, channels);
+    return pixels > limits.max_pixels ? downscale_to(r, limits.max_pixels) : r;
+  }
   const int want = channels == ImageChannels::Grey ? 1 : 3;
   // Decoded in the file's own channels and converted here: stb's 16-bit PNM path overflows its
   // buffer when asked for other channels (found by fuzz_image), and the conversion is two lines.

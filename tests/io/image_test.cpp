@@ -161,11 +161,26 @@ TEST(Image, TruncatedPgmIsRefusedAndWholeOnesDecode) {
                        io::ImageChannels::Grey);
   EXPECT_FLOAT_EQ(g.at(1, 1), 1.f);
   EXPECT_FLOAT_EQ(g.at(1, 0), 64.f / 255.f);
-  // 16 bits a sample: 8 bytes for 2×2, decoded to 8 bits (high byte).
+  // 16 bits a sample, big-endian (Netpbm): 8 bytes for 2×2, each sample s / maxval. (Debian 12's
+  // stb read them in the machine's byte order: 0x4000 came out as 0.)
   const Raster g16 =
       io::decode_image(std::string("P5\n2 2\n65535\n") + std::string("\0\0\x40\0\x80\0\xff\xff", 8),
                        "16.pgm", io::ImageChannels::Rgb);
   EXPECT_FLOAT_EQ(g16.at(1, 1, 2), 1.f);
+  EXPECT_FLOAT_EQ(g16.at(1, 0, 0), float(0x4000) / 65535.f);
+  EXPECT_FLOAT_EQ(g16.at(0, 1, 1), float(0x8000) / 65535.f);
+  // A maxval other than 255 scales the samples; colour to grey with the 8-bit path's weights.
+  const Raster g15 = io::decode_image(std::string("P6\n2 2\n15\n") + std::string(12, '\x0f'),
+                                      "15.ppm", io::ImageChannels::Grey);
+  EXPECT_FLOAT_EQ(g15.at(1, 1), 1.f);
+  const Raster hi = io::decode_image(
+      std::string("P5\n2 2\n1000\n") + std::string("\x03\xe8\x01\xf4\x0f\xff\0\0", 8), "m.pgm",
+      io::ImageChannels::Grey);
+  EXPECT_FLOAT_EQ(hi.at(0, 0), 1.f);
+  EXPECT_FLOAT_EQ(hi.at(1, 0), 0.5f);
+  EXPECT_FLOAT_EQ(hi.at(0, 1), 1.f);  // 4095 > maxval: counts as maxval
+  EXPECT_NE(msg(std::string("P5\n2 2\n0\n") + std::string(4, '\0')).find("maxval 0"),
+            std::string::npos);
   // A JPEG behind 0xff fill bytes is checked as a JPEG (a DHT of 352 codes).
   EXPECT_NE(msg(std::string("\xff\xff\xd8\xff\xc4\x01\xa2\x00\xff\x61", 10)).find("Huffman"),
             std::string::npos);

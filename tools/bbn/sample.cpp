@@ -127,7 +127,8 @@ void add_maximal(nlohmann::json& j, const PlanarDomain& domain, const DartThrowi
     j["maximal_target"] = o.maximal_target;
     j["maximal_runs"] = r.maximal_runs;
   }
-  CoverageOptions co{.radius = r.radius, .conflict = o.conflict};
+  CoverageOptions co;
+  co.radius = r.radius, co.conflict = o.conflict;
   // Adaptive: r(x) at a probe is the radius a dart in its pixel gets (evaluate_samples at the
   // pixel centres, once).
   std::vector<double> rpix;
