@@ -20,8 +20,10 @@ SANITIZE_CMAKE ?=
 # two slowest comparison runs (38 s and 21 s: the same methods and metrics run one by one in
 # other CLI tests under the sanitizers); and two anisotropic runs that repeat, at a size that takes
 # 30-60 s under ASan, code the smaller anisotropic tests run under the sanitizers (the stretch of a
-# relaxed set, the thread-count determinism of the darts).
-SANITIZE_TESTS ?= -L fast -E '^(Readme\.TheTourRunsAsWritten|Readme\.EveryDocumentedCommandParses|MeshMethodsCli\.CompareWritesOneSheetAndEveryMethodsMeasures|Determinism\.CompareAnyThreadCount|AnisotropicRelaxation\.ConstantStretchSetsTheSpacingRatio|AnisotropicDarts\.SameSeedSameSamplesAnyThreadCount)$$'
+# relaxed set, the thread-count determinism of the darts); and the thread-count determinism checks
+# (same bytes on 1 and 2 threads: a property of the Release build, 14-29 s each under ASan, while
+# every code path they run is run under the sanitizers by the tests of its module).
+SANITIZE_TESTS ?= -L fast -E '^(Readme\.TheTourRunsAsWritten|Readme\.EveryDocumentedCommandParses|MeshMethodsCli\.CompareWritesOneSheetAndEveryMethodsMeasures|Determinism\.CompareAnyThreadCount|AnisotropicRelaxation\.ConstantStretchSetsTheSpacingRatio|AnisotropicDarts\.SameSeedSameSamplesAnyThreadCount|Determinism\..*AnyThreadCount|DartFixed\.SameBytesOnOneAndTwoThreads)$$'
 SANITIZER_LOGS  = $(abspath $(SANITIZE_BUILD))/sanitizer-logs
 # halt_on_error: the first report ends the process; log_path: reports from the bbn processes the
 # CLI tests start are collected too (a test may not look at their stderr); exitcode 23 tells a

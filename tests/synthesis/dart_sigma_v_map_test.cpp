@@ -45,7 +45,9 @@ Raster grey_image(int w, int h) {
 }
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  // (An empty vector's data() may be null, which memcmp must not get.)
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
 void expect_same_samples(const DartThrowingResult& a, const DartThrowingResult& b,
