@@ -61,7 +61,7 @@ void plan_feature_bounds(Plan& P) {
     // The pixel rows and columns a cell reads, wrapped or clamped once per cell (not per pixel
     // and channel: at 10⁴ samples this pass was a tenth of a bilateral run's instructions).
     std::vector<const float*> rows;
-    std::vector<int> cols;
+    std::vector<int> cols, lines;
     for (int ix = 0; ix < P.nx; ++ix) {
       const std::size_t c = std::size_t(iy) * P.nx + ix;
       const int i0 = int(std::floor(ix * P.cx * P.to_pixel - 0.5));
@@ -71,12 +71,13 @@ void plan_feature_bounds(Plan& P) {
       cols.clear();
       for (int i = i0; i <= i1; ++i)
         cols.push_back(P.torus ? Raster::wrap(i, v.width) : std::clamp(i, 0, v.width - 1));
+      lines.clear();
+      for (int j = j0; j <= j1; ++j)
+        lines.push_back(P.torus ? Raster::wrap(j, v.height) : std::clamp(j, 0, v.height - 1));
       for (int k = 0; k < nv; ++k) {
         rows.clear();
-        for (int j = j0; j <= j1; ++j) {
-          const int jj = P.torus ? Raster::wrap(j, v.height) : std::clamp(j, 0, v.height - 1);
+        for (const int jj : lines)
           rows.push_back(v.data.data() + std::size_t(k) * v.pixels() + std::size_t(jj) * v.width);
-        }
         float lo = std::numeric_limits<float>::max(), hi = -lo;
         for (const float* row : rows)
           for (const int ii : cols) {
@@ -88,10 +89,9 @@ void plan_feature_bounds(Plan& P) {
       }
       if (map && !map->is_constant()) {
         float hi = 0, lo = std::numeric_limits<float>::max();
-        for (int j = j0; j <= j1; ++j)
-          for (int i = i0; i <= i1; ++i) {
-            const int ii = P.torus ? Raster::wrap(i, v.width) : std::clamp(i, 0, v.width - 1);
-            const int jj = P.torus ? Raster::wrap(j, v.height) : std::clamp(j, 0, v.height - 1);
+        // The same pixels as the feature range (the map is on the domain's grid).
+        for (const int jj : lines)
+          for (const int ii : cols) {
             const float x = map->weights().at(ii, jj);
             lo = std::min(lo, x), hi = std::max(hi, x);
           }
