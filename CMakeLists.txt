@@ -15,6 +15,8 @@ option(BBN_BUILD_SLOW_TESTS "Build the slow tests (tests/slow/) with the others"
 option(BBN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(BBN_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (clang++)" OFF)
 option(BBN_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang++; implies BBN_SANITIZE)" OFF)
+option(BBN_BUILD_PYTHON "Build the Python module (pybind11) into build/python/bbn" ON)
+option(BBN_BUILD_PACKAGE "Build the shared library libbbn.so and the install rules (make install)" ON)
 
 # Sanitizer and fuzzing builds (`make test-sanitize`, `make fuzz`): every target, the library
 # included, is compiled with ASan + UBSan at -O1 -g (the last -O wins over the build type's).
@@ -37,6 +39,10 @@ if(BBN_SANITIZE)
     add_compile_options(-fsanitize=fuzzer-no-link)
   endif()
   set(BBN_BUILD_BENCH OFF)
+  # A Python extension cannot be loaded under ASan without preloading its runtime into the
+  # interpreter, and the package is the same objects as the library: neither is built here.
+  set(BBN_BUILD_PYTHON OFF)
+  set(BBN_BUILD_PACKAGE OFF)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -76,11 +82,21 @@ find_package(CGAL REQUIRED)
 find_package(embree 3 REQUIRED)
 
 set(BBN_WARNINGS -Wall -Wextra -Wpedantic)
+# The library's objects go into the static libbbn.a (the CLI, tests, benchmarks), the shared
+# libbbn.so (the installed package) and the Python extension, so they are position-independent.
+# -fno-semantic-interposition lets gcc inline and clone the library's own functions as it does
+# without -fPIC (a call inside libbbn.so is never redirected to another library's symbol).
+set(BBN_PIC_OPTIONS "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(BBN_PIC_OPTIONS -fno-semantic-interposition)
+endif()
 
 # One library, its sources grouped by layer (see docs/ARCHITECTURE.md).
 file(GLOB_RECURSE BBN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER BBN_SOURCES EXCLUDE REGEX "_cgal\\.cpp$")
 add_library(bbn STATIC ${BBN_SOURCES})
+set_target_properties(bbn PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(bbn PRIVATE ${BBN_PIC_OPTIONS})
 target_include_directories(bbn PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_include_directories(bbn SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(bbn PUBLIC Eigen3::Eigen TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
@@ -93,6 +109,8 @@ target_link_libraries(bbn PRIVATE ${OpenCV_LIBS} embree)
 file(GLOB_RECURSE BBN_CGAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*_cgal.cpp)
 if(BBN_CGAL_SOURCES)
   add_library(bbn_cgal OBJECT ${BBN_CGAL_SOURCES})
+  set_target_properties(bbn_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(bbn_cgal PRIVATE ${BBN_PIC_OPTIONS})
   target_include_directories(bbn_cgal PRIVATE ${CMAKE_SOURCE_DIR}/include)
   target_link_libraries(bbn_cgal PRIVATE CGAL::CGAL Eigen3::Eigen TBB::tbb fmt::fmt)
   target_compile_options(bbn_cgal PRIVATE ${BBN_WARNINGS})
@@ -115,6 +133,10 @@ endif()
 file(GLOB BBN_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/bbn/*.cpp)
 list(FILTER BBN_TOOL_SOURCES EXCLUDE REGEX "/tools/bbn/main\\.cpp$")
 add_library(bbn_cli_lib STATIC ${BBN_TOOL_SOURCES})
+# Position-independent too: the Python module links it (the same domain specs, parsers, messages
+# and report keys as the CLI).
+set_target_properties(bbn_cli_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(bbn_cli_lib PRIVATE ${BBN_PIC_OPTIONS})
 target_include_directories(bbn_cli_lib PUBLIC ${CMAKE_SOURCE_DIR}/tools/bbn)
 target_link_libraries(bbn_cli_lib PUBLIC bbn CLI11::CLI11)
 target_compile_options(bbn_cli_lib PRIVATE ${BBN_WARNINGS})
@@ -123,6 +145,18 @@ add_executable(bbn_cli ${CMAKE_SOURCE_DIR}/tools/bbn/main.cpp)
 set_target_properties(bbn_cli PROPERTIES OUTPUT_NAME bbn RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(bbn_cli PRIVATE bbn_cli_lib ${BBN_EXE_ALLOC})
 target_compile_options(bbn_cli PRIVATE ${BBN_WARNINGS})
+
+# The installable package (libbbn.so, headers, CLI, CMake config; cmake/package.cmake) and the
+# Python module (cmake/python.cmake).
+if(BBN_BUILD_PACKAGE)
+  include(cmake/package.cmake)
+endif()
+if(BBN_BUILD_TESTS)
+  enable_testing()
+endif()
+if(BBN_BUILD_PYTHON)
+  include(cmake/python.cmake)
+endif()
 
 if(BBN_BUILD_TESTS)
   enable_testing()
