@@ -157,6 +157,14 @@ endif()
 if(BBN_BUILD_PYTHON)
   include(cmake/python.cmake)
 endif()
+# make install into a temporary prefix, then examples/cpp built against it and run (and the
+# installed Python module imported): tests/package/consume.
+if(BBN_BUILD_TESTS AND BBN_BUILD_PACKAGE)
+  add_test(NAME Package.InstallBuildAndRunTheConsumer
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/package/consume ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                   $<$<BOOL:${BBN_BUILD_PYTHON}>:${Python3_EXECUTABLE}>)
+  set_tests_properties(Package.InstallBuildAndRunTheConsumer PROPERTIES LABELS package TIMEOUT 600)
+endif()
 
 if(BBN_BUILD_TESTS)
   enable_testing()

@@ -3,6 +3,7 @@ MAKEFLAGS += --no-print-directory
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 OUT   ?= out/demo
+PREFIX ?= /usr/local
 
 # Sanitizer and fuzzing builds (clang++, their own build folders; see CMakeLists.txt).
 CLANGXX        ?= clang++
@@ -34,7 +35,7 @@ SANITIZER_ENV = \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:exitcode=23:log_path=$(SANITIZER_LOGS)/ubsan \
   LSAN_OPTIONS=exitcode=23:suppressions=$(abspath tests/lsan.supp):print_suppressions=0
 
-.PHONY: all deps deps-sanitize build demo test test-fast test-sanitize fuzz bench format clean
+.PHONY: all deps deps-sanitize build python install demo test test-fast test-python test-sanitize fuzz bench format clean
 
 all: build
 
@@ -48,6 +49,19 @@ build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# The Python module alone, into $(BUILD)/python/bbn (PYTHONPATH=$(BUILD)/python python3 -c 'import bbn').
+python: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
+	@cmake --build $(BUILD) -j $(JOBS) --target bbn_python
+	@echo "python: $(BUILD)/python/bbn (PYTHONPATH=$(BUILD)/python)"
+
+# The C++ library (libbbn.so), headers, CLI, CMake package and Python module under PREFIX
+# (default /usr/local; DESTDIR is honoured).
+install: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=$(PREFIX) >/dev/null
+	@cmake --build $(BUILD) -j $(JOBS)
+	@cmake --install $(BUILD)
+
 demo: build
 	@scripts/demo $(BUILD)/bbn $(OUT)
 
@@ -56,6 +70,9 @@ test: build
 
 test-fast: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L fast
+
+test-python: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L 'python|package'
 
 # ASan + UBSan build (clang++) of the library, CLI and tests; runs the tests above under them.
 test-sanitize: deps-sanitize

@@ -25,8 +25,7 @@ target_compile_features(bbn_shared PUBLIC cxx_std_20)
 add_library(bbn::bbn ALIAS bbn_shared)
 
 install(TARGETS bbn_shared EXPORT bbnTargets
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/bbn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS bbn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT bbnTargets NAMESPACE bbn:: FILE bbnTargets.cmake

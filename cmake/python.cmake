@@ -35,14 +35,15 @@ endforeach()
 # Installed into the interpreter's dist-packages under the prefix, as Debian lays it out:
 # /usr/lib/python3/dist-packages for the prefix /usr, PREFIX/lib/python3.X/dist-packages
 # otherwise (for /usr/local, a directory Debian's python3 already searches).
-if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  set(BBN_PYTHON_INSTALL_DEFAULT lib/python3/dist-packages)
-else()
-  set(BBN_PYTHON_INSTALL_DEFAULT
-      lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
+# BBN_PYTHON_INSTALL_DIR (relative to the prefix) overrides it.
+if(NOT DEFINED BBN_PYTHON_INSTALL_DIR)
+  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+    set(BBN_PYTHON_INSTALL_DIR lib/python3/dist-packages)
+  else()
+    set(BBN_PYTHON_INSTALL_DIR
+        lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
+  endif()
 endif()
-set(BBN_PYTHON_INSTALL_DIR ${BBN_PYTHON_INSTALL_DEFAULT} CACHE STRING
-    "Where make install puts the Python package bbn (relative to the prefix)")
 install(TARGETS bbn_python LIBRARY DESTINATION ${BBN_PYTHON_INSTALL_DIR}/bbn)
 foreach(f ${BBN_PYTHON_FILES})
   install(FILES ${BBN_PYTHON_DIR}/bbn/${f} DESTINATION ${BBN_PYTHON_INSTALL_DIR}/bbn)
