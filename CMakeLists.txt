@@ -19,7 +19,8 @@ option(BBN_BUILD_PYTHON "Build the Python module (pybind11) into build/python/bb
 option(BBN_BUILD_PACKAGE "Build the shared library libbbn.so and the install rules (make install)" ON)
 
 # Sanitizer and fuzzing builds (`make test-sanitize`, `make fuzz`): every target, the library
-# included, is compiled with ASan + UBSan at -O1 -g (the last -O wins over the build type's).
+# included, is compiled with ASan + UBSan at -O1 with line tables (the last -O wins over the build
+# type's).
 # With BBN_FUZZ the code is also instrumented for libFuzzer's coverage (fuzzer-no-link); the
 # tests and the CLI still link without libFuzzer (the sanitizer runtime has weak definitions of
 # the coverage callbacks), so one build can serve both the sanitized tests and the fuzz targets.
@@ -32,8 +33,15 @@ if(BBN_FUZZ)
 endif()
 if(BBN_SANITIZE)
   set(BBN_SANITIZERS address,undefined)
+  # Line tables are all a sanitizer report's stack trace needs (file:line of every frame); full
+  # debug info would make the objects 3-5x larger and the build ~10 % slower.
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    set(BBN_SANITIZE_DEBUG -gline-tables-only)
+  else()
+    set(BBN_SANITIZE_DEBUG -g1)
+  endif()
   add_compile_options(-fsanitize=${BBN_SANITIZERS} -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer -O1 -g)
+                      -fno-omit-frame-pointer -O1 ${BBN_SANITIZE_DEBUG})
   add_link_options(-fsanitize=${BBN_SANITIZERS})
   if(BBN_FUZZ)
     add_compile_options(-fsanitize=fuzzer-no-link)
