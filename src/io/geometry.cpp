@@ -73,6 +73,25 @@ Geometry parse_geometry(std::string_view bytes, const std::string& name,
   return detail::parse_xyz(bytes, name, limits);
 }
 
+Geometry make_geometry(const double* positions, std::size_t n, const double* normals,
+                       const std::uint32_t* triangles, std::size_t faces, const std::string& name,
+                       const GeometryLimits& limits) {
+  detail::GeometryBuilder b(name, limits);
+  b.check_declared(n, faces);
+  b.reserve(n, normals && !triangles, faces);
+  for (std::size_t i = 0; i < n; ++i)
+    b.add_vertex(&positions[3 * i], normals && !triangles ? &normals[3 * i] : nullptr);
+  for (std::size_t f = 0; f < faces; ++f) {
+    const std::uint32_t* c = &triangles[3 * f];
+    for (int k = 0; k < 3; ++k)
+      if (c[k] >= n)
+        throw InputError(fmt::format("'{}': face {} names vertex {}, but there are {} vertices",
+                                     name, f, c[k], n));
+    b.add_polygon(c, 3, f);
+  }
+  return b.finish(triangles != nullptr);
+}
+
 Geometry read_geometry(const std::string& path, const GeometryLimits& limits) {
   return parse_geometry(read_input(path, "geometry file"), path, limits);
 }

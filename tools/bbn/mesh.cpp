@@ -39,8 +39,7 @@ void check(const MeshArgs& a, const CLI::App& c, io::OutputSet& out) {
         "--surface plane|sine1|sine2|cube");
   if (!a.surface.empty()) parse_analytic_surface(a.surface);
   no_effect_unless(c, "--resolution", !a.surface.empty(), "without --surface");
-  if (a.n <= 0) throw InputError(fmt::format("-n must be a positive sample count, got {}", a.n));
-  a.limits.check(a.n, "-n");
+  check_mesh_values(a);
   const SurfaceMethod method = parse_surface_method(a.method);
   const bool compare = !a.compare.empty();
   if (compare) {
@@ -66,16 +65,6 @@ void check(const MeshArgs& a, const CLI::App& c, io::OutputSet& out) {
                    "without an Öztireli method");
   no_effect_unless(c, "--dense-points", compare || method != SurfaceMethod::Dart,
                    "with --method dart (dart throwing samples the surface itself)");
-  if (a.iterations < 1)
-    throw InputError(fmt::format("--iterations must be at least 1, got {}", a.iterations));
-  if (a.dense_points < 0 || a.dense_points > 100000000)
-    throw InputError(
-        fmt::format("--dense-points must be 0 (automatic) to 10^8, got {}", a.dense_points));
-  if (a.dense_points > 0 && a.dense_points < a.n)
-    throw InputError(fmt::format("--dense-points {} is fewer than the {} samples asked for",
-                                 a.dense_points, a.n));
-  parse_sigma_v(a.sigma_v);
-  parse_seed(a.seed);
   parse_view(a.view);
   if (a.output.empty() && a.png.empty() && a.reconstruct.empty() && a.report.empty() &&
       a.png_reconstruction.empty() && !compare)
@@ -111,6 +100,34 @@ void check(const MeshArgs& a, const CLI::App& c, io::OutputSet& out) {
              "--compare");
 }
 
+}  // namespace
+
+void check_mesh_values(const MeshArgs& a) {
+  if (a.n <= 0) throw InputError(fmt::format("-n must be a positive sample count, got {}", a.n));
+  a.limits.check(a.n, "-n");
+  parse_surface_method(a.method);
+  if (a.iterations < 1)
+    throw InputError(fmt::format("--iterations must be at least 1, got {}", a.iterations));
+  if (a.dense_points < 0 || a.dense_points > 100000000)
+    throw InputError(
+        fmt::format("--dense-points must be 0 (automatic) to 10^8, got {}", a.dense_points));
+  if (a.dense_points > 0 && a.dense_points < a.n)
+    throw InputError(fmt::format("--dense-points {} is fewer than the {} samples asked for",
+                                 a.dense_points, a.n));
+  parse_sigma_v(a.sigma_v);
+  parse_seed(a.seed);
+  const auto range = [](double v, double lo, double hi, const char* option) {
+    if (!(v >= lo && v <= hi))
+      throw InputError(fmt::format("{} must be in [{}, {}], got {}", option, lo, hi, v));
+  };
+  if (a.rho_target != 0) range(a.rho_target, 0.05, 0.95, "--rho-target");  // 0: by σv
+  range(a.normal_scale, 0.05, 10.0, "--normal-scale");
+  range(a.refine, 0.05, 4.0, "--refine");
+  range(a.kernel_scale, 0.05, 4.0, "--kernel-scale");
+}
+
+namespace {
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -135,6 +152,20 @@ void add_input_keys(nlohmann::json& j, const MeshArgs& a, const LoadedSurface& l
   j["scale"] = d.frame().scale;
   j["load_seconds"] = ls.load_seconds;
   j["prepare_seconds"] = ls.prepare_seconds;
+}
+
+nlohmann::json mesh_report(const MeshArgs& a, const LoadedSurface& ls,
+                           const SurfaceSamplingOptions& so, const SurfaceSamplingResult& r) {
+  nlohmann::json j;
+  add_run_keys(j, "mesh", r.samples.size(), r.seconds, so.metric, nlohmann::json(so.seed),
+               thread_count());
+  add_input_keys(j, a, ls);
+  j["n_requested"] = a.n;
+  add_method_keys(j, r);
+  add_surface_spacing(j, r.samples, so.metric, r.lifted_area, r.radius);
+  j["hausdorff"] = nullptr;
+  j["hausdorff_interior"] = nullptr;
+  return j;
 }
 
 SurfaceInput surface_input(const MeshArgs& a) {
@@ -165,7 +196,6 @@ void run(const MeshArgs& a, const CLI::App& c) {
   const LoadedSurface ls = load_surface(surface_input(a), a.n);
   const SurfaceDomain& d = ls.domain;
   SurfaceSamplingOptions so = sampling_options(a, parse_surface_method(a.method));
-  const BilateralMetric metric = so.metric;
   so.progress = progress_bar(a.method == "dart" ? "sampling" : a.method);
   const SurfaceSamplingResult r = sample_surface(d, so);
   end_progress();
@@ -216,12 +246,7 @@ void run(const MeshArgs& a, const CLI::App& c) {
             "--reconstruct");
   }
   if (!a.report.empty()) {
-    nlohmann::json j;
-    add_run_keys(j, "mesh", n, r.seconds, metric, nlohmann::json(so.seed), thread_count());
-    add_input_keys(j, a, ls);
-    j["n_requested"] = a.n;
-    add_method_keys(j, r);
-    add_surface_spacing(j, r.samples, metric, r.lifted_area, r.radius);
+    nlohmann::json j = mesh_report(a, ls, so, r);
     if (need_recon) {
       j["reconstruction_triangles"] = recon.triangle_count();
       j["reconstruction_seconds"] = recon_seconds;
@@ -231,9 +256,6 @@ void run(const MeshArgs& a, const CLI::App& c) {
       j["evaluate_seconds"] = e.seconds;
       j["evaluate_interior_seconds"] =
           e.margin > 0 ? nlohmann::json(e.interior_seconds) : nlohmann::json(nullptr);
-    } else {
-      j["hausdorff"] = nullptr;
-      j["hausdorff_interior"] = nullptr;
     }
     j["peak_memory_mib"] = peak_memory_mib();
     out.put(a.report, io::Format::Json, report_bytes(j));

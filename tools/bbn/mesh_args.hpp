@@ -28,6 +28,16 @@ struct MeshArgs {
 
 SurfaceInput surface_input(const MeshArgs& a);
 SurfaceSamplingOptions sampling_options(const MeshArgs& a, SurfaceMethod method);
+/// Checks the values that need no command line to judge: N (positive, under --max-samples), the
+/// method, --iterations, --dense-points, σv, the seed and the ranges of --rho-target,
+/// --normal-scale, --refine and --kernel-scale (CLI11's validators check them too on the command
+/// line). InputError naming the option.
+void check_mesh_values(const MeshArgs& a);
+/// The report of one run (before any reconstruction): the run keys, the input keys, n_requested,
+/// the method keys, ρ and conflicts, hausdorff and hausdorff_interior null (add_hausdorff_keys
+/// sets them with --evaluate). The caller adds the reconstruction's keys and peak_memory_mib.
+nlohmann::json mesh_report(const MeshArgs& a, const LoadedSurface& ls,
+                           const SurfaceSamplingOptions& so, const SurfaceSamplingResult& r);
 /// The report keys that describe the input (domain, surface or input, triangles, …, timings).
 void add_input_keys(nlohmann::json& j, const MeshArgs& a, const LoadedSurface& ls);
 /// --compare: the methods on one input, one sheet (and the report, if asked).

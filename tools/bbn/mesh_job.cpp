@@ -52,7 +52,11 @@ LoadedSurface load_surface(const SurfaceInput& in, long long n) {
       std::fprintf(stderr, "bbn: note: '%s': %zu degenerate face(s) dropped\n", in.input.c_str(),
                    g.dropped);
   }
-  const double load_seconds = seconds_since(t_load);
+  return prepare_surface(std::move(g), name, in, n, seconds_since(t_load));
+}
+
+LoadedSurface prepare_surface(io::Geometry g, const std::string& name, const SurfaceInput& in,
+                              long long n, double load_seconds) {
   // The domain, prepared for the spacing of N samples on the unit-area surface.
   const auto t_prep = std::chrono::steady_clock::now();
   SurfaceDomainOptions so;

@@ -9,6 +9,7 @@
 #include "bbn/apps/surface_sampling.hpp"
 #include "bbn/core/surface.hpp"
 #include "bbn/domain/surface_domain.hpp"
+#include "bbn/io/geometry.hpp"
 
 namespace bbn::cli {
 
@@ -28,6 +29,12 @@ struct LoadedSurface {
 /// Reads (or builds) the surface and prepares it for the spacing of n samples; prints the notes
 /// (dropped faces, estimated normals) on stderr.
 LoadedSurface load_surface(const SurfaceInput& in, long long n);
+
+/// The second half of load_surface: a geometry already read (a file's, or arrays through
+/// io::make_geometry) prepared for the spacing of n samples (in's normal_scale and refine), named
+/// `name`; prints the estimated normals' note on stderr.
+LoadedSurface prepare_surface(io::Geometry g, const std::string& name, const SurfaceInput& in,
+                              long long n, double load_seconds = 0);
 
 /// CGAL's advancing front through the samples (unit frame), faces bounded by 8 × the 99th
 /// percentile of the nearest-neighbour distances.

@@ -23,6 +23,7 @@
 #include "sigma_v_map_args.hpp"
 #include "stipple_args.hpp"
 #include "stipple_plot_args.hpp"
+#include "stipple_report.hpp"
 
 namespace bbn::cli {
 
@@ -294,38 +295,11 @@ void run(StippleArgs a, const CLI::App& c) {
             io::format_points(r.sampling.samples, with_image_size(dot_columns(r), r)));
   }
   if (!a.report.empty()) {
-    const double secs = r.sampling.seconds;
-    nlohmann::json j;
-    add_run_keys(j, "stipple", r.sampling.samples.size(), secs, r.bilateral, o.seed,
-                 r.sampling.threads);
-    j["image"] = a.image;
-    j["width"] = r.width_px;
-    j["height"] = r.height_px;
-    j["metric"] = to_string(o.metric);
-    j["gamma"] = o.tone.gamma;
-    j["tone_curve"] = "importance = darkness of the tone-adjusted image (gamma: darkness^gamma)";
-    j["tone"] = tone_json(o.tone, toned.levels);
-    j["conflict"] = to_string(stipple_conflict(o));
-    j["feature"] = to_string(o.feature);
-    j["color"] = o.color;
+    StippleMeasures m;
+    nlohmann::json j = stipple_report(r, o, a.look, toned, page, {a.image, a.svg, a.png},
+                                      svmap ? BilateralMetric::spatial() : r.bilateral, &m);
     if (field) j["anisotropy"] = anisotropy_json(a.anisotropy, *field);
     if (svmap) j["sigma_v_map"] = sigma_v_map_json(a.sigma_v_map, *svmap);
-    j["dots"] = to_string(o.dot_mode);
-    j["max_size_ratio"] = o.max_size_ratio;
-    j["rho_target"] = o.rho_target;
-    if (o.maximal) {
-      j["maximal"] = true;
-      j["maximal_resolution"] = r.sampling.maximal_resolution;
-      j["gap_samples"] = r.sampling.gap_samples;
-      j["maximal_runs"] = r.sampling.maximal_runs;
-    }
-    if (o.dot_mode == DotMode::Variable) j["size_rule"] = to_string(o.size_rule);
-    add_dot_sizes(j, r);
-    j["mean_darkness"] = r.mean_darkness;
-    j["radius"] = r.sampling.radius;
-    j["attempts"] = r.sampling.attempts;
-    j["svg"] = a.svg.empty() ? nlohmann::json() : nlohmann::json(a.svg);
-    j["png"] = a.png.empty() ? nlohmann::json() : nlohmann::json(a.png);
     if (!a.relax.empty()) add_relaxation(j, a.relax, "", relaxed);
     if (a.plotter.strokes()) {
       j["plotter"] = true;
@@ -337,12 +311,6 @@ void run(StippleArgs a, const CLI::App& c) {
       j["path_length_nearest_neighbour"] = path.length_nearest_neighbour;
       j["path_seconds"] = path.seconds;
     }
-    const StippleMeasures m = measure_stipple(r, luma(toned.image), a.look.measure_options());
-    add_measures(j, m);
-    j["page"] = {{"width", page.width},
-                 {"height", page.height},
-                 {"unit", to_string(page.unit)},
-                 {"image_px_per_mm", page.image_px_per_mm()}};
     if (a.dot_min_l) j["dot_min"] = length_json(a.dot_min, 2 * o.dot_radius_min_px);
     if (a.dot_max_l) j["dot_max"] = length_json(a.dot_max, 2 * o.dot_radius_max_px);
     if (a.pen_l) j["pen"] = length_json(a.pen, 2 * o.pen_radius_px);
@@ -358,8 +326,6 @@ void run(StippleArgs a, const CLI::App& c) {
       j["pen_counts"] = pen.counts;
       j["pen_mean_inks"] = pen.mean_inks;
     }
-    LoadedDomain d{r.domain, "image", to_string(o.feature), a.image};
-    add_spacing(j, r.sampling.samples, d, svmap ? BilateralMetric::spatial() : r.bilateral);
     j["peak_memory_mib"] = peak_memory_mib();
     out.put(a.report, io::Format::Json, report_bytes(j));
   }

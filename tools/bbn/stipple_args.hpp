@@ -137,6 +137,18 @@ struct StippleLook {
     no_effect_unless(c, "--size-rule", variable, uniform);
     no_effect_unless(c, "--max-size-ratio", variable, uniform);
   }
+  /// The ranges CLI11's validators hold the numbers to on the command line, for callers without
+  /// one (the Python module): InputError naming the option.
+  void check_ranges() const {
+    const auto range = [](double v, double lo, double hi, const char* option) {
+      if (!(v >= lo && v <= hi))
+        throw InputError(fmt::format("{} must be in [{}, {}], got {}", option, lo, hi, v));
+    };
+    range(max_ratio, 1.0, 64.0, "--max-radius-ratio");
+    range(rho_target, 0.3, 0.8, "--rho-target");
+    range(max_size_ratio, 1.0, 64.0, "--max-size-ratio");
+    range(tone_sigma, 0.0, 1000.0, "--tone-sigma");
+  }
   StippleMeasureOptions measure_options() const {
     StippleMeasureOptions m;
     m.tone_sigma_px = tone_sigma;

@@ -5,6 +5,7 @@
 // the file, the line or element and the fix, every count is checked against the bytes actually
 // present before anything is allocated, and they can be fuzzed on their own (tests/fuzz/).
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -42,6 +43,15 @@ struct GeometryLimits {
 /// normals are not kept. Non-manifold faces are kept: sampling needs no manifold.
 Geometry parse_geometry(std::string_view bytes, const std::string& name,
                         const GeometryLimits& limits = {});
+
+/// A geometry held in memory (n vertices, row-major x y z; `normals` n × 3 or null; `triangles`
+/// faces × 3 vertex indices, or null for a point cloud) through the checks and the repair a
+/// file's reader applies: finite coordinates, normals normalised (a zero one refused), indices in
+/// range, degenerate triangles dropped and counted, a mesh whose every face is degenerate refused.
+/// `name` names the geometry in messages. A mesh's normals are not kept (as for files).
+Geometry make_geometry(const double* positions, std::size_t n, const double* normals,
+                       const std::uint32_t* triangles, std::size_t faces, const std::string& name,
+                       const GeometryLimits& limits = {});
 
 /// Reads and parses a file (io::read_input + parse_geometry).
 Geometry read_geometry(const std::string& path, const GeometryLimits& limits = {});
