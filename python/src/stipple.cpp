@@ -34,6 +34,7 @@ struct Stippling {
   SvgPage page;
   nlohmann::json report, measures;
   double max_pixels = 100e6;  // the PNG's limit (--max-pixels)
+  std::string image;          // the image's path ("" for an array): save() never writes over it
 };
 
 // The scale of a render, checked as `bbn stipple --scale` checks it.
@@ -100,6 +101,7 @@ Stippling run_stipple(const py::object& image, long long n_in, const std::string
   }
   Stippling s;
   s.max_pixels = max_pixels;
+  s.image = path;
   {
     py::gil_scoped_release release;
     const auto limit = cli::limit_threads(threads.value_or(0));
@@ -138,6 +140,7 @@ void save(const Stippling& s, const py::object& where, double scale) {
   if (f == io::Format::Png) check_scale(s, scale);
   py::gil_scoped_release release;
   io::OutputSet out;
+  out.add_input(s.image);
   out.plan(path, f, "path");
   out.put(path, f,
           f == io::Format::Svg ? stipple_svg(s.result, {}, s.page)
@@ -201,7 +204,7 @@ void register_stipple(py::module_& m) {
           "colours, float32 in [0, 1] (1 = white), at scale × the image's size; scale in (0, 16].")
       .def("save", &save, py::arg("path"), py::kw_only(), py::arg("scale") = 1.0,
            "Writes the SVG (.svg) or the PNG render (.png, at `scale`) through the CLI's output "
-           "layer: a temporary file renamed onto `path`, never written over an input.")
+           "layer: a temporary file renamed onto `path`, never over the image stippled.")
       .def("__len__", [](const Stippling& s) { return s.result.size(); })
       .def("__repr__", [](const Stippling& s) {
         return fmt::format("<bbn.Stippling: {} dots on {}×{} px, metric {}, {} dots>",
