@@ -364,6 +364,49 @@ TEST(GeometryMesh, DegenerateFacesAreDroppedAndNonManifoldOnesKept) {
   EXPECT_DOUBLE_EQ(g.mesh.area(), 1.5);  // three right triangles of legs 1
 }
 
+TEST(GeometryArrays, MakeGeometryIsWhatTheFileReaderGives) {
+  // The same mesh as arrays and as OFF text: the same triangles, the same repair (a zero-area and
+  // a repeated-corner triangle dropped), the same refusals.
+  const std::string off =
+      "OFF\n6 5 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 -1 0\n2 0 0\n"
+      "3 0 1 2\n3 0 1 3\n3 0 1 4\n3 0 1 5\n3 2 2 3\n";
+  const std::vector<double> v{0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, -1, 0, 2, 0, 0};
+  const std::vector<std::uint32_t> f{0, 1, 2, 0, 1, 3, 0, 1, 4, 0, 1, 5, 2, 2, 3};
+  const io::Geometry file = io::parse_geometry(off, "fin.off");
+  const io::Geometry arrays = io::make_geometry(v.data(), 6, nullptr, f.data(), 5, "fin");
+  EXPECT_EQ(arrays.kind, GeometryKind::Mesh);
+  EXPECT_EQ(arrays.mesh.positions, file.mesh.positions);
+  EXPECT_EQ(arrays.mesh.triangles, file.mesh.triangles);
+  EXPECT_EQ(arrays.dropped, 2u);
+  const auto refuses = [](auto make, const std::string& what) {
+    try {
+      make();
+    } catch (const InputError& e) {
+      return std::string(e.what()).find(what) != std::string::npos;
+    }
+    return false;
+  };
+  const std::vector<std::uint32_t> out_of_range{0, 1, 6};
+  EXPECT_TRUE(refuses([&] { io::make_geometry(v.data(), 6, nullptr, out_of_range.data(), 1, "m"); },
+                      "'m': face 0 names vertex 6, but there are 6 vertices"));
+  const std::vector<std::uint32_t> flat{0, 1, 5};
+  EXPECT_TRUE(refuses([&] { io::make_geometry(v.data(), 6, nullptr, flat.data(), 1, "m"); },
+                      "all 1 faces are degenerate"));
+  std::vector<double> nan = v;
+  nan[4] = std::nan("");
+  EXPECT_TRUE(refuses([&] { io::make_geometry(nan.data(), 6, nullptr, f.data(), 5, "m"); },
+                      "vertex 1 has a non-finite coordinate"));
+  // A cloud: normals normalised (a unit one kept bit for bit), a zero one refused.
+  const std::vector<double> n{0, 0, 2, 0, 0, 1, 0, 1, 0, 1, 0, 0, 0, 0, -3, 0, 0, 1};
+  const io::Geometry cloud = io::make_geometry(v.data(), 6, n.data(), nullptr, 0, "c");
+  EXPECT_EQ(cloud.kind, GeometryKind::PointCloud);
+  EXPECT_EQ(cloud.cloud.normals,
+            (std::vector<double>{0, 0, 1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 0, 0, -1, 0, 0, 1}));
+  const std::vector<double> zero(18, 0.0);
+  EXPECT_TRUE(refuses([&] { io::make_geometry(v.data(), 6, zero.data(), nullptr, 0, "c"); },
+                      "vertex 0 has a zero-length normal"));
+}
+
 TEST(GeometryWriters, PointsPlyRoundTripsBitForBit) {
   std::vector<double> p = {0.1, -0.0, 5e-324, 1.0 / 3, 1e308, -2.5, 7, 8, 9};
   std::vector<double> n = {1, 2, 3, -0.5, 0.25, 1e-3, 0, 0, -1};
