@@ -65,13 +65,12 @@ cli::MeshArgs mesh_args(const Options& o, const std::string& input) {
   return a;
 }
 
-// Samples the surface of a file (`geometry` empty) or of arrays.
-SurfaceSamples run(const Options& opt, const std::string& path,
+// Samples the surface of a file (`geometry` empty: a.input) or of arrays named `name`.
+SurfaceSamples run(const cli::MeshArgs& a, std::optional<int> threads,
                    std::optional<io::Geometry> geometry, const std::string& name) {
-  const cli::MeshArgs a = mesh_args(opt, path.empty() ? kArrayName : path);
   SurfaceSamples s;
   py::gil_scoped_release release;
-  const auto limit = cli::limit_threads(opt.threads.value_or(0));
+  const auto limit = cli::limit_threads(threads.value_or(0));
   s.surface = std::make_shared<const cli::LoadedSurface>(
       geometry ? cli::prepare_surface(std::move(*geometry), name, cli::surface_input(a), a.n)
                : cli::load_surface(cli::surface_input(a), a.n));
@@ -173,7 +172,7 @@ n: the number of samples (-n).)") +
         if (is_path(mesh)) {
           if (!faces.is_none())
             throw py::value_error("faces goes with a vertex array, not with a file's path");
-          return run(o, path_of(mesh), std::nullopt, "");
+          return run(mesh_args(o, path_of(mesh)), threads, std::nullopt, "");
         }
         if (faces.is_none())
           throw py::value_error(
@@ -182,8 +181,8 @@ n: the number of samples (-n).)") +
         const Matrix v = as_matrix(mesh, "mesh", 3);
         const std::vector<std::uint32_t> f = as_faces(faces, "faces", v.rows);
         if (f.empty()) throw py::value_error("faces is empty: a mesh needs at least one triangle");
-        mesh_args(o, kArrayName);  // the options' messages before the geometry's
-        return run(o, "",
+        const cli::MeshArgs a = mesh_args(o, kArrayName);  // its messages before the geometry's
+        return run(a, threads,
                    io::make_geometry(v.data, v.rows, nullptr, f.data(), f.size() / 3, "mesh"),
                    "mesh");
       },
@@ -202,7 +201,7 @@ n: the number of samples (-n).)") +
         if (is_path(points)) {
           if (!normals.is_none())
             throw py::value_error("normals goes with a point array, not with a file's path");
-          return run(o, path_of(points), std::nullopt, "");
+          return run(mesh_args(o, path_of(points)), threads, std::nullopt, "");
         }
         const Matrix p = as_matrix(points, "points", 3);
         std::optional<Matrix> nm;
@@ -212,8 +211,8 @@ n: the number of samples (-n).)") +
             throw py::value_error(
                 fmt::format("normals has {} rows but points has {}", nm->rows, p.rows));
         }
-        mesh_args(o, kArrayName);
-        return run(o, "",
+        const cli::MeshArgs a = mesh_args(o, kArrayName);
+        return run(a, threads,
                    io::make_geometry(p.data, p.rows, nm ? nm->data : nullptr, nullptr, 0, "points"),
                    "points");
       },
