@@ -114,7 +114,8 @@ def test_colour_tone_and_options_match_the_cli(tmp_path):
                     levels=(0.1, 0.9), sigma_v=12.5, conflict="min", threads=1)
     assert s.svg() == svg
     assert s.colors.shape == (800, 3)
-    assert np.array_equal(s.colors[:, 0], cols["dot_red"])
+    assert np.array_equal(s.colors, np.column_stack([cols["dot_red"], cols["dot_green"], cols["dot_blue"]]))
+    assert np.array_equal(s.positions, pixels(cols)) and np.array_equal(s.sizes, cols["dot_radius_px"])
     assert set(s.report) == set(report)
     assert s.report["tone"] == report["tone"] and s.report["threads"] == 1
 
