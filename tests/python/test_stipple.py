@@ -42,10 +42,10 @@ def cli_stipple(tmp_path, image, *args):
 
 
 def pixels(cols):
-    """points.csv's normalised positions in pixels: the domain's pixel size is 1 / max(W, H)
-    (a power of two for camera.png's 512, so the division is exact either way)."""
+    """points.csv's positions (the unit-area domain's coordinates) in pixels: the domain's pixel
+    is 1 / sqrt(W H) (PlanarDomain::from_raster), divided out as StippleResult::x_px does."""
     w, h = cols["image_width_px"][0], cols["image_height_px"][0]
-    size = 1.0 / max(w, h)
+    size = 1.0 / np.sqrt(w * h)
     return np.column_stack([cols["x"] / size, cols["y"] / size])
 
 
