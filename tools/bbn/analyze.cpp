@@ -4,7 +4,8 @@
 // (.ply: x y z [nx ny nz], as bbn mesh writes them) get the spatial ρ in R³ over the surface's
 // area and, with normals, the bilateral ρ in the lifted R⁶ over A_M; with --surface (the surface
 // they were drawn on) also the DDA on the surface (analysis/dda_surface.hpp), uniform or bilateral.
-// The spectrum and the overview are planar measures and are refused for them.
+// The spectrum and the overview are planar measures and are refused for them. What the Python
+// module shares with it (checks, spectrum, DDA options, report keys): analyze_job.hpp.
 #include <fmt/format.h>
 
 #include <cctype>
@@ -14,6 +15,7 @@
 #include <sstream>
 
 #include "analysis_surface.hpp"
+#include "analyze_job.hpp"
 #include "anisotropy_args.hpp"
 #include "bbn/analysis/coverage.hpp"
 #include "bbn/analysis/dda.hpp"
@@ -186,10 +188,6 @@ void add_coverage(nlohmann::json& report, const SampleSet& s, const LoadedDomain
   report["coverage_probes"] = c.probes;
 }
 
-nlohmann::json finite_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-}
-
 // The files a run writes, named before the work starts.
 struct AnalyzeOutputs {
   bool spectrum = false, dda = false;
@@ -299,20 +297,7 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
       continue;
     }
     SampleSet s = io::read_points(path);
-    if (s.size() < 2) throw InputError(fmt::format("'{}' has fewer than 2 points", path));
-    if (s.position_dim != 2)
-      throw InputError(fmt::format("'{}': only 2-D points are supported", path));
-    if (s.feature_dim != 0 && s.feature_dim != d.domain.feature_dim() && !metric.spatial_only())
-      throw InputError(fmt::format(
-          "'{}' has {} feature column{} but the domain ({}{}) has {}: {}", path, s.feature_dim,
-          s.feature_dim == 1 ? "" : "s", d.kind, d.feature == "none" ? "" : ", " + d.feature,
-          d.domain.feature_dim(),
-          s.feature_dim == 3 && d.kind == "image"   ? "for colour samples pass --feature rgb"
-          : s.feature_dim == 1 && d.kind == "image" ? "for grey samples pass --feature grey"
-          : d.kind != "image"
-              ? "name the domain they were sampled on (--domain image:PATH [--feature rgb], "
-                "--feature step|ramp|circle), or --sigma-v inf for spatial measures only"
-              : "or pass --sigma-v inf for spatial measures only"));
+    check_planar_points(s, d, metric, path);
     nlohmann::json j;
     j["file"] = path;
     j["n"] = s.size();
@@ -351,16 +336,9 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
   std::optional<PowerSpectrum> spec;
   std::optional<RadialProfile> spec_radial;
   if (want_spectrum) {
-    SpectrumOptions so;
-    so.frequencies = a.frequencies > 0 ? a.frequencies : default_frequencies(total / sets.size());
-    so.method = parse_spectrum_method(a.spectrum_method);
-    so.extent = std::max(d.domain.width(), d.domain.height());
-    spec = power_spectrum(sets, so);
-    spec_radial = radial_profile(*spec);
-    j["spectrum_frequencies"] = so.frequencies;
-    j["spectrum_method"] = to_string(spec->method);
-    j["radial_peak_frequency"] = finite_or_null(radial_peak(*spec_radial, 1));
-    j["anisotropy_db_mean"] = finite_or_null(mean_anisotropy_db(*spec_radial, 1));
+    PlanarSpectrum ps = planar_spectrum(sets, d, a.frequencies, a.spectrum_method, j);
+    spec = std::move(ps.spectrum);
+    spec_radial = std::move(ps.radial);
     if (!a.spectrum_png.empty())
       out.put(a.spectrum_png, io::Format::Png, io::encode_png(spectrum_picture(*spec)));
     if (!plan.radial_spectrum.empty())
@@ -375,32 +353,13 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
   std::optional<DdaResult> dd;
   std::optional<RadialProfile> dda_radial;
   if (want_dda) {
-    DdaOptions o;
-    if (a.dda_variant == "auto" && field) {
-      o.variant = DdaVariant::Anisotropic;
-    } else if (a.dda_variant == "auto") {
-      o.variant = !metric.spatial_only() && (surf || d.domain.has_raster()) ? DdaVariant::Bilateral
-                  : sets[0].adaptive()                                      ? DdaVariant::Adaptive
-                                                                            : DdaVariant::Uniform;
-    } else {
-      o.variant = parse_dda_variant(a.dda_variant);
-    }
-    if (o.variant == DdaVariant::Bilateral && metric.spatial_only())
-      throw InputError(
-          "--dda-variant bilateral needs a finite --sigma-v (σv = ∞ is the uniform DDA)");
-    o.metric = metric;
-    if (field) o.anisotropy = &*field;
-    o.range = a.dda_range;
-    o.resolution = a.dda_resolution;
+    const DdaOptions o =
+        dda_options(a.dda_variant, metric, field ? &*field : nullptr, surf || d.domain.has_raster(),
+                    sets[0].adaptive(), a.dda_range, a.dda_resolution);
     dd = surf ? dda_surface(sets, surf->dense, o) : dda(sets, d.domain, o);
     dda_radial = radial_profile(*dd);
-    j["dda_variant"] = to_string(o.variant);
+    add_dda_keys(j, *dd, *dda_radial);
     if (field) j["anisotropy"] = anisotropy_json(a.anisotropy, *field);
-    j["dda_spacing"] = dd->spacing;
-    j["dda_mean_eigenvalue"] = dd->mean_eigenvalue;
-    j["dda_pairs"] = dd->pairs;
-    j["dda_radial_peak_distance"] = finite_or_null(radial_peak(*dda_radial, 0.25));
-    j["dda_anisotropy_db_mean"] = finite_or_null(mean_anisotropy_db(*dda_radial, 0.5));
     out.put(a.dda_png, io::Format::Png, io::encode_png(dda_picture(*dd)));
     if (!plan.radial_dda.empty())
       out.put(plan.radial_dda, io::Format::Csv, radial_csv("distance", *dda_radial, 0));
