@@ -1,0 +1,29 @@
+#pragma once
+// bbn.SampleSet: a set of samples (positions, features, per-sample radii) and the report of the
+// run that made it; what bbn.sample returns and what the analysis functions take.
+#include <pybind11/pybind11.h>
+
+#include <memory>
+#include <string>
+
+#include "bbn/core/sample_set.hpp"
+
+namespace bbn::python {
+namespace py = pybind11;
+
+struct PySampleSet {
+  std::shared_ptr<const SampleSet> samples;
+  py::object report;  ///< a dict (empty for a set made from arrays)
+};
+
+/// Registers bbn.SampleSet (before the functions that return it).
+void register_sample_set(py::module_& m);
+
+/// A new SampleSet object holding `s` and `report`.
+py::object make_sample_set(SampleSet&& s, py::object report);
+
+/// The points of an analysis call: a bbn.SampleSet (then `features` must be None), or a float64
+/// (N, 2) array with optional features (N, k) or (N,) (arrays.hpp checks). At least 2 points.
+SampleSet as_points(const py::handle& points, const py::handle& features);
+
+}  // namespace bbn::python
