@@ -137,10 +137,13 @@ py::object sample(const py::object& n_arg, const py::object& domain, const py::o
     const cli::LoadedDomain d = spec.load();
     out = cli::run_sample_job(a, d, true, images);
   }
+  // The CLI's warnings (a saturated domain) are RuntimeWarnings; its notes stay in .notes.
   for (const auto& note : out.notes)
-    if (PyErr_WarnEx(PyExc_RuntimeWarning, note.c_str(), 1) < 0) throw py::error_already_set();
+    if (note.rfind("warning: ", 0) == 0 &&
+        PyErr_WarnEx(PyExc_RuntimeWarning, note.c_str() + 9, 1) < 0)
+      throw py::error_already_set();
   py::object report = to_python(out.report);
-  return make_sample_set(std::move(out.samples), std::move(report));
+  return make_sample_set(std::move(out.samples), std::move(report), std::move(out.notes));
 }
 
 }  // namespace
@@ -188,7 +191,8 @@ Arguments:
 
 Returns a bbn.SampleSet (positions, features, radius, report).
 Raises ValueError for bad input (the CLI's message), TypeError for a wrong type or dtype; a
-saturated domain or a maximal count off its target is a RuntimeWarning (the CLI's note).
+saturated domain is a RuntimeWarning (the CLI's warning); the CLI's notes (radius reduced, a
+maximal count off its target) are in the result's .notes.
 )doc");
 }
 

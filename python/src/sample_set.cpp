@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <pybind11/numpy.h>
+#include <pybind11/stl.h>
 
 #include "args.hpp"
 #include "arrays.hpp"
@@ -62,8 +63,9 @@ SampleSet from_arrays(const py::handle& positions, const py::handle& features,
 
 }  // namespace
 
-py::object make_sample_set(SampleSet&& s, py::object report) {
-  return py::cast(PySampleSet{std::make_shared<const SampleSet>(std::move(s)), std::move(report)});
+py::object make_sample_set(SampleSet&& s, py::object report, std::vector<std::string> notes) {
+  return py::cast(PySampleSet{std::make_shared<const SampleSet>(std::move(s)), std::move(report),
+                              std::move(notes)});
 }
 
 SampleSet as_points(const py::handle& points, const py::handle& features) {
@@ -95,12 +97,14 @@ Attributes (read-only NumPy views):
     features   (N, k) float64 (k = 0 without a feature field, 1 grey, 3 RGB)
     radius     (N,) float64 per-sample conflict radius r(s) (adaptive runs), or None
     report     dict with the keys of `bbn sample --report` (empty for a set made from arrays)
+    notes      list of str: the run's notes ("note: the domain saturated; radius reduced ...")
 )doc")
       .def(py::init([](const py::handle& positions, const py::handle& features,
                        const py::handle& radius) {
              return PySampleSet{
                  std::make_shared<const SampleSet>(from_arrays(positions, features, radius, 1)),
-                 py::dict()};
+                 py::dict(),
+                 {}};
            }),
            py::arg("positions"), py::arg("features") = py::none(), py::arg("radius") = py::none())
       .def_property_readonly(
@@ -131,6 +135,10 @@ Attributes (read-only NumPy views):
       .def_property_readonly(
           "report", [](const PySampleSet& s) { return s.report; },
           "dict: the keys of `bbn sample --report` (command, n, seconds, rho, radius, ...)")
+      .def_property_readonly(
+          "notes", [](const PySampleSet& s) { return py::cast(s.notes); },
+          "list of str: the run's notes and warnings, as the CLI prints them after 'bbn: ' "
+          "(the warnings are also raised as RuntimeWarning)")
       .def("__len__", [](const PySampleSet& s) { return s.samples->size(); })
       .def("__repr__",
            [](const PySampleSet& p) {

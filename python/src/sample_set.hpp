@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bbn/core/sample_set.hpp"
 
@@ -13,14 +14,15 @@ namespace py = pybind11;
 
 struct PySampleSet {
   std::shared_ptr<const SampleSet> samples;
-  py::object report;  ///< a dict (empty for a set made from arrays)
+  py::object report;               ///< a dict (empty for a set made from arrays)
+  std::vector<std::string> notes;  ///< the run's notes, as the CLI prints them after "bbn: "
 };
 
 /// Registers bbn.SampleSet (before the functions that return it).
 void register_sample_set(py::module_& m);
 
-/// A new SampleSet object holding `s` and `report`.
-py::object make_sample_set(SampleSet&& s, py::object report);
+/// A new SampleSet object holding `s`, `report` and `notes`.
+py::object make_sample_set(SampleSet&& s, py::object report, std::vector<std::string> notes = {});
 
 /// The points of an analysis call: a bbn.SampleSet (then `features` must be None), or a float64
 /// (N, 2) array with optional features (N, k) or (N,) (arrays.hpp checks). At least 2 points.
