@@ -33,8 +33,8 @@ const SampleSet& of(const py::object& self) {
 // Positions (N, 2), features (N, k) or (N,) and radius (N,) as a SampleSet; the arrays are checked
 // by arrays.hpp (float64, C-contiguous, finite) and must have the same N.
 SampleSet from_arrays(const py::handle& positions, const py::handle& features,
-                      const py::handle& radius, std::size_t min_rows) {
-  const Matrix p = as_matrix(positions, "positions", 2, min_rows);
+                      const py::handle& radius, std::size_t min_rows, const char* name) {
+  const Matrix p = as_matrix(positions, name, 2, min_rows);
   SampleSet s(2, 0);
   s.positions = p.copy();
   if (!features.is_none()) {
@@ -51,7 +51,7 @@ SampleSet from_arrays(const py::handle& positions, const py::handle& features,
     const Matrix r = as_vector(radius, "radius", 1);
     if (r.rows != p.rows)
       throw py::value_error(
-          fmt::format("radius has {} values, positions {} rows: one a sample", r.rows, p.rows));
+          fmt::format("radius has {} values, {} {} rows: one a sample", r.rows, name, p.rows));
     for (std::size_t i = 0; i < r.rows; ++i)
       if (!(r.data[i] > 0))
         throw py::value_error(
@@ -81,7 +81,7 @@ SampleSet as_points(const py::handle& points, const py::handle& features) {
     throw py::type_error(
         fmt::format("points must be a bbn.SampleSet or a float64 (N, 2) NumPy array, got {}",
                     py::str(py::type::of(points).attr("__name__")).cast<std::string>()));
-  return from_arrays(points, features, py::none(), 2);
+  return from_arrays(points, features, py::none(), 2, "points");
 }
 
 void register_sample_set(py::module_& m) {
@@ -101,10 +101,10 @@ Attributes (read-only NumPy views):
 )doc")
       .def(py::init([](const py::handle& positions, const py::handle& features,
                        const py::handle& radius) {
-             return PySampleSet{
-                 std::make_shared<const SampleSet>(from_arrays(positions, features, radius, 1)),
-                 py::dict(),
-                 {}};
+             return PySampleSet{std::make_shared<const SampleSet>(
+                                    from_arrays(positions, features, radius, 1, "positions")),
+                                py::dict(),
+                                {}};
            }),
            py::arg("positions"), py::arg("features") = py::none(), py::arg("radius") = py::none())
       .def_property_readonly(
