@@ -171,3 +171,18 @@ def test_gil_released():
     assert duration > 0.1
     # Held, the GIL would stop this thread for the whole call; released, it ticks every ms or so.
     assert len(inside) >= 0.25 * duration / 0.001 * 0.1, (len(inside), duration)
+
+
+def test_docstrings_and_stubs():
+    """Every function and class of the sampling and analysis parts has a docstring and a stub."""
+    stubs = (Path(bbn.__file__).parent / "_bbn.pyi").read_text()
+    for name in ("sample", "SampleSet", "rho", "spectrum", "radial", "dda", "Spectrum", "Dda"):
+        obj = getattr(bbn, name)
+        assert obj.__doc__ and len(obj.__doc__) > 100, name
+        assert f"def {name}(" in stubs or f"class {name}:" in stubs, name
+    # The signature's defaults are the CLI's (pybind11 prints them in the first line).
+    first = bbn.sample.__doc__.splitlines()[0]
+    for default in ("conflict: str = 'mean'", "iterations: int = 10", "rho_target: float = 0.75",
+                    "max_radius_ratio: float = 8.0", "maximal_resolution: float = 0.0625",
+                    "resolution: int = 1024"):
+        assert default in first, default
