@@ -20,6 +20,17 @@ pybind11_add_module(bbn_python MODULE NO_EXTRAS ${BBN_PYTHON_SOURCES})
 set_target_properties(bbn_python PROPERTIES OUTPUT_NAME _bbn
                       LIBRARY_OUTPUT_DIRECTORY ${BBN_PYTHON_DIR}/bbn)
 target_include_directories(bbn_python PRIVATE ${CMAKE_SOURCE_DIR}/python/src)
+# Large allocations on transparent huge pages, as in bbn's executables (tools/alloc/huge_pages.cpp):
+# without them bbn.sample(10**6) sampled about 20 % slower than the CLI (docs/BENCHMARKS.md,
+# "Python overhead"). The version script exports PyInit__bbn only, so the replacement operator new
+# is local to the module: it serves the module's own code, never the interpreter's or another
+# extension's (and every path ends in malloc/free, so memory crossing the boundary stays valid).
+if(NOT BBN_SANITIZE)
+  target_sources(bbn_python PRIVATE ${CMAKE_SOURCE_DIR}/tools/alloc/huge_pages.cpp)
+endif()
+target_link_options(bbn_python PRIVATE
+                    "LINKER:--version-script=${CMAKE_SOURCE_DIR}/cmake/python_module.map")
+set_property(TARGET bbn_python APPEND PROPERTY LINK_DEPENDS ${CMAKE_SOURCE_DIR}/cmake/python_module.map)
 target_link_libraries(bbn_python PRIVATE bbn_cli_lib bbn)
 target_compile_options(bbn_python PRIVATE ${BBN_WARNINGS})
 target_compile_definitions(bbn_python PRIVATE BBN_VERSION="${PROJECT_VERSION}")
