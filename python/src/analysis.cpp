@@ -109,7 +109,7 @@ py::object spectrum(const py::object& points, const py::object& domain, const py
                     const py::object& threads) {
   const std::vector<SampleSet> sets = as_point_sets(points, py::none());
   const long long f = as_int(frequencies_arg, "frequencies", 0);
-  if (f < 0 || f > 8192 || f % 2)
+  if (f < 0 || (f > 0 && f < 4) || f > 8192 || f % 2)
     throw py::value_error(fmt::format(
         "frequencies must be None (from N) or an even count from 4 to 8192, got {}", f));
   parse_spectrum_method(method);

@@ -87,6 +87,7 @@ CASES = {
     "features of the wrong length": (lambda: bbn.rho(P, np.zeros((50, 1))), ValueError,
                                      r"features has 50 rows"),
     "odd frequencies": (lambda: bbn.spectrum(P, frequencies=7), ValueError, r"even count"),
+    "too few frequencies": (lambda: bbn.spectrum(P, frequencies=2), ValueError, r"from 4"),
     "unknown spectrum method": (lambda: bbn.spectrum(P, method="fast"), ValueError,
                                 r"unknown spectrum method 'fast'"),
     "unknown DDA variant": (lambda: bbn.dda(P, variant="x"), ValueError,
