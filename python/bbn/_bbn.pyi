@@ -129,11 +129,13 @@ def rho(
     domain: _Domain = "torus",
     feature: Optional[str] = None,
     area: Optional[float] = None,
+    lifted_area: Optional[float] = None,
     resolution: int = 1024,
     threads: Optional[int] = None,
 ) -> dict[str, Any]:
     """ρ as `bbn analyze --report` gives it: n, rho, rho_mean_nn, rho_spatial,
-    rho_mean_nn_spatial, sigma_v, domain, feature (sigma_v default math.inf)."""
+    rho_mean_nn_spatial, sigma_v, domain, feature (sigma_v default math.inf). Points (N, 3) with
+    normals (N, 3) are surface samples (area default 1; lifted_area for the bilateral ρ)."""
 
 def spectrum(
     points: Union[_Points, Sequence[_Points]],

@@ -69,11 +69,78 @@ py::tuple radial_arrays(const RadialProfile& r, std::size_t first) {
   return py::make_tuple(from(r.radius), from(r.mean), from(r.anisotropy_db));
 }
 
+// Surface samples (N, 3), with normals (N, 3) or none: bbn analyze's ρ of a .ply file without
+// --surface (area default 1, the unit area of bbn mesh's output; the bilateral ρ needs A_M).
+py::dict surface_rho(const py::object& points, const py::object& features,
+                     const BilateralMetric& metric, bool sigma_v_given, const py::object& area_arg,
+                     const py::object& lifted_area_arg, int threads) {
+  const Matrix p = as_matrix(points, "points", 3, 2);
+  SampleSet s(3, 0);
+  s.positions = p.copy();
+  if (!features.is_none()) {
+    const Matrix f = as_matrix(features, "features", 3);
+    if (f.rows != p.rows)
+      throw py::value_error(
+          fmt::format("features has {} rows, points {}: one row a sample", f.rows, p.rows));
+    s.feature_dim = 3;
+    s.features = f.copy();
+  }
+  const double area = as_number(area_arg, "area", 1);
+  if (!(area > 0))
+    throw py::value_error(fmt::format(
+        "area must be a positive surface area (1 for bbn mesh's unit-area output), got {}", area));
+  const double lifted_area = as_number(lifted_area_arg, "lifted_area", 0);
+  if (!lifted_area_arg.is_none() && !(lifted_area > 0))
+    throw py::value_error(fmt::format(
+        "lifted_area must be a positive lifted area A_M (bbn mesh's report prints lifted_area), "
+        "got {}",
+        lifted_area));
+  if (!lifted_area_arg.is_none() && metric.spatial_only())
+    throw py::value_error(
+        "lifted_area has no effect with sigma_v=math.inf: it is the area of the bilateral ρ; give "
+        "the sigma_v the samples were made with");
+  BilateralMetric m = metric;
+  if (lifted_area_arg.is_none() && !metric.spatial_only()) {
+    if (sigma_v_given)
+      throw py::value_error(
+          "the bilateral ρ on a surface needs its lifted area: pass lifted_area=A_M (bbn mesh's "
+          "report prints lifted_area), or sigma_v=math.inf for the spatial ρ only");
+    m = BilateralMetric::spatial();
+  }
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    const auto limit = cli::limit_threads(threads);
+    j["n"] = s.size();
+    cli::add_surface_points_spacing(j, s, area, lifted_area, m, "points");
+    j["sigma_v"] = cli::sigma_json(m.sigma_v);
+    j["domain"] = "surface";
+    j["feature"] = s.feature_dim == 3 ? "normal" : "none";
+    j["area"] = area;
+    j["lifted_area"] = m.spatial_only() ? nlohmann::json() : nlohmann::json(lifted_area);
+  }
+  return to_python(j);
+}
+
 py::dict rho(const py::object& points, const py::object& features, const py::object& sigma_v,
              const py::object& domain, const py::object& feature, const py::object& area_arg,
-             int resolution, const py::object& threads) {
-  SampleSet s = as_points(points, features);
+             const py::object& lifted_area_arg, int resolution, const py::object& threads) {
   const BilateralMetric metric{1.0, cli::parse_sigma_v(as_sigma_v(sigma_v))};
+  if (py::isinstance<py::array>(points)) {
+    const py::array a = py::reinterpret_borrow<py::array>(points);
+    if (a.ndim() == 2 && a.shape(1) == 3) {
+      if (!domain.equal(py::str("torus")) || !feature.is_none())
+        throw py::value_error(
+            "domain and feature have no effect for surface samples (N, 3): their domain is the "
+            "surface, of the given area");
+      return surface_rho(points, features, metric, !metric.spatial_only(), area_arg,
+                         lifted_area_arg, as_threads(threads));
+    }
+  }
+  if (!lifted_area_arg.is_none())
+    throw py::value_error(
+        "lifted_area has no effect for planar points: the domain gives the lifted area");
+  SampleSet s = as_points(points, features);
   const DomainSpec spec = as_domain(domain, feature, resolution);
   const double area = as_number(area_arg, "area", 0);
   if (!area_arg.is_none() && !(area > 0))
@@ -261,7 +328,8 @@ bbn.radial(d) gives its radial mean and anisotropy. np.asarray(d) is d.histogram
 
   m.def("rho", &rho, py::arg("points"), py::arg("features") = py::none(), py::kw_only(),
         py::arg("sigma_v") = inf, py::arg("domain") = "torus", py::arg("feature") = py::none(),
-        py::arg("area") = py::none(), py::arg("resolution") = 1024, py::arg("threads") = py::none(),
+        py::arg("area") = py::none(), py::arg("lifted_area") = py::none(),
+        py::arg("resolution") = 1024, py::arg("threads") = py::none(),
         (std::string(R"doc(
 The spacing measures of a point set, as `bbn analyze --report` gives them for one file.
 
@@ -278,10 +346,16 @@ Arguments:
     domain, feature, resolution: the domain the points lie on, as in bbn.sample (default
         "torus": distances wrap around).
     area: the spatial rho over this area instead of the domain's (spatial measures only).
+
+Surface samples: points float64 (N, 3) and features their unit normals (N, 3) or None, as
+`bbn analyze samples.ply` measures them: the spatial rho in R^3 over `area` (default 1, bbn
+mesh's unit-area output) and, for a finite sigma_v, the bilateral rho in the lifted R^6 over
+`lifted_area` A_M (required then; bbn mesh's report prints lifted_area). domain and feature do
+not apply.
     threads: None (all cores) or a count.
 
 Returns a dict: n, rho, rho_mean_nn (mean nearest-neighbour distance / d_max), rho_spatial,
-rho_mean_nn_spatial, sigma_v, domain, feature.
+rho_mean_nn_spatial, sigma_v, domain, feature (surface samples: also area, lifted_area).
 )doc")
             .c_str());
 

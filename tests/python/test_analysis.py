@@ -137,3 +137,40 @@ def test_uniform_dda_of_white_noise_is_flat():
 def test_radial_refuses_other_things():
     with pytest.raises(TypeError, match="bbn.Spectrum or a bbn.Dda"):
         bbn.radial(np.zeros((4, 4)))
+
+
+def test_surface_rho_closed_form_and_cli(tmp_path):
+    # A flat hexagonal lattice in R³ (z = 0.3, normals all +z): the spatial ρ is the planar closed
+    # form over the given area, and the bilateral one too (the normals never differ).
+    a = 0.05
+    flat = hex_lattice(a, 20, 18)
+    n = len(flat)
+    p = np.ascontiguousarray(np.column_stack([flat, np.full(n, 0.3)]))
+    normals = np.ascontiguousarray(np.tile([0.0, 0.0, 1.0], (n, 1)))
+    expected = a * math.sqrt(math.sqrt(3) * n / 2)
+    r = bbn.rho(p)
+    assert r["domain"] == "surface" and r["area"] == 1 and r["lifted_area"] is None
+    assert r["rho"] == pytest.approx(expected, rel=1e-12)
+    b = bbn.rho(p, normals, sigma_v=9, lifted_area=2.0)
+    assert b["rho"] == pytest.approx(expected / math.sqrt(2), rel=1e-12)  # d_max ∝ √A_M
+    assert b["rho_spatial"] == pytest.approx(expected, rel=1e-12)
+    # Random samples with random normals: the values bbn analyze gives for the same PLY file.
+    rng = np.random.default_rng(2)
+    q = rng.random((400, 3))
+    nq = rng.normal(size=(400, 3))
+    nq /= np.linalg.norm(nq, axis=1)[:, None]
+    ply = tmp_path / "s.ply"
+    with open(ply, "w") as f:
+        f.write("ply\nformat ascii 1.0\nelement vertex 400\n")
+        f.write("".join(f"property double {c}\n" for c in ("x", "y", "z", "nx", "ny", "nz")))
+        f.write("end_header\n")
+        for row in np.hstack([q, nq]):
+            f.write(" ".join(repr(float(v)) for v in row) + "\n")
+    rep = tmp_path / "s.json"
+    subprocess.run([CLI, "analyze", ply, "--sigma-v", "9", "--lifted-area", "1.5", "--area", "2",
+                    "--report", rep], check=True, capture_output=True)
+    cli = json.loads(rep.read_text())
+    py = bbn.rho(q, nq, sigma_v=9, lifted_area=1.5, area=2)
+    for k in ("n", "rho", "rho_mean_nn", "rho_spatial", "rho_mean_nn_spatial", "area",
+              "lifted_area", "feature", "domain", "sigma_v"):
+        assert py[k] == cli[k], k

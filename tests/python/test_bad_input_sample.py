@@ -24,7 +24,7 @@ CASES = {
                        r"points must be float64, got float32"),
     "int points": (lambda: bbn.spectrum((P * 10).astype(int)), TypeError,
                    r"points must be float64, got int64"),
-    "(N, 3) for (N, 2)": (lambda: bbn.rho(np.zeros((10, 3))), ValueError,
+    "(N, 3) for (N, 2)": (lambda: bbn.spectrum(np.zeros((10, 3))), ValueError,
                           r"points must have shape \(N, 2\), got \(10, 3\)"),
     "NaN": (lambda: bbn.rho(WITH_NAN), ValueError, r"points\[3, 1\] is nan"),
     "reversed columns": (lambda: bbn.dda(P[:, ::-1]), ValueError, r"not C-contiguous"),
@@ -86,6 +86,14 @@ CASES = {
                                     ValueError, r"has 2 feature columns but the domain"),
     "features of the wrong length": (lambda: bbn.rho(P, np.zeros((50, 1))), ValueError,
                                      r"features has 50 rows"),
+    "surface rho at a finite sigma_v without lifted_area": (
+        lambda: bbn.rho(np.random.default_rng(0).random((10, 3)), sigma_v=9), ValueError,
+        r"needs its lifted area"),
+    "surface rho without normals": (
+        lambda: bbn.rho(np.random.default_rng(0).random((10, 3)), sigma_v=9, lifted_area=1.0),
+        ValueError, r"has no normals"),
+    "lifted_area for planar points": (lambda: bbn.rho(P, lifted_area=1.0), ValueError,
+                                      r"lifted_area has no effect for planar points"),
     "odd frequencies": (lambda: bbn.spectrum(P, frequencies=7), ValueError, r"even count"),
     "too few frequencies": (lambda: bbn.spectrum(P, frequencies=2), ValueError, r"from 4"),
     "unknown spectrum method": (lambda: bbn.spectrum(P, method="fast"), ValueError,

@@ -147,29 +147,6 @@ SampleSet read_surface_samples(const std::string& path) {
   return s;
 }
 
-// ρ spatial over the surface's area and, with normals and a lifted area, the bilateral ρ over
-// A_M: both of a 2-manifold (d_max = √(2A/(√3 N)); analysis/spacing.hpp).
-void add_surface_spacing(nlohmann::json& report, const SampleSet& s, double area,
-                         double lifted_area, const BilateralMetric& metric,
-                         const std::string& path) {
-  const SpacingReport spatial = spacing(s, BilateralMetric::spatial(), area);
-  report["rho_spatial"] = spatial.rho;
-  report["rho_mean_nn_spatial"] = spatial.rho_mean_nn;
-  if (metric.spatial_only()) {
-    report["rho"] = spatial.rho;
-    report["rho_mean_nn"] = spatial.rho_mean_nn;
-    return;
-  }
-  if (s.feature_dim != 3)
-    throw InputError(fmt::format(
-        "'{}' has no normals (nx ny nz): the bilateral ρ needs them as the feature; pass "
-        "--sigma-v inf for the spatial ρ only",
-        path));
-  const SpacingReport b = spacing(s, metric, lifted_area);
-  report["rho"] = b.rho;
-  report["rho_mean_nn"] = b.rho_mean_nn;
-}
-
 // The coverage of the set for the uniform radius R (analysis/coverage.hpp), default probes. A
 // file's per-sample radii are not used: analyze has no importance map to give the probes' r(x).
 // Points without features are measured spatially, as their ρ is (add_spacing).
@@ -290,7 +267,7 @@ void run(const AnalyzeArgs& a, const CLI::App& c) {
       nlohmann::json j;
       j["file"] = path;
       j["n"] = s.size();
-      add_surface_spacing(j, s, area, lifted_area, metric, path);
+      add_surface_points_spacing(j, s, area, lifted_area, metric, path);
       files.push_back(j);
       total += s.size();
       sets.push_back(std::move(s));

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "bbn/analysis/spacing.hpp"
 #include "bbn/core/error.hpp"
 
 namespace bbn::cli {
@@ -24,6 +25,29 @@ void check_planar_points(const SampleSet& s, const LoadedDomain& d, const Bilate
             ? "name the domain they were sampled on (--domain image:PATH [--feature rgb], "
               "--feature step|ramp|circle), or --sigma-v inf for spatial measures only"
             : "or pass --sigma-v inf for spatial measures only"));
+}
+
+// ρ spatial over the surface's area and, with normals and a lifted area, the bilateral ρ over
+// A_M: both of a 2-manifold (d_max = √(2A/(√3 N)); analysis/spacing.hpp).
+void add_surface_points_spacing(nlohmann::json& report, const SampleSet& s, double area,
+                                double lifted_area, const BilateralMetric& metric,
+                                const std::string& path) {
+  const SpacingReport spatial = spacing(s, BilateralMetric::spatial(), area);
+  report["rho_spatial"] = spatial.rho;
+  report["rho_mean_nn_spatial"] = spatial.rho_mean_nn;
+  if (metric.spatial_only()) {
+    report["rho"] = spatial.rho;
+    report["rho_mean_nn"] = spatial.rho_mean_nn;
+    return;
+  }
+  if (s.feature_dim != 3)
+    throw InputError(fmt::format(
+        "'{}' has no normals (nx ny nz): the bilateral ρ needs them as the feature; pass "
+        "--sigma-v inf for the spatial ρ only",
+        path));
+  const SpacingReport b = spacing(s, metric, lifted_area);
+  report["rho"] = b.rho;
+  report["rho_mean_nn"] = b.rho_mean_nn;
 }
 
 nlohmann::json finite_or_null(double v) {

@@ -19,6 +19,13 @@ namespace bbn::cli {
 void check_planar_points(const SampleSet& s, const LoadedDomain& d, const BilateralMetric& metric,
                          const std::string& name);
 
+/// Surface samples (positions in R³, normals as the feature or none): ρ spatial over `area` and,
+/// unless σv = ∞, the bilateral ρ over `lifted_area` A_M (InputError naming `name` when there
+/// are no normals): both of a 2-manifold (d_max = √(2A/(√3 N))).
+void add_surface_points_spacing(nlohmann::json& report, const SampleSet& s, double area,
+                                double lifted_area, const BilateralMetric& metric,
+                                const std::string& name);
+
 /// `null` for a NaN or infinite value (a peak or mean that does not exist), else the number.
 nlohmann::json finite_or_null(double v);
 
