@@ -62,6 +62,9 @@ def sample(
     maximal_resolution: float = 0.0625,
     resolution: int = 1024,
     max_samples: float = 2e7,
+    anisotropy: Optional[str] = None,
+    anisotropy_ratio: float = 4.0,
+    sigma_v_map: Optional[str] = None,
 ) -> SampleSet:
     """Bilateral dart throwing: exactly n samples on a domain (`bbn sample`); the CLI's samples
     for the same options and seed. ValueError for bad input (the CLI's message)."""

@@ -35,7 +35,9 @@ py::object sample(const py::object& n_arg, const py::object& domain, const py::o
                   const py::object& relax_arg, int iterations, const py::object& threads_arg,
                   const py::object& radius_arg, double rho_target, double max_radius_ratio,
                   bool maximal_flag, const py::object& maximal_target_arg,
-                  double maximal_resolution, int resolution, double max_samples) {
+                  double maximal_resolution, int resolution, double max_samples,
+                  const py::object& anisotropy_arg, double anisotropy_ratio,
+                  const py::object& sigma_v_map_arg) {
   cli::SampleArgs a;
   // The importance: None, darkness | brightness, a grey array, or an image path.
   std::optional<Raster> importance;
@@ -120,6 +122,27 @@ py::object sample(const py::object& n_arg, const py::object& domain, const py::o
                    radius_arg.is_none() && !maximal,
                    maximal ? "with maximal (a maximal set's density is its own)"
                            : "with radius (it sets r itself)");
+  // Anisotropy and σv maps: the CLI's specs, their form checked now (files are read later).
+  for (const auto& [arg, name] :
+       {std::pair{&anisotropy_arg, "anisotropy"}, std::pair{&sigma_v_map_arg, "sigma_v_map"}})
+    if (py::isinstance<py::str>(*arg) && arg->cast<std::string>().empty())
+      throw py::value_error(fmt::format("{} is empty: give a spec, or None", name));
+  a.anisotropy.spec = as_string(anisotropy_arg, "anisotropy");
+  a.anisotropy.max_ratio = anisotropy_ratio;
+  require_range(anisotropy_ratio, 1, 1000, "anisotropy_ratio");
+  a.anisotropy.input_path();  // InputError for a bad spec
+  no_effect_unless(anisotropy_ratio != defaults.anisotropy.max_ratio, "anisotropy_ratio",
+                   a.anisotropy.spec.rfind("structure", 0) == 0,
+                   "without anisotropy='structure[:SIGMA]'");
+  a.sigma_v_map.spec = as_string(sigma_v_map_arg, "sigma_v_map");
+  a.sigma_v_map.input_path();
+  if (a.sigma_v_map.given()) {
+    if (relax) throw py::value_error("sigma_v_map does not work with relax yet");
+    if (a.anisotropy.given())
+      throw py::value_error("sigma_v_map does not combine with anisotropy yet");
+    if (a.sigma_v == "inf")
+      throw py::value_error("sigma_v_map needs a finite sigma_v (it multiplies it)");
+  }
   const bool analytic = !is_image && !a.domain.feature.empty() && a.domain.feature != "none";
   no_effect_unless(resolution != defaults.domain.resolution, "resolution",
                    analytic || (relax && !is_image),
@@ -160,6 +183,8 @@ void register_sample(py::module_& m) {
         py::arg("maximal") = false, py::arg("maximal_target") = py::none(),
         py::arg("maximal_resolution") = d.maximal_resolution,
         py::arg("resolution") = d.domain.resolution, py::arg("max_samples") = d.limits.max_samples,
+        py::arg("anisotropy") = py::none(), py::arg("anisotropy_ratio") = d.anisotropy.max_ratio,
+        py::arg("sigma_v_map") = py::none(),
         R"doc(
 Bilateral dart throwing: exactly n samples on a domain (`bbn sample`).
 
@@ -188,6 +213,11 @@ Arguments:
         fits; give radius, or maximal_target for about that many samples).
     resolution: the raster of an analytic feature field (or of relax's dense grid).
     max_samples: the largest count accepted (about 320 bytes of memory a sample).
+    anisotropy: None or the CLI's --anisotropy spec: structure[:SIGMA], constant:K[:DEG],
+        rotating:K or a PFM/TIFF file of J's a, b, c (anisotropic sampling, Li et al. 2010);
+        anisotropy_ratio: structure's largest stretch, in [1, 1000].
+    sigma_v_map: None or the CLI's --sigma-v-map spec (constant:M, halves:A:B, ramp:A:B or a
+        map file): sigma_v(x) = sigma_v * m(x).
 
 Returns a bbn.SampleSet (positions, features, radius, report).
 Raises ValueError for bad input (the CLI's message), TypeError for a wrong type or dtype; a

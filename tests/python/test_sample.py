@@ -133,6 +133,16 @@ def test_maximal_target(tmp_path):
     same_as_cli(tmp_path, s, ["--domain", "torus", "--sigma-v", "inf", "--maximal-target", 800])
 
 
+def test_anisotropy_and_sigma_v_map(tmp_path):
+    s = bbn.sample(1500, domain="torus", sigma_v=math.inf, anisotropy="constant:3:30")
+    assert s.report["anisotropy"]["spec"] == "constant:3:30"
+    same_as_cli(tmp_path, s, ["--domain", "torus", "--sigma-v", "inf", "-n", 1500,
+                              "--anisotropy", "constant:3:30"])
+    m = bbn.sample(1500, domain=CAMERA, sigma_v_map="halves:0.5:inf")
+    same_as_cli(tmp_path, m, ["--domain", f"image:{CAMERA}", "-n", 1500, "--sigma-v-map",
+                              "halves:0.5:inf"])
+
+
 def test_saturation_is_a_warning(tmp_path):
     with pytest.warns(RuntimeWarning, match="the domain saturated at radius 0.05"):
         s = bbn.sample(5000, domain="torus", sigma_v=math.inf, radius=0.05)
