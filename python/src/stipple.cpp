@@ -9,6 +9,7 @@
 
 #include <pybind11/stl.h>
 
+#include "args.hpp"
 #include "arrays.hpp"
 #include "bbn/apps/stipple.hpp"
 #include "bbn/apps/stipple_page.hpp"
@@ -17,7 +18,6 @@
 #include "bbn/io/image.hpp"
 #include "bbn/io/output.hpp"
 #include "bindings.hpp"
-#include "cli_args.hpp"
 #include "common.hpp"
 #include "stipple_args.hpp"
 #include "stipple_report.hpp"
@@ -58,8 +58,8 @@ Stippling run_stipple(const py::object& image, long long n_in, const std::string
                       std::optional<int> threads) {
   const std::size_t n = as_count(n_in, "n");
   cli::StippleLook look;
-  look.sigma_v = sigma_text(sigma_v);
-  look.seed = seed_text(seed);
+  look.sigma_v = as_sigma_v(sigma_v);
+  look.seed = as_seed(seed);
   look.dots = dots;
   look.size_rule = size_rule;
   look.max_size_ratio = max_size_ratio;
@@ -86,7 +86,7 @@ Stippling run_stipple(const py::object& image, long long n_in, const std::string
   std::string path;
   Raster array;
   if (is_path(image)) {
-    path = path_of(image);
+    path = as_path(image, "image");
   } else {
     array = as_raster(image, "image");
     if (rgb && array.channels == 1) {  // grey as RGB, as a grey file read as RGB
@@ -132,7 +132,7 @@ Raster render_of(const Stippling& s, double scale) {
 }
 
 void save(const Stippling& s, const py::object& where, double scale) {
-  const std::string path = path_of(where);
+  const std::string path = as_path(where, "path");
   io::Format f = io::Format::Svg;
   if (!io::format_of_extension(path, f) || (f != io::Format::Svg && f != io::Format::Png))
     throw InputError(fmt::format(

@@ -11,11 +11,11 @@
 
 #include <pybind11/stl.h>
 
+#include "args.hpp"
 #include "arrays.hpp"
 #include "bbn/core/error.hpp"
 #include "bbn/io/geometry.hpp"
 #include "bindings.hpp"
-#include "cli_args.hpp"
 #include "common.hpp"
 #include "mesh_args.hpp"
 #include "mesh_job.hpp"
@@ -50,8 +50,8 @@ cli::MeshArgs mesh_args(const Options& o, const std::string& input) {
   cli::MeshArgs a;
   a.input = input;
   a.n = (long long)as_count(o.n, "n");
-  a.sigma_v = sigma_text(o.sigma_v);
-  a.seed = seed_text(o.seed);
+  a.sigma_v = as_sigma_v(o.sigma_v);
+  a.seed = as_seed(o.seed);
   a.method = o.method;
   a.rho_target = o.rho_target.value_or(0);
   if (o.rho_target && !(*o.rho_target >= 0.05 && *o.rho_target <= 0.95))
@@ -172,7 +172,7 @@ n: the number of samples (-n).)") +
         if (is_path(mesh)) {
           if (!faces.is_none())
             throw py::value_error("faces goes with a vertex array, not with a file's path");
-          return run(mesh_args(o, path_of(mesh)), threads, std::nullopt, "");
+          return run(mesh_args(o, as_path(mesh, "mesh")), threads, std::nullopt, "");
         }
         if (faces.is_none())
           throw py::value_error(
@@ -201,7 +201,7 @@ n: the number of samples (-n).)") +
         if (is_path(points)) {
           if (!normals.is_none())
             throw py::value_error("normals goes with a point array, not with a file's path");
-          return run(mesh_args(o, path_of(points)), threads, std::nullopt, "");
+          return run(mesh_args(o, as_path(points, "points")), threads, std::nullopt, "");
         }
         const Matrix p = as_matrix(points, "points", 3);
         std::optional<Matrix> nm;

@@ -1,24 +1,36 @@
-"""The Python examples (examples/python/*.py) run as a user runs them, with a small N, and write
-the pictures they promise."""
+"""The Python examples (examples/python/*.py), each run as a user runs it (with a small N where it
+takes one), writing its pictures into a temporary folder; one test function per example."""
 import os
-import pathlib
 import subprocess
 import sys
+from pathlib import Path
 
-SOURCE = pathlib.Path(os.environ["BBN_SOURCE_DIR"])
-EXAMPLES = SOURCE / "examples" / "python"
+import numpy as np
+from PIL import Image
+
+EXAMPLES = Path(os.environ["BBN_SOURCE_DIR"]) / "examples" / "python"
 
 
 def run_example(name, outdir, *args):
-    subprocess.run([sys.executable, str(EXAMPLES / name), str(outdir), *map(str, args)],
-                   check=True, capture_output=True, env=os.environ | {"MPLBACKEND": "Agg"})
+    r = subprocess.run([sys.executable, str(EXAMPLES / name), str(outdir), *map(str, args)],
+                       capture_output=True, text=True, timeout=120,
+                       env=os.environ | {"MPLBACKEND": "Agg"})
+    assert r.returncode == 0, r.stderr
+    return r.stdout
 
 
 def png_size(path):
-    from PIL import Image
-
     with Image.open(path) as im:
         return im.size
+
+
+def test_spectrum_example(tmp_path):
+    out = run_example("spectrum.py", tmp_path)
+    png = tmp_path / "spectrum.png"
+    assert out.strip() == str(png)
+    img = np.asarray(Image.open(png).convert("L"))
+    assert img.shape[0] > 500 and img.shape[1] > 800
+    assert img.std() > 20  # not blank: points, a spectrum and plots were drawn
 
 
 def test_stipple_example(tmp_path):
