@@ -231,8 +231,6 @@ def stipple(
     """Stipples an image (`bbn stipple`): n dots whose density follows its darkness."""
 
 
-
-
 # ---- surfaces (python/src/surface.cpp) ------------------------------------------------------
 
 class SurfaceSamples:
@@ -288,6 +286,5 @@ def cloud_sample(
     threads: Optional[int] = None,
 ) -> SurfaceSamples:
     """Bilateral blue noise on a point cloud (`bbn mesh` on .xyz/.pwn/.ply); normals estimated when None."""
-
 
 

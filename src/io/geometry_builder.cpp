@@ -60,8 +60,22 @@ void GeometryBuilder::add_vertex(const double* p, const double* normal, std::siz
     throw InputError(fmt::format(
         "{}: vertex {} has a zero-length normal: give a unit normal, or no normals at all",
         where(line), i + first_));
-  const bool unit = std::abs(len - 1) <= 1e-14;
-  for (int k = 0; k < 3; ++k) normals_.push_back(unit ? normal[k] : normal[k] / len);
+  if (std::abs(len - 1) <= 1e-14) {
+    normals_.insert(normals_.end(), normal, normal + 3);
+    return;
+  }
+  // A normal whose components are all tiny (subnormal: too few significant bits for n / |n| to be
+  // unit length to rounding; fuzz_geometry found (1.6e-318, 0, 5.3e-315) normalised to length
+  // 1 - 3e-4) is first scaled by a power of two, which is exact, so that its largest is about 1.
+  double n[3] = {normal[0], normal[1], normal[2]};
+  const double largest = std::max({std::abs(n[0]), std::abs(n[1]), std::abs(n[2])});
+  double l = len;
+  if (largest < 0x1p-900) {
+    const int e = std::ilogb(largest);
+    for (double& c : n) c = std::ldexp(c, -e);
+    l = std::hypot(n[0], n[1], n[2]);
+  }
+  for (double c : n) normals_.push_back(c / l);
 }
 
 void GeometryBuilder::add_polygon(const std::uint32_t* c, std::size_t k, std::uint64_t face,

@@ -6,6 +6,10 @@
 // bbn::InputError. A crash, a sanitizer report, any other exception (std::bad_alloc included:
 // counts must be checked before allocating) or a broken invariant (trapped below) is a finding.
 // What parses must survive bbn's own writers (mesh_off, mesh_ply, points_ply) bit for bit.
+// A first byte >= 128 fuzzes io::make_geometry instead (the arrays the Python module passes: its
+// second byte picks a mesh or a cloud with or without normals, then the bytes are the doubles and
+// the triangle indices), under the same contract.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -94,8 +98,47 @@ void check_cloud(const bbn::io::Geometry& g) {
 
 }  // namespace
 
+// make_geometry on arrays cut from the bytes: mode 0 a mesh (n vertices, then the triangles'
+// indices, each taken mod n + 1 so that out-of-range ones occur but not only those), 1 a cloud
+// without normals, 2 a cloud with normals.
+bbn::io::Geometry from_arrays(const std::uint8_t* data, std::size_t size) {
+  if (size < 2) throw bbn::InputError("too short");
+  const int mode = data[0] % 3;
+  const std::size_t n = 1 + data[1] % 32;
+  data += 2, size -= 2;
+  const std::size_t doubles = n * 3 * (mode == 2 ? 2 : 1);
+  std::vector<double> v(doubles);
+  const std::size_t have = std::min(size, doubles * sizeof(double));
+  if (have) std::memcpy(v.data(), data, have);
+  data += have, size -= have;
+  if (mode == 0) {
+    std::vector<std::uint32_t> t(size / 4 / 3 * 3);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      std::uint32_t x = 0;
+      std::memcpy(&x, data + 4 * i, 4);
+      t[i] = x % std::uint32_t(n + 1);
+    }
+    return bbn::io::make_geometry(v.data(), n, nullptr, t.data(), t.size() / 3, "fuzz");
+  }
+  return bbn::io::make_geometry(v.data(), n, mode == 2 ? v.data() + 3 * n : nullptr, nullptr, 0,
+                                "fuzz");
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
+  if (data[0] >= 128) {
+    bbn::io::Geometry g;
+    try {
+      g = from_arrays(data + 1, size - 1);
+    } catch (const bbn::InputError&) {
+      return 0;
+    }
+    if (g.kind == bbn::io::GeometryKind::Mesh)
+      check_mesh(g);
+    else
+      check_cloud(g);
+    return 0;
+  }
   static const char* const kNames[] = {"fuzz.off", "fuzz.ply", "fuzz.obj",
                                        "fuzz.xyz", "fuzz.pwn", "fuzz"};
   const std::string name = kNames[data[0] % 6];

@@ -364,6 +364,37 @@ TEST(GeometryMesh, DegenerateFacesAreDroppedAndNonManifoldOnesKept) {
   EXPECT_DOUBLE_EQ(g.mesh.area(), 1.5);  // three right triangles of legs 1
 }
 
+TEST(GeometryNormals, SubnormalNormalsAreNormalisedToUnitLength) {
+  // fuzz_geometry's finding (tests/fuzz/regressions/fuzz_geometry/arrays_subnormal_normal): a
+  // normal of subnormal components, divided by its length, was 3e-4 short of unit length. Read
+  // from arrays and from PLY text alike, every normal must now be unit to rounding and point the
+  // way the given one does (the closed form: n / |n| computed in long double).
+  const std::vector<double> p{0, 0, 0, 1, 1, 1, 2, 0, 1};
+  const std::vector<double> n{1.618954e-318, 0, 5.299808824e-315, 4.9e-324, -4.9e-324, 0, 3e-310,
+                              4e-310,        0};
+  const io::Geometry arrays = io::make_geometry(p.data(), 3, n.data(), nullptr, 0, "tiny");
+  std::ostringstream ply;
+  ply << "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+         "property double z\nproperty double nx\nproperty double ny\nproperty double nz\n"
+         "end_header\n";
+  ply.precision(17);
+  for (int i = 0; i < 3; ++i)
+    ply << p[3 * i] << ' ' << p[3 * i + 1] << ' ' << p[3 * i + 2] << ' ' << n[3 * i] << ' '
+        << n[3 * i + 1] << ' ' << n[3 * i + 2] << '\n';
+  const io::Geometry file = io::parse_geometry(ply.str(), "tiny.ply");
+  for (const io::Geometry* g : {&arrays, &file}) {
+    ASSERT_EQ(g->cloud.normals.size(), 9u);
+    for (int i = 0; i < 3; ++i) {
+      const double* u = &g->cloud.normals[3 * i];
+      EXPECT_NEAR(std::hypot(u[0], u[1], u[2]), 1.0, 1e-15) << "normal " << i;
+      long double len = 0;
+      for (int k = 0; k < 3; ++k) len += (long double)n[3 * i + k] * n[3 * i + k] * 1e600L;
+      len = std::sqrt(len) / 1e300L;
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(u[k], double(n[3 * i + k] / len), 1e-12);
+    }
+  }
+}
+
 TEST(GeometryArrays, MakeGeometryIsWhatTheFileReaderGives) {
   // The same mesh as arrays and as OFF text: the same triangles, the same repair (a zero-area and
   // a repeated-corner triangle dropped), the same refusals.
