@@ -13,7 +13,7 @@ int main() {
   const auto area = domain.lifted_area(o.metric);
   const bbn::SpacingReport s = bbn::spacing(r.samples, o.metric, area);
   const std::size_t bad = bbn::count_conflicts(r.samples, o.metric, r.radius, o.conflict);
-  std::printf("samples %zu radius %.6f rho %.4f conflicts %zu\n", r.samples.size(), r.radius,
-              s.rho, bad);
+  std::printf("samples %zu radius %.6f rho %.4f conflicts %zu\n", r.samples.size(), r.radius, s.rho,
+              bad);
   return r.samples.size() == o.target_count && bad == 0 ? 0 : 1;
 }
