@@ -142,13 +142,9 @@ DomainSpec as_domain(const py::handle& domain, const py::handle& feature, int re
       throw py::value_error("feature 'rgb' needs an (H, W, 3) image array; this one is grey");
     s.args.feature = f;
     const Raster img = as_raster(domain, "domain", colour ? 3 : 1);
-    // Grey from colour as the CLI reads a colour file: through 8-bit RGB and stb's luma.
-    const auto grey = [&] {
-      return colour ? io::decode_image(io::encode_png(img), "domain", io::ImageChannels::Grey)
-                    : img;
-    };
-    s.image = f == "rgb" ? img : grey();
-    if (need_grey) s.grey = f == "grey" ? *s.image : grey();
+    // Grey from colour as the CLI reads a colour file (8-bit channels, stb's luma).
+    s.image = f == "rgb" ? img : io::grey_from_rgb(img);
+    if (need_grey) s.grey = f == "grey" ? *s.image : io::grey_from_rgb(img);
     return s;
   }
   if (!is_path(domain))

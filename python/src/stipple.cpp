@@ -89,6 +89,9 @@ Stippling run_stipple(const py::object& image, long long n_in, const std::string
     path = as_path(image, "image");
   } else {
     array = as_raster(image, "image");
+    // A colour array with grey options: grey as the CLI reads a colour file as grey (8-bit
+    // channels, stb's luma), not stipple()'s own luma of RGB, so that it gets the file's dots.
+    if (!rgb) array = io::grey_from_rgb(array);
     if (rgb && array.channels == 1) {  // grey as RGB, as a grey file read as RGB
       Raster c(array.width, array.height, 3);
       for (int ch = 0; ch < 3; ++ch)

@@ -298,15 +298,28 @@ Raster load_image(const std::string& path, ImageChannels channels, const ImageLi
 }
 
 namespace {
+unsigned char to_byte(float v) {
+  return static_cast<unsigned char>(std::lround(std::clamp(v, 0.f, 1.f) * 255.f));
+}
+}  // namespace
+
+Raster grey_from_rgb(const Raster& image) {
+  if (image.channels != 3) return image;
+  Raster grey(image.width, image.height, 1);
+  const float *r = image.plane(0), *g = image.plane(1), *b = image.plane(2);
+  for (std::size_t i = 0; i < grey.pixels(); ++i)
+    grey.plane(0)[i] = luma8(to_byte(r[i]), to_byte(g[i]), to_byte(b[i])) / 255.f;
+  return grey;
+}
+
+namespace {
 std::vector<unsigned char> to_bytes(const Raster& image) {
   if (image.channels != 1 && image.channels != 3)
     throw Error(fmt::format("write_png: 1 or 3 channels expected, got {}", image.channels));
   std::vector<unsigned char> bytes(image.pixels() * image.channels);
   for (int c = 0; c < image.channels; ++c)
-    for (std::size_t i = 0; i < image.pixels(); ++i) {
-      const float v = std::clamp(image.plane(c)[i], 0.f, 1.f);
-      bytes[i * image.channels + c] = static_cast<unsigned char>(std::lround(v * 255.f));
-    }
+    for (std::size_t i = 0; i < image.pixels(); ++i)
+      bytes[i * image.channels + c] = to_byte(image.plane(c)[i]);
   return bytes;
 }
 void append(void* ctx, void* data, int size) {

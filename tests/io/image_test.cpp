@@ -24,6 +24,20 @@ std::string decode_error(const std::string& bytes, io::ImageLimits limits = {}) 
 }
 }  // namespace
 
+TEST(Image, GreyFromRgbIsTheGreyOfTheColourFile) {
+  // A colour photo decoded as RGB, then made grey, must be the grey the decoder gives the same
+  // file (stb's 8-bit luma), pixel for pixel; a grey raster comes back as it is.
+  const std::string png = test::read_file(test::source_path("data/coffee.png"));
+  const Raster rgb = io::decode_image(png, "coffee.png", io::ImageChannels::Rgb);
+  const Raster file = io::decode_image(png, "coffee.png", io::ImageChannels::Grey);
+  const Raster grey = io::grey_from_rgb(rgb);
+  ASSERT_EQ(grey.channels, 1);
+  ASSERT_EQ(grey.width, file.width);
+  ASSERT_EQ(grey.height, file.height);
+  EXPECT_EQ(grey.data, file.data);
+  EXPECT_EQ(io::grey_from_rgb(file).data, file.data);
+}
+
 TEST(Image, AlphaIsCompositedOntoWhite) {
   // 4×2 RGBA: black opaque, black transparent, red half-transparent, grey opaque (twice).
   const std::vector<unsigned char> rgba = {0,   0,   0,   255, 0,   0,   0,   0,   255, 0,  0,

@@ -78,6 +78,17 @@ def test_uint8_array_gives_the_same_dots_as_the_file(camera_cli):
     assert s.report["image"] == "<array>"
 
 
+def test_rgb_array_gives_the_dots_of_the_colour_file(tmp_path):
+    # A colour image with grey options: the CLI reads the file as grey (stb's 8-bit luma); the
+    # array of the same PNG must give the same dots.
+    cols, svg, _, _ = cli_stipple(tmp_path, COFFEE, "-n", "800", "--seed", "3")
+    a = read_png(COFFEE)
+    assert a.shape == (400, 600, 3) and a.dtype == np.uint8
+    s = bbn.stipple(a, 800, seed=3)
+    assert np.array_equal(s.positions, pixels(cols))
+    assert s.svg() == svg
+
+
 def test_render_is_the_cli_png_and_its_ink_the_report(camera_cli, tmp_path):
     _, _, png, report = camera_cli
     s = bbn.stipple(CAMERA, N, seed=7)

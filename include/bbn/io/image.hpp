@@ -26,6 +26,12 @@ struct ImageLimits {
 Raster decode_image(std::string_view bytes, const std::string& name, ImageChannels channels,
                     const ImageLimits& limits = {});
 
+/// Grey from an RGB raster (values in [0, 1]) exactly as decode_image makes grey from an 8-bit
+/// colour file: each channel rounded to 8 bits (as encode_png rounds), stb's integer luma, / 255.
+/// So an 8-bit colour image given as an array gets the grey its file would. A grey raster is
+/// returned as it is.
+Raster grey_from_rgb(const Raster& image);
+
 /// Reads and decodes an image file (see decode_image); "-" is standard input (read_input).
 Raster load_image(const std::string& path, ImageChannels channels, const ImageLimits& limits = {});
 
