@@ -74,17 +74,7 @@ py::tuple radial_arrays(const RadialProfile& r, std::size_t first) {
 py::dict surface_rho(const py::object& points, const py::object& features,
                      const BilateralMetric& metric, bool sigma_v_given, const py::object& area_arg,
                      const py::object& lifted_area_arg, int threads) {
-  const Matrix p = as_matrix(points, "points", 3, 2);
-  SampleSet s(3, 0);
-  s.positions = p.copy();
-  if (!features.is_none()) {
-    const Matrix f = as_matrix(features, "features", 3);
-    if (f.rows != p.rows)
-      throw py::value_error(
-          fmt::format("features has {} rows, points {}: one row a sample", f.rows, p.rows));
-    s.feature_dim = 3;
-    s.features = f.copy();
-  }
+  const SampleSet s = from_arrays(points, features, py::none(), 2, "points", 3, 3);
   const double area = as_number(area_arg, "area", 1);
   if (!(area > 0))
     throw py::value_error(fmt::format(

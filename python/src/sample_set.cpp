@@ -30,20 +30,22 @@ const SampleSet& of(const py::object& self) {
   return *self.cast<const PySampleSet&>().samples;
 }
 
-// Positions (N, 2), features (N, k) or (N,) and radius (N,) as a SampleSet; the arrays are checked
-// by arrays.hpp (float64, C-contiguous, finite) and must have the same N.
+}  // namespace
+
 SampleSet from_arrays(const py::handle& positions, const py::handle& features,
-                      const py::handle& radius, std::size_t min_rows, const char* name) {
-  const Matrix p = as_matrix(positions, name, 2, min_rows);
-  SampleSet s(2, 0);
+                      const py::handle& radius, std::size_t min_rows, const char* name, int dim,
+                      std::size_t feature_cols) {
+  const Matrix p = as_matrix(positions, name, std::size_t(dim), min_rows);
+  SampleSet s(dim, 0);
   s.positions = p.copy();
   if (!features.is_none()) {
-    const bool flat = py::isinstance<py::array>(features) &&
+    const bool flat = feature_cols <= 1 && py::isinstance<py::array>(features) &&
                       py::reinterpret_borrow<py::array>(features).ndim() == 1;
-    const Matrix f = flat ? as_vector(features, "features", 1) : as_matrix(features, "features", 0);
+    const Matrix f =
+        flat ? as_vector(features, "features", 1) : as_matrix(features, "features", feature_cols);
     if (f.rows != p.rows)
       throw py::value_error(
-          fmt::format("features has {} rows, positions {}: one row a sample", f.rows, p.rows));
+          fmt::format("features has {} rows, {} {}: one row a sample", f.rows, name, p.rows));
     s.feature_dim = int(f.cols);
     s.features = f.copy();
   }
@@ -60,8 +62,6 @@ SampleSet from_arrays(const py::handle& positions, const py::handle& features,
   }
   return s;
 }
-
-}  // namespace
 
 py::object make_sample_set(SampleSet&& s, py::object report, std::vector<std::string> notes) {
   return py::cast(PySampleSet{std::make_shared<const SampleSet>(std::move(s)), std::move(report),
